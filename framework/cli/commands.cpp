@@ -1,0 +1,236 @@
+#include "cli/commands.hpp"
+
+#include <csignal>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include <skygraph/detail/yaml_params.hpp>
+
+#include "executor/executor.hpp"
+#include "loader/build.hpp"
+
+namespace skygraph::cli {
+
+namespace fs = std::filesystem;
+using namespace engine;
+
+namespace {
+
+std::atomic<bool> g_interrupt{false};
+extern "C" void on_sigint(int) { g_interrupt.store(true); }
+
+int report(const GraphError& e) {
+  for (const auto& d : e.diagnostics) std::cerr << d.str() << "\n";
+  return 2;
+}
+
+// Fails early, before any node runs, when the output folder cannot be written.
+std::string check_writable(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return "cannot create output folder '" + dir.string() + "': " + ec.message();
+  const fs::path probe = dir / ".skygraph-write-test";
+  {
+    std::ofstream o(probe);
+    if (!o || !(o << "x") || !o.flush()) return "output folder '" + dir.string() + "' is not writable";
+  }
+  fs::remove(probe, ec);
+  return "";
+}
+
+}  // namespace
+
+Registry& registry() {
+  static Registry r;
+  static bool scanned = false;
+  if (!scanned) {
+    scanned = true;
+    r.scan(Registry::default_dirs());
+  }
+  return r;
+}
+
+int run(const RunArgs& a) {
+  GraphDoc doc;
+  Graph g;
+  fs::path out;
+  try {
+    doc = load_graph_file(a.graph);
+    for (const auto& s : a.sets) apply_set(doc, s);
+    const std::string name = doc.name.empty() ? fs::path(a.graph).stem().string() : doc.name;
+    out = a.out.empty() ? fs::path("out") / name : fs::path(a.out);
+    build_graph(doc, registry(), {false, out, a.seed});  // validate everything before touching the disk
+    if (auto bad = check_writable(out); !bad.empty()) {
+      std::cerr << "error: " << bad << "\n";
+      return 2;
+    }
+    g = build_graph(doc, registry(), {true, out, a.seed});
+  } catch (const GraphError& e) {
+    return report(e);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+  {
+    std::ofstream o(out / "resolved_graph.yaml");
+    o << "# resolved from " << a.graph << " (after extends and --set)\n" << to_yaml(doc);
+  }
+
+  g_interrupt = false;
+  auto old = std::signal(SIGINT, on_sigint);
+  auto old_term = std::signal(SIGTERM, on_sigint);
+  RunOptions opt;
+  opt.max_ticks = a.frames;
+  opt.interrupt = &g_interrupt;
+  opt.record_trace = !a.trace.empty();
+  RunResult r = engine::run(g, opt);
+  std::signal(SIGINT, old);
+  std::signal(SIGTERM, old_term);
+
+  int code = r.ok() ? (r.interrupted ? 130 : 0) : 1;
+  try {
+    write_stats_json(r, out / "stats.json");
+    if (!a.trace.empty()) write_trace(r, a.trace);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    code = code ? code : 1;
+  }
+  if (a.stats) std::cout << format_stats(r);
+  if (!r.ok()) std::cerr << "error: " << r.error << "\n";
+  if (r.interrupted) std::cerr << "interrupted after " << r.ticks << " ticks; outputs flushed\n";
+  if (!a.quiet) std::cerr << "ran " << r.ticks << " ticks of " << g.name << " (" << g.executor << ") in " << std::fixed
+                          << std::setprecision(2) << r.wall_s << " s; outputs in " << out.string() << "\n";
+  return code;
+}
+
+int validate(const std::string& graph, const std::vector<std::string>& sets) {
+  try {
+    GraphDoc doc = load_graph_file(graph);
+    for (const auto& s : sets) apply_set(doc, s);
+    Graph g = build_graph(doc, registry(), {false, {}, 0});
+    size_t edges = 0;
+    for (const auto& n : g.nodes)
+      for (const auto& b : n.inputs) edges += b.connected();
+    std::cout << graph << ": ok (" << g.nodes.size() << " nodes, " << edges << " edges, " << g.executor << ")\n";
+    return 0;
+  } catch (const GraphError& e) {
+    return report(e);
+  }
+}
+
+int plugins() {
+  auto& r = registry();
+  std::cout << std::left;
+  for (const auto& [name, t] : r.types())
+    std::cout << std::setw(28) << name << std::setw(12) << to_string(t.spec.kind) << t.library.string() << "\n";
+  for (const auto& s : r.skipped()) std::cout << "skipped " << s.path.string() << ": " << s.reason << "\n";
+  if (r.types().empty()) std::cout << "no plugins found in:" << "\n";
+  if (r.types().empty())
+    for (const auto& d : r.scanned_dirs()) std::cout << "  " << d.string() << "\n";
+  return 0;
+}
+
+std::string inspect_text(const NodeSpec& spec, const std::string& library) {
+  std::ostringstream os;
+  os << spec.type << " — " << spec.doc << "\n";
+  os << "  kind:    " << to_string(spec.kind) << "\n";
+  if (!library.empty()) os << "  library: " << library << "\n";
+  auto ports = [&](const char* title, const std::vector<PortSpec>& ps, bool in) {
+    os << "\n" << title << ":\n";
+    if (ps.empty()) os << "  (none)\n";
+    for (const auto& p : ps)
+      os << "  " << std::left << std::setw(16) << p.name << std::setw(14) << p.type_name << std::setw(10)
+         << (in ? (p.optional ? "optional" : "required") : "") << p.doc << "\n";
+  };
+  ports("Inputs", spec.inputs, true);
+  ports("Outputs", spec.outputs, false);
+  os << "\nParameters:\n";
+  if (spec.params.empty()) os << "  (none)\n";
+  for (const auto& p : spec.params) {
+    os << "  " << std::left << std::setw(16) << p.name << std::setw(8) << to_string(p.type) << "default "
+       << std::setw(10) << to_string(p.default_value) << std::setw(20) << p.describe_limits() << p.doc << "\n";
+  }
+  return os.str();
+}
+
+std::string inspect_markdown(const NodeSpec& spec) {
+  std::ostringstream os;
+  os << "### `" << spec.type << "` (" << to_string(spec.kind) << ")\n\n" << spec.doc << "\n\n";
+  os << "| port | direction | type | required | doc |\n|---|---|---|---|---|\n";
+  for (const auto& p : spec.inputs)
+    os << "| `" << p.name << "` | in | " << p.type_name << " | " << (p.optional ? "no" : "yes") << " | " << p.doc << " |\n";
+  for (const auto& p : spec.outputs) os << "| `" << p.name << "` | out | " << p.type_name << " | | " << p.doc << " |\n";
+  if (!spec.params.empty()) {
+    os << "\n| param | type | default | range | doc |\n|---|---|---|---|---|\n";
+    for (const auto& p : spec.params)
+      os << "| `" << p.name << "` | " << to_string(p.type) << " | `" << to_string(p.default_value) << "` | "
+         << p.describe_limits() << " | " << p.doc << " |\n";
+  }
+  return os.str() + "\n";
+}
+
+int inspect(const std::string& type, bool markdown) {
+  auto& r = registry();
+  if (type.empty()) {
+    for (const auto& [name, t] : r.types())
+      std::cout << (markdown ? inspect_markdown(t.spec) : inspect_text(t.spec, t.library.string()) + "\n");
+    return 0;
+  }
+  const NodeType* t = r.find(type);
+  if (!t) {
+    std::cerr << "error: unknown node type '" << type << "'" << detail::did_you_mean(type, r.type_names())
+              << " (skygraph plugins lists them)\n";
+    return 2;
+  }
+  std::cout << (markdown ? inspect_markdown(t->spec) : inspect_text(t->spec, t->library.string()));
+  return 0;
+}
+
+int dot(const std::string& graph, const std::vector<std::string>& sets, const std::string& out) {
+  Graph g;
+  try {
+    GraphDoc doc = load_graph_file(graph);
+    for (const auto& s : sets) apply_set(doc, s);
+    g = build_graph(doc, registry(), {false, {}, 0});
+  } catch (const GraphError& e) {
+    return report(e);
+  }
+  std::ostringstream os;
+  os << "digraph \"" << g.name << "\" {\n  rankdir=LR;\n  node [shape=box, fontname=\"Helvetica\"];\n";
+  std::map<std::string, std::vector<size_t>> by_thread;
+  for (size_t i = 0; i < g.nodes.size(); ++i) by_thread[g.nodes[i].thread].push_back(i);
+  const bool clusters = g.executor == "realtime";
+  int ci = 0;
+  for (const auto& [th, ids] : by_thread) {
+    if (clusters) os << "  subgraph cluster_" << ci++ << " {\n    label=\"thread " << th << "\";\n";
+    for (size_t i : ids)
+      os << (clusters ? "    " : "  ") << "\"" << g.nodes[i].name << "\" [label=\"" << g.nodes[i].name << "\\n"
+         << g.nodes[i].spec.type << "\"];\n";
+    if (clusters) os << "  }\n";
+  }
+  for (const auto& n : g.nodes)
+    for (size_t k = 0; k < n.inputs.size(); ++k) {
+      const auto& b = n.inputs[k];
+      if (!b.connected()) continue;
+      const auto& src = g.nodes[b.node];
+      os << "  \"" << src.name << "\" -> \"" << n.name << "\" [label=\"" << src.spec.outputs[b.port].name << " → "
+         << n.spec.inputs[k].name << "\\n" << n.spec.inputs[k].type_name << "\"";
+      if (b.delay) os << ", style=dashed, constraint=false";
+      os << "];\n";
+    }
+  os << "}\n";
+  if (out.empty()) std::cout << os.str();
+  else {
+    std::ofstream o(out);
+    if (!o) {
+      std::cerr << "error: cannot write " << out << "\n";
+      return 2;
+    }
+    o << os.str();
+  }
+  return 0;
+}
+
+}  // namespace skygraph::cli

@@ -1,0 +1,36 @@
+// The `skygraph` subcommands, each a function so tests can call them in-process.
+#pragma once
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "registry/registry.hpp"
+
+namespace skygraph::cli {
+
+// Exit codes: 0 ok, 1 a node failed at run time, 2 bad input (graph, flags, type), 130 interrupted.
+struct RunArgs {
+  std::string graph;
+  std::vector<std::string> sets;
+  std::string out;  // "" → out/<graph name>
+  std::int64_t frames = -1;
+  bool stats = false;
+  std::string trace;
+  std::uint64_t seed = 0;
+  bool quiet = false;
+};
+
+int run(const RunArgs& a);
+int validate(const std::string& graph, const std::vector<std::string>& sets);
+int plugins();
+int inspect(const std::string& type, bool markdown);
+int dot(const std::string& graph, const std::vector<std::string>& sets, const std::string& out);
+
+// Plugin folders: the build's/installation's own, then SKYGRAPH_PLUGIN_PATH.
+engine::Registry& registry();
+std::string inspect_text(const NodeSpec& spec, const std::string& library);
+std::string inspect_markdown(const NodeSpec& spec);
+
+}  // namespace skygraph::cli

@@ -1,0 +1,59 @@
+// skygraph — run, check and look at dataflow graphs of aerial-vision plugins.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "cli/commands.hpp"
+
+int main(int argc, char** argv) {
+  namespace c = skygraph::cli;
+  CLI::App app{"skygraph: plugin-based dataflow graphs for aerial situation recognition"};
+  app.require_subcommand(1);
+
+  c::RunArgs ra;
+  auto* run = app.add_subcommand("run", "Run a graph");
+  run->add_option("graph", ra.graph, "Graph YAML file")->required();
+  run->add_option("--set", ra.sets, "Override: node.param=value, node.type=family.name, node.thread=T, executor=E");
+  run->add_option("--out", ra.out, "Output folder (default out/<graph name>)");
+  run->add_option("--frames", ra.frames, "Stop after N ticks");
+  run->add_flag("--stats", ra.stats, "Print per-node calls, mean/p50/p95 time and rate at the end");
+  run->add_option("--trace", ra.trace, "Write a Chrome trace JSON to this file");
+  run->add_option("--seed", ra.seed, "Run seed (each node gets it mixed with its name)");
+  run->add_flag("-q,--quiet", ra.quiet, "No summary line");
+
+  std::string graph, out, type;
+  std::vector<std::string> sets;
+  bool markdown = false;
+  auto* val = app.add_subcommand("validate", "Check a graph without running it");
+  val->add_option("graph", graph, "Graph YAML file")->required();
+  val->add_option("--set", sets, "Overrides, as for run");
+
+  auto* plg = app.add_subcommand("plugins", "List every node type with its library");
+
+  auto* ins = app.add_subcommand("inspect", "Show a node type's ports and parameters");
+  ins->add_option("type", type, "Node type (family.name); omit for all");
+  ins->add_flag("--markdown", markdown, "Markdown instead of text (for docs)");
+
+  auto* dot = app.add_subcommand("dot", "Print the graph in Graphviz dot");
+  dot->add_option("graph", graph, "Graph YAML file")->required();
+  dot->add_option("--set", sets, "Overrides, as for run");
+  dot->add_option("-o,--output", out, "Write to this file instead of stdout");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    if (*run) return c::run(ra);
+    if (*val) return c::validate(graph, sets);
+    if (*plg) return c::plugins();
+    if (*ins) return c::inspect(type, markdown);
+    if (*dot) return c::dot(graph, sets, out);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return 2;
+}

@@ -1,0 +1,61 @@
+// Running a graph: `sync` (one tick at a time through the DAG, every frame,
+// reproducible) or `realtime` (thread groups joined by bounded queues).
+//
+//   RunOptions opt; opt.max_ticks = 300; opt.stats = true;
+//   RunResult r = run(graph, opt);         // picks graph.executor
+//   if (!r.ok()) std::cerr << r.error;
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "executor/graph.hpp"
+
+namespace skygraph::engine {
+
+struct RunOptions {
+  std::int64_t max_ticks = -1;                  // -1: until a source ends
+  const std::atomic<bool>* interrupt = nullptr;  // set (e.g. by SIGINT) to stop cleanly
+  bool record_trace = false;                    // keep per-call events for write_trace
+};
+
+struct NodeStats {
+  std::string name, type, thread;
+  std::int64_t calls = 0, skipped = 0;
+  std::vector<std::int64_t> durations_ns;
+  std::int64_t first_ns = -1, last_ns = -1;  // call start times, relative to run start
+  double mean_us() const;
+  double percentile_us(double q) const;
+  double rate_hz() const;
+};
+
+struct TraceEvent {
+  int node;
+  int thread;
+  std::int64_t start_ns, dur_ns;
+};
+
+struct RunResult {
+  std::int64_t ticks = 0;
+  std::string error;         // empty when every node ran and closed cleanly
+  bool interrupted = false;  // stopped by RunOptions::interrupt
+  double wall_s = 0;
+  std::vector<NodeStats> stats;  // per node, graph order
+  std::vector<std::string> thread_names;
+  std::vector<TraceEvent> trace;
+  bool ok() const { return error.empty(); }
+};
+
+RunResult run(Graph& g, const RunOptions& opt = {});
+RunResult run_sync(Graph& g, const RunOptions& opt = {});
+RunResult run_realtime(Graph& g, const RunOptions& opt = {});
+
+std::string format_stats(const RunResult& r);
+void write_stats_json(const RunResult& r, const std::filesystem::path& file);
+void write_trace(const RunResult& r, const std::filesystem::path& file);
+
+}  // namespace skygraph::engine

@@ -1,0 +1,203 @@
+#include "executor/session.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+namespace skygraph::engine {
+
+double NodeStats::mean_us() const {
+  if (durations_ns.empty()) return 0;
+  double s = 0;
+  for (auto d : durations_ns) s += double(d);
+  return s / double(durations_ns.size()) / 1e3;
+}
+
+double NodeStats::percentile_us(double q) const {
+  if (durations_ns.empty()) return 0;
+  std::vector<std::int64_t> v = durations_ns;
+  size_t k = std::min(v.size() - 1, size_t(std::floor(q * double(v.size() - 1) + 0.5)));
+  std::nth_element(v.begin(), v.begin() + long(k), v.end());
+  return double(v[k]) / 1e3;
+}
+
+double NodeStats::rate_hz() const {
+  if (calls < 2 || last_ns <= first_ns) return 0;
+  return double(calls - 1) / (double(last_ns - first_ns) / 1e9);
+}
+
+std::string format_stats(const RunResult& r) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(1);
+  os << "ticks " << r.ticks << " in " << std::setprecision(3) << r.wall_s << " s\n" << std::setprecision(1);
+  os << std::left << std::setw(18) << "node" << std::setw(24) << "type" << std::setw(10) << "thread" << std::right
+     << std::setw(8) << "calls" << std::setw(8) << "skipped" << std::setw(11) << "mean us" << std::setw(11) << "p50 us"
+     << std::setw(11) << "p95 us" << std::setw(10) << "rate Hz" << "\n";
+  for (const auto& s : r.stats)
+    os << std::left << std::setw(18) << s.name << std::setw(24) << s.type << std::setw(10) << s.thread << std::right
+       << std::setw(8) << s.calls << std::setw(8) << s.skipped << std::setw(11) << s.mean_us() << std::setw(11)
+       << s.percentile_us(0.5) << std::setw(11) << s.percentile_us(0.95) << std::setw(10) << s.rate_hz() << "\n";
+  return os.str();
+}
+
+namespace {
+std::string json_str(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\', o += c;
+    else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+    } else o += c;
+  }
+  return o + "\"";
+}
+}  // namespace
+
+void write_stats_json(const RunResult& r, const std::filesystem::path& file) {
+  std::ofstream o(file);
+  if (!o) throw Error("cannot write " + file.string());
+  o << "{\n  \"ticks\": " << r.ticks << ",\n  \"wall_s\": " << r.wall_s << ",\n  \"ok\": " << (r.ok() ? "true" : "false")
+    << ",\n  \"nodes\": [\n";
+  for (size_t i = 0; i < r.stats.size(); ++i) {
+    const auto& s = r.stats[i];
+    o << "    {\"name\": " << json_str(s.name) << ", \"type\": " << json_str(s.type) << ", \"thread\": " << json_str(s.thread)
+      << ", \"calls\": " << s.calls << ", \"skipped\": " << s.skipped << ", \"mean_us\": " << s.mean_us()
+      << ", \"p50_us\": " << s.percentile_us(0.5) << ", \"p95_us\": " << s.percentile_us(0.95)
+      << ", \"rate_hz\": " << s.rate_hz() << "}" << (i + 1 < r.stats.size() ? "," : "") << "\n";
+  }
+  o << "  ]\n}\n";
+}
+
+void write_trace(const RunResult& r, const std::filesystem::path& file) {
+  std::ofstream o(file);
+  if (!o) throw Error("cannot write trace " + file.string());
+  o << "{\"displayTimeUnit\": \"ms\", \"traceEvents\": [\n";
+  bool first = true;
+  for (size_t t = 0; t < r.thread_names.size(); ++t) {
+    o << (first ? "" : ",\n") << "{\"name\": \"thread_name\", \"ph\": \"M\", \"pid\": 1, \"tid\": " << t
+      << ", \"args\": {\"name\": " << json_str(r.thread_names[t]) << "}}";
+    first = false;
+  }
+  o << std::fixed << std::setprecision(3);
+  for (const auto& e : r.trace) {
+    const auto& s = r.stats[e.node];
+    o << (first ? "" : ",\n") << "{\"name\": " << json_str(s.name) << ", \"cat\": " << json_str(s.type)
+      << ", \"ph\": \"X\", \"pid\": 1, \"tid\": " << e.thread << ", \"ts\": " << double(e.start_ns) / 1e3
+      << ", \"dur\": " << double(e.dur_ns) / 1e3 << "}";
+    first = false;
+  }
+  o << "\n]}\n";
+}
+
+namespace detail {
+
+Session::Session(Graph& g, const RunOptions& opt) : g_(g), opt_(opt), t0_(Clock::now()) {
+  opened_.assign(g.nodes.size(), 0);
+  trace_.resize(g.nodes.size());
+  result_.stats.resize(g.nodes.size());
+  for (size_t i = 0; i < g.nodes.size(); ++i) {
+    auto& s = result_.stats[i];
+    s.name = g.nodes[i].name;
+    s.type = g.nodes[i].spec.type;
+    s.thread = g.nodes[i].thread;
+  }
+}
+
+void Session::fail(const std::string& msg) {
+  std::lock_guard lk(mu_);
+  if (!result_.error.empty()) result_.error += "\n";
+  result_.error += msg;
+  failed_ = true;
+}
+
+namespace {
+std::string who(const GraphNode& n) { return "node '" + n.name + "' (" + n.spec.type + ")"; }
+}  // namespace
+
+bool Session::open_all() {
+  for (int i : g_.order) {
+    auto& n = g_.nodes[i];
+    opened_[i] = 1;
+    try {
+      n.node->open(n.run);
+    } catch (const std::exception& e) {
+      fail(who(n) + " failed in open: " + e.what());
+      return false;
+    } catch (...) {
+      fail(who(n) + " failed in open with a non-standard exception");
+      return false;
+    }
+  }
+  return true;
+}
+
+void Session::close_all() {
+  for (int i : g_.order) {
+    if (!opened_[i]) continue;
+    auto& n = g_.nodes[i];
+    opened_[i] = 0;
+    try {
+      n.node->close();
+    } catch (const std::exception& e) {
+      fail(who(n) + " failed in close: " + e.what());
+    } catch (...) {
+      fail(who(n) + " failed in close with a non-standard exception");
+    }
+  }
+}
+
+Outcome Session::call(int i, const Packet* in, Packet* out, std::int64_t tick, int thread) {
+  auto& n = g_.nodes[i];
+  auto& st = result_.stats[i];
+  const auto& ins = n.spec.inputs;
+  for (size_t k = 0; k < ins.size(); ++k)
+    if (!ins[k].optional && in[k].empty()) {
+      ++st.skipped;
+      return Outcome::skipped;
+    }
+  Context ctx(n.spec, in, out, n.run, tick);
+  const auto t = Clock::now();
+  try {
+    n.node->process(ctx);
+  } catch (const std::exception& e) {
+    fail(who(n) + " failed at tick " + std::to_string(tick) + ": " + e.what());
+    return Outcome::failed;
+  } catch (...) {
+    fail(who(n) + " failed at tick " + std::to_string(tick) + " with a non-standard exception");
+    return Outcome::failed;
+  }
+  const auto t1 = Clock::now();
+  const std::int64_t start = std::chrono::duration_cast<std::chrono::nanoseconds>(t - t0_).count();
+  const std::int64_t dur = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t).count();
+  ++st.calls;
+  st.durations_ns.push_back(dur);
+  if (st.first_ns < 0) st.first_ns = start;
+  st.last_ns = start;
+  if (opt_.record_trace) trace_[i].push_back({i, thread, start, dur});
+  if (ctx.ended()) {
+    for (size_t k = 0; k < n.spec.outputs.size(); ++k)
+      if (!out[k].empty()) return Outcome::ended;
+    return Outcome::ended_empty;
+  }
+  return Outcome::ran;
+}
+
+RunResult Session::finish() {
+  close_all();
+  result_.wall_s = std::chrono::duration<double>(Clock::now() - t0_).count();
+  for (auto& v : trace_) result_.trace.insert(result_.trace.end(), v.begin(), v.end());
+  std::sort(result_.trace.begin(), result_.trace.end(), [](auto& a, auto& b) { return a.start_ns < b.start_ns; });
+  return std::move(result_);
+}
+
+}  // namespace detail
+
+RunResult run(Graph& g, const RunOptions& opt) {
+  return g.executor == "realtime" ? run_realtime(g, opt) : run_sync(g, opt);
+}
+
+}  // namespace skygraph::engine

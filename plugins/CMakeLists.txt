@@ -1,0 +1,2 @@
+# One folder per family; each is one plugin library with its tests beside it.
+add_subdirectory(util)

@@ -1,0 +1,104 @@
+// The packet types every plugin shares. Image coordinates are pixels, origin
+// top-left, x right, y down; angles in degrees, 0 = +x, counter-clockwise
+// (90 = up on screen), as in the design's targets.csv.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "skygraph/packet.hpp"
+
+namespace skygraph {
+
+// A camera image. cv::Mat is reference counted: the pixels are shared, not copied.
+struct Frame {
+  cv::Mat image;
+  std::int64_t index = 0;  // frame number in its stream
+  double time_s = 0;       // capture time, seconds from stream start
+};
+
+struct Scalar {
+  double value = 0;
+};
+
+struct Circle {
+  cv::Point2f center;
+  float radius = 0;
+  float score = 0;  // detector-specific similarity, higher is better
+};
+
+// Head candidates of one frame, best first.
+struct Circles {
+  std::vector<Circle> items;
+};
+
+// The clothes region: the minimum-area rotated rectangle and the contour it came from.
+struct BodyRegion {
+  cv::RotatedRect box;
+  std::vector<cv::Point2f> contour;
+  cv::Mat hue_histogram;  // clothes colour model, may be empty
+};
+
+// The particular person: one row of targets.csv.
+struct Target {
+  bool present = false;
+  Circle head;
+  cv::RotatedRect body;
+  double direction_deg = 0;  // walking direction in the image, [0, 360)
+  int missing = 0;           // consecutive frames without the target (N)
+};
+
+struct Prediction {
+  cv::Point2f position;
+  double direction_deg = 0;
+  cv::Point2f velocity;  // px per frame
+  bool predicted_only = false;  // true while the target is lost
+};
+
+// Drone command, each axis in [-1, 1] of the drone's maximum.
+struct Command {
+  enum class Action { none, takeoff, land, hover, emergency };
+  Action action = Action::none;
+  float roll = 0, pitch = 0, gaz = 0, yaw = 0;
+  std::string state;  // controller state for logs (hover, rotate, search, ...)
+};
+
+struct DroneState {
+  bool flying = false;
+  double altitude_m = 0;
+  double roll_deg = 0, pitch_deg = 0, yaw_deg = 0;
+  double vx_mps = 0, vy_mps = 0, vz_mps = 0;
+  double battery_pct = 100;
+  std::uint32_t state_bits = 0;
+};
+
+// One row of truth.csv.
+struct PersonTruth {
+  int person_id = 0;
+  bool is_target = false;
+  bool visible = false;
+  bool moving = false;
+  Circle head;
+  cv::RotatedRect body;
+  double direction_deg = 0;
+};
+
+struct GroundTruth {
+  std::int64_t frame = 0;
+  std::vector<PersonTruth> people;
+};
+
+}  // namespace skygraph
+
+SKYGRAPH_PACKET_TYPE(skygraph::Frame, "Frame");
+SKYGRAPH_PACKET_TYPE(skygraph::Scalar, "Scalar");
+SKYGRAPH_PACKET_TYPE(skygraph::Circles, "Circles");
+SKYGRAPH_PACKET_TYPE(skygraph::BodyRegion, "BodyRegion");
+SKYGRAPH_PACKET_TYPE(skygraph::Target, "Target");
+SKYGRAPH_PACKET_TYPE(skygraph::Prediction, "Prediction");
+SKYGRAPH_PACKET_TYPE(skygraph::Command, "Command");
+SKYGRAPH_PACKET_TYPE(skygraph::DroneState, "DroneState");
+SKYGRAPH_PACKET_TYPE(skygraph::GroundTruth, "GroundTruth");

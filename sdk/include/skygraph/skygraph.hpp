@@ -1,0 +1,13 @@
+// The one include for plugin authors.
+//
+//   #include <skygraph/skygraph.hpp>
+//   namespace sg = skygraph;
+//   class MyNode : public sg::Node { ... };   // see node.hpp
+//   SKYGRAPH_PLUGIN(MyNode)                    // see plugin.hpp
+#pragma once
+
+#include "skygraph/node.hpp"
+#include "skygraph/packet.hpp"
+#include "skygraph/packets.hpp"
+#include "skygraph/plugin.hpp"
+#include "skygraph/spec.hpp"

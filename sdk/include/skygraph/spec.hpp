@@ -1,0 +1,170 @@
+// A node's static contract: ports and parameters, each declared once as a typed
+// constant that is used both in the spec and for access at run time.
+//
+//   static constexpr sg::Input<sg::Frame>    kFrame{"frame", "image to threshold"};
+//   static constexpr sg::Output<sg::Frame>   kMask{"mask", "binary mask"};
+//   static constexpr sg::Param<double>       kLevel{"level", 128.0, "threshold", sg::range(0, 255)};
+//   static constexpr sg::Param<std::string>  kMode{"mode", "binary", "kind", sg::one_of("binary|otsu")};
+//
+//   static sg::NodeSpec spec() {
+//     return sg::spec("example.threshold", sg::Kind::utility, "Binary threshold", kFrame, kMask, kLevel, kMode);
+//   }
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "skygraph/packet.hpp"
+
+namespace skygraph {
+
+enum class Kind { source, detector, tracker, redetector, predictor, controller, sink, utility };
+std::string_view to_string(Kind k);
+
+// ---- ports -----------------------------------------------------------------
+
+struct PortDecl {
+  const char* name;
+  TypeId type;
+  bool optional;
+  const char* doc;
+};
+
+struct InputDecl : PortDecl {};
+struct OutputDecl : PortDecl {};
+
+template <class T>
+struct Input : InputDecl {
+  using type = T;
+  constexpr Input(const char* n, const char* d = "") : InputDecl{{n, type_id<T>(), false, d}} {}
+};
+
+// Absent at a tick is normal for an optional input; the node still runs.
+template <class T>
+struct OptionalInput : InputDecl {
+  using type = T;
+  constexpr OptionalInput(const char* n, const char* d = "") : InputDecl{{n, type_id<T>(), true, d}} {}
+};
+
+template <class T>
+struct Output : OutputDecl {
+  using type = T;
+  constexpr Output(const char* n, const char* d = "") : OutputDecl{{n, type_id<T>(), true, d}} {}
+};
+
+// ---- parameters --------------------------------------------------------------
+
+enum class ParamType { boolean, integer, real, string };
+std::string_view to_string(ParamType t);
+
+using Value = std::variant<bool, std::int64_t, double, std::string>;
+std::string to_string(const Value& v);
+
+struct Limits {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  const char* choices = nullptr;  // "a|b|c" for string parameters
+};
+constexpr Limits range(double lo, double hi) { return {lo, hi, nullptr}; }
+constexpr Limits at_least(double lo) { return {lo, std::numeric_limits<double>::infinity(), nullptr}; }
+constexpr Limits one_of(const char* choices) {
+  return {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(), choices};
+}
+
+struct ParamDecl {
+  const char* name;
+  ParamType type;
+  bool b;
+  std::int64_t i;
+  double d;
+  const char* s;
+  const char* doc;
+  Limits limits;
+};
+
+template <class T>
+struct ParamTraits;
+template <>
+struct ParamTraits<bool> { static constexpr ParamType type = ParamType::boolean; };
+template <>
+struct ParamTraits<int> { static constexpr ParamType type = ParamType::integer; };
+template <>
+struct ParamTraits<std::int64_t> { static constexpr ParamType type = ParamType::integer; };
+template <>
+struct ParamTraits<double> { static constexpr ParamType type = ParamType::real; };
+template <>
+struct ParamTraits<std::string> { static constexpr ParamType type = ParamType::string; };
+
+template <class T>
+struct Param : ParamDecl {
+  using type = T;
+  using Default = std::conditional_t<std::is_same_v<T, std::string>, const char*, T>;
+  constexpr Param(const char* n, Default def, const char* doc, Limits lim = {})
+      : ParamDecl{n, ParamTraits<T>::type, false, 0, 0.0, "", doc, lim} {
+    if constexpr (std::is_same_v<T, bool>) b = def;
+    else if constexpr (std::is_same_v<T, std::string>) s = def;
+    else if constexpr (std::is_integral_v<T>) i = def;
+    else d = def;
+  }
+};
+
+// ---- the spec the engine reads without running the node ------------------------
+
+struct PortSpec {
+  std::string name;
+  TypeId type;
+  std::string type_name;
+  bool optional = false;
+  std::string doc;
+  const PortDecl* decl = nullptr;  // identity of the constant, for fast lookup
+};
+
+struct ParamSpec {
+  std::string name;
+  ParamType type = ParamType::real;
+  Value default_value;
+  std::optional<double> lo, hi;
+  std::vector<std::string> choices;
+  std::string doc;
+  const ParamDecl* decl = nullptr;
+
+  // nullopt when `v` is acceptable, else why not ("must be in [0, 255]").
+  std::optional<std::string> check(const Value& v) const;
+  std::string describe_limits() const;  // "[0, 255]", "one of a|b", ""
+};
+
+struct NodeSpec {
+  std::string type;  // family.name
+  Kind kind = Kind::utility;
+  std::string doc;
+  std::vector<PortSpec> inputs, outputs;
+  std::vector<ParamSpec> params;
+
+  const PortSpec* input(std::string_view n) const;
+  const PortSpec* output(std::string_view n) const;
+  const ParamSpec* param(std::string_view n) const;
+  int input_index(std::string_view n) const;
+  int output_index(std::string_view n) const;
+};
+
+namespace detail {
+PortSpec port_spec(const PortDecl& d);
+ParamSpec param_spec(const ParamDecl& d);
+inline void add(NodeSpec& s, const InputDecl& d) { s.inputs.push_back(port_spec(d)); }
+inline void add(NodeSpec& s, const OutputDecl& d) { s.outputs.push_back(port_spec(d)); }
+inline void add(NodeSpec& s, const ParamDecl& d) { s.params.push_back(param_spec(d)); }
+}  // namespace detail
+
+template <class... Decls>
+NodeSpec spec(std::string type, Kind kind, std::string doc, const Decls&... decls) {
+  NodeSpec s{std::move(type), kind, std::move(doc), {}, {}, {}};
+  (detail::add(s, decls), ...);
+  return s;
+}
+
+}  // namespace skygraph
