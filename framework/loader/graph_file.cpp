@@ -84,13 +84,14 @@ bool parse_source(const std::string& text, InputEntry& in) {
 void read_input(Reader& r, const std::string& port, const YAML::Node& key, const YAML::Node& v, InputEntry& in) {
   in.port = port;
   in.loc = r.at(key);
-  YAML::Node from = v;
+  // yaml-cpp nodes are references: rebind with reset(), never assign.
+  YAML::Node from;
+  if (!v.IsMap()) from.reset(v);
   if (v.IsMap()) {
-    from = YAML::Node();
     r.each(v, kInputKeys, "input '" + port + "'", [&](const std::string& k, const YAML::Node&, const YAML::Node& val) {
       std::string s;
       if (!r.scalar(val, "input '" + port + "' " + k, s)) return;
-      if (k == "from") from = val;
+      if (k == "from") from.reset(val);
       else if (k == "policy") {
         if (s != "fifo" && s != "latest") r.error(val, "policy of input '" + port + "' must be fifo or latest, got '" + s + "'");
         in.policy = s;

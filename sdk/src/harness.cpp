@@ -13,7 +13,7 @@ HarnessCore::HarnessCore(NodeSpec spec, std::unique_ptr<Node> node, std::string_
     throw Error("harness params for " + spec_.type + ": " + e.what());
   }
   // Accept either a bare params map or a node snippet with a params: key.
-  if (y.IsMap() && y["params"]) y = y["params"];
+  if (y.IsMap() && y["params"]) y.reset(YAML::Node(y["params"]));
   NodeAccess::set_params(*node_, detail::parse_params(spec_, y, "<harness params>"));
   if (run_.node_name.empty()) run_.node_name = spec_.type;
   pending_.resize(spec_.inputs.size());

@@ -11,7 +11,6 @@
 #include <thread>
 #include <vector>
 
-#include "registry/registry.hpp"
 
 namespace skygraph::testing {
 
@@ -101,11 +100,13 @@ class Faulty : public Node {
   }
 };
 
-inline void register_test_nodes(engine::Registry& r) {
-  r.add<Counter>("<test nodes>");
-  r.add<Add>("<test nodes>");
-  r.add<Collect>("<test nodes>");
-  r.add<Faulty>("<test nodes>");
+// Into an engine::Registry (a template so plugin builds need no engine headers).
+template <class Registry>
+void register_test_nodes(Registry& r) {
+  r.template add<Counter>("<test nodes>");
+  r.template add<Add>("<test nodes>");
+  r.template add<Collect>("<test nodes>");
+  r.template add<Faulty>("<test nodes>");
 }
 
 }  // namespace skygraph::testing

@@ -1,0 +1,159 @@
+#include "executor/executor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "engine/test_nodes.hpp"
+#include "loader/build.hpp"
+
+namespace skygraph::engine {
+namespace {
+
+using testing::Collect;
+
+class Sync : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::register_test_nodes(reg);
+    reg.scan_dir(SKYGRAPH_TEST_PLUGIN_DIR);
+  }
+  RunResult run_yaml(const std::string& yaml, RunOptions opt = {}) {
+    graph = build_graph(load_graph_text(yaml, "s.yaml"), reg);
+    return run_sync(graph, opt);
+  }
+  Registry reg;
+  Graph graph;
+};
+
+TEST_F(Sync, RunsInTopologicalOrderUntilEndOfStream) {
+  auto r = run_yaml(R"(nodes:
+  sink: { type: test.collect, inputs: { in: add.sum } }
+  add:  { type: test.add, inputs: { a: src.out }, params: { bias: 100 } }
+  src:  { type: test.counter, params: { count: 4 } }
+)");
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(r.ticks, 4);
+  EXPECT_EQ(Collect::get("sink"), (std::vector<double>{100, 101, 102, 103}));
+  EXPECT_EQ(r.stats[1].calls, 4);
+  EXPECT_EQ(Collect::closed()["sink"], 1);
+}
+
+TEST_F(Sync, BackEdgeDeliversThePreviousTick) {
+  // acc = src + acc@-1: a running sum; the first tick sees no previous packet.
+  auto r = run_yaml(R"(nodes:
+  src: { type: test.counter, params: { count: 5 } }
+  acc: { type: test.add, inputs: { a: src.out, b: acc.sum@-1 } }
+  sink: { type: test.collect, inputs: { in: acc.sum } }
+)");
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(Collect::get("sink"), (std::vector<double>{0, 1, 3, 6, 10}));
+}
+
+TEST_F(Sync, AbsentRequiredInputSkipsOptionalSeesAbsence) {
+  auto r = run_yaml(R"(nodes:
+  src: { type: test.counter, params: { count: 6, gap: 3 } }
+  add: { type: test.add, inputs: { a: src.out } }
+  direct: { type: test.collect, inputs: { in: src.out } }
+  after: { type: test.collect, inputs: { in: add.sum } }
+)");
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(Collect::get("direct"), (std::vector<double>{0, 1, -1, 3, 4, -1}));
+  EXPECT_EQ(Collect::get("after"), (std::vector<double>{0, 1, -1, 3, 4, -1}));
+  EXPECT_EQ(r.stats[1].skipped, 2);  // add skipped twice
+  EXPECT_EQ(r.stats[1].calls, 4);
+}
+
+TEST_F(Sync, MaxTicksAndInterrupt) {
+  auto r = run_yaml("nodes:\n  src: { type: test.counter, params: { count: 0 } }\n  c: { type: test.collect, inputs: { in: src.out } }\n",
+                    RunOptions{7, nullptr, false});
+  EXPECT_EQ(r.ticks, 7);
+  std::atomic<bool> stop{true};
+  auto r2 = run_yaml("nodes:\n  src: { type: test.counter, params: { count: 0 } }\n  c: { type: test.collect, inputs: { in: src.out } }\n",
+                     RunOptions{-1, &stop, false});
+  EXPECT_TRUE(r2.interrupted);
+  EXPECT_TRUE(r2.ok());
+  EXPECT_EQ(Collect::closed()["c"], 2);  // closed after both runs
+}
+
+TEST_F(Sync, ThrowInProcessStopsAndEveryNodeCloses) {
+  Collect::closed().clear();
+  auto r = run_yaml(R"(nodes:
+  src: { type: test.counter, params: { count: 100 } }
+  bad: { type: test.faulty, inputs: { in: src.out }, params: { throw_in: process, at: 3 } }
+  sink: { type: test.collect, inputs: { in: bad.out } }
+)");
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.error.find("node 'bad' (test.faulty) failed at tick 3: boom at tick 3"), std::string::npos) << r.error;
+  EXPECT_EQ(r.ticks, 3);
+  EXPECT_EQ(Collect::get("sink"), (std::vector<double>{0, 1, 2}));
+  EXPECT_EQ(Collect::closed()["sink"], 1);
+}
+
+TEST_F(Sync, ThrowInOpenClosesWhatWasOpened) {
+  Collect::closed().clear();
+  auto r = run_yaml(R"(nodes:
+  src: { type: test.counter }
+  sink: { type: test.collect, inputs: { in: src.out } }
+  bad: { type: test.faulty, inputs: { in: sink_feed.out } }
+  sink_feed: { type: test.faulty, inputs: { in: src.out }, params: { throw_in: open } }
+)");
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.error.find("node 'sink_feed' (test.faulty) failed in open: boom in open"), std::string::npos) << r.error;
+  EXPECT_EQ(r.ticks, 0);
+  EXPECT_EQ(Collect::closed()["sink"], 1);
+}
+
+TEST_F(Sync, ThrowInCloseIsReportedAfterTheRun) {
+  auto r = run_yaml(R"(nodes:
+  src: { type: test.counter, params: { count: 3 } }
+  bad: { type: test.faulty, inputs: { in: src.out }, params: { throw_in: close } }
+  sink: { type: test.collect, inputs: { in: bad.out } }
+)");
+  EXPECT_EQ(r.ticks, 3);
+  EXPECT_NE(r.error.find("failed in close: boom in close"), std::string::npos);
+  EXPECT_EQ(Collect::get("sink").size(), 3u);
+}
+
+TEST_F(Sync, WrongTypedPacketIsRefusedAtThePort) {
+  auto r = run_yaml(R"(nodes:
+  src: { type: test.counter, params: { count: 5 } }
+  bad: { type: test.faulty, inputs: { in: src.out }, params: { throw_in: wrong_type, at: 2 } }
+  sink: { type: test.collect, inputs: { in: bad.out } }
+)");
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.error.find("emitted a packet of type Frame on output 'out', which is declared Scalar"), std::string::npos) << r.error;
+  EXPECT_EQ(Collect::get("sink"), (std::vector<double>{0, 1}));
+}
+
+TEST_F(Sync, PluginExceptionsThroughARealLibrary) {
+  // test.faulty from libtest_faulty.so: its exception crosses the library boundary.
+  Registry only_lib;
+  only_lib.scan_dir(SKYGRAPH_TEST_PLUGIN_DIR);
+  testing::register_test_nodes(only_lib);  // counter/collect; faulty stays the library's
+  ASSERT_NE(only_lib.find("test.faulty")->lib, nullptr);
+  Graph g = build_graph(load_graph_text(R"(nodes:
+  src: { type: test.counter, params: { count: 5 } }
+  bad: { type: test.faulty, inputs: { in: src.out }, params: { throw_in: process, at: 1 } }
+)", "p.yaml"), only_lib);
+  auto r = run_sync(g);
+  EXPECT_NE(r.error.find("boom at tick 1"), std::string::npos);
+}
+
+TEST_F(Sync, StatsAndTraceAreRecorded) {
+  auto r = run_yaml("nodes:\n  src: { type: test.counter, params: { count: 20 } }\n  c: { type: test.collect, inputs: { in: src.out } }\n",
+                    RunOptions{-1, nullptr, true});
+  EXPECT_EQ(r.stats[0].calls, 21);  // the 21st call reports end of stream
+  EXPECT_EQ(r.stats[1].calls, 20);
+  EXPECT_EQ(r.trace.size(), 41u);
+  EXPECT_GE(r.stats[1].percentile_us(0.95), r.stats[1].percentile_us(0.5));
+  auto file = fs::temp_directory_path() / "skygraph_trace_test.json";
+  write_trace(r, file);
+  std::ifstream in(file);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(text.find("\"traceEvents\""), std::string::npos);
+  EXPECT_NE(text.find("\"ph\": \"X\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace skygraph::engine
