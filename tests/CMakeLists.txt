@@ -10,3 +10,14 @@ skygraph_add_plugin(test_wrong_abi plugins/wrong_abi_plugin.cpp LIBRARIES skygra
 target_compile_definitions(test_wrong_abi PRIVATE SKYGRAPH_ABI_VERSION=999)
 add_library(test_no_entry MODULE plugins/no_entry_plugin.cpp)
 set_target_properties(test_no_entry PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${test_plugin_dir})
+
+add_executable(cli_tests e2e/cli_test.cpp)
+target_link_libraries(cli_tests PRIVATE GTest::gtest_main)
+target_compile_definitions(cli_tests PRIVATE SKYGRAPH_BIN="$<TARGET_FILE:skygraph>"
+  SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SKYGRAPH_TEST_PLUGIN_DIR="${test_plugin_dir}")
+add_dependencies(cli_tests skygraph skygraph_util test_faulty test_wrong_abi test_no_entry test_duplicate)
+gtest_discover_tests(cli_tests PROPERTIES TIMEOUT 60)
+
+add_test(NAME install_and_out_of_tree_plugin
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/out_of_tree.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_and_out_of_tree_plugin PROPERTIES TIMEOUT 300)

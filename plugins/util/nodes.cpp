@@ -50,6 +50,7 @@ void TrackError::process(Context& ctx) {
   csv_ << gt.frame << ',' << truth->head.center.x << ',' << truth->head.center.y << ',';
   if (t && t->present) {
     const double e = cv::norm(t->head.center - truth->head.center);
+    ++found_;
     const bool hit = e <= truth->head.radius;  // the design's head-detection criterion
     hits_ += hit;
     sum_err_ += e;
@@ -65,7 +66,7 @@ void TrackError::close() {
   csv_.close();
   if (frames_ > 0)
     std::cerr << "track_error: " << hits_ << "/" << frames_ << " frames within the true radius (SR "
-              << double(hits_) / double(frames_) << "), mean error " << sum_err_ / double(std::max<std::int64_t>(hits_, 1))
+              << double(hits_) / double(frames_) << "), mean error " << sum_err_ / double(std::max<std::int64_t>(found_, 1))
               << " px, max " << max_err_ << " px -> " << path_ << "\n";
 }
 

@@ -1,0 +1,177 @@
+// The `skygraph` command as a user runs it: exit codes, messages, output files.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kBin = SKYGRAPH_BIN;
+const fs::path kSource = SKYGRAPH_SOURCE_DIR;
+const std::string kTestPlugins = SKYGRAPH_TEST_PLUGIN_DIR;
+
+struct Result {
+  int code;
+  std::string out;
+};
+
+Result sh(const std::string& cmd) {
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st), out};
+}
+
+Result skygraph(const std::string& args) { return sh(kBin + " " + args); }
+
+fs::path temp(const std::string& name) {
+  auto d = fs::temp_directory_path() / ("skygraph_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int lines(const std::string& s) { return int(std::count(s.begin(), s.end(), '\n')); }
+
+const std::string demo = (kSource / "graphs" / "demo.yaml").string();
+
+TEST(Cli, ValidateAcceptsTheDemo) {
+  auto r = skygraph("validate " + demo);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("ok (3 nodes, 3 edges, sync)"), std::string::npos) << r.out;
+}
+
+TEST(Cli, ValidationErrorsExitTwoWithLocation) {
+  auto d = temp("invalid");
+  std::ofstream(d / "g.yaml") << "nodes:\n  camera: { type: util.test_pattern }\n"
+                                 "  head: { type: util.dark_blob, inputs: { frame: camera.frames } }\n";
+  auto r = skygraph("validate " + (d / "g.yaml").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find((d / "g.yaml").string() + ":3:50: error: no output port 'frames' on camera (util.test_pattern); "
+                                                 "did you mean 'frame'?"),
+            std::string::npos)
+      << r.out;
+}
+
+TEST(Cli, RunWritesResolvedGraphStatsAndSinkOutput) {
+  auto d = temp("run");
+  auto trace = d / "trace.json";
+  auto r = skygraph("run " + demo + " --frames 20 --set camera.radius=18 --stats --trace " + trace.string() + " --out " +
+                    d.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("p95 us"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ran 20 ticks of demo"), std::string::npos) << r.out;
+  const auto resolved = read(d / "resolved_graph.yaml");
+  EXPECT_NE(resolved.find("radius: 18"), std::string::npos) << resolved;
+  EXPECT_EQ(lines(read(d / "track_error.csv")), 21);
+  EXPECT_NE(read(d / "stats.json").find("\"ticks\": 20"), std::string::npos);
+  EXPECT_NE(read(trace).find("\"traceEvents\""), std::string::npos);
+  // The resolved graph is itself a valid graph.
+  EXPECT_EQ(skygraph("validate " + (d / "resolved_graph.yaml").string()).code, 0);
+}
+
+TEST(Cli, SetTyposAreCaught) {
+  auto r = skygraph("run " + demo + " --set hed.threshold=3 --out " + temp("typo").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("--set hed.threshold=3: error: no node 'hed' in graph; did you mean 'head'?"), std::string::npos) << r.out;
+  auto r2 = skygraph("validate " + demo + " --set head.threshold=999");
+  EXPECT_EQ(r2.code, 2);
+  EXPECT_NE(r2.out.find("must be [0, 255], got 999"), std::string::npos) << r2.out;
+}
+
+TEST(Cli, NodeFailureExitsOneAndSinksKeepWhatTheyHad) {
+  auto d = temp("fail");
+  std::ofstream(d / "g.yaml") << "nodes:\n  camera: { type: util.test_pattern, params: { frames: 100 } }\n"
+                                 "  bad: { type: test.faulty, params: { throw_in: process, at: 10 } }\n"
+                                 "  score: { type: util.track_error, inputs: { truth: camera.truth } }\n";
+  auto r = sh("SKYGRAPH_PLUGIN_PATH=" + kTestPlugins + " " + kBin + " run " + (d / "g.yaml").string() + " --out " +
+              (d / "out").string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("error: node 'bad' (test.faulty) failed at tick 10: boom at tick 10"), std::string::npos) << r.out;
+  const auto csv = read(d / "out" / "track_error.csv");
+  EXPECT_EQ(lines(csv), 11);  // header + ticks 0..9, closed properly
+  EXPECT_EQ(csv.back(), '\n');
+}
+
+TEST(Cli, UnwritableOutFailsBeforeRunning) {
+  auto r = skygraph("run " + demo + " --out /proc/skygraph-cannot-write");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("cannot create output folder '/proc/skygraph-cannot-write'"), std::string::npos) << r.out;
+}
+
+TEST(Cli, InterruptStopsCleanlyAndFlushes) {
+  auto d = temp("sigint");
+  auto r = sh("timeout --preserve-status -s INT 1.5 " + kBin + " run " + demo + " --set camera.frames=0 --out " + d.string());
+  EXPECT_EQ(r.code, 130) << r.out;
+  EXPECT_NE(r.out.find("interrupted after"), std::string::npos) << r.out;
+  const auto csv = read(d / "track_error.csv");
+  EXPECT_GT(lines(csv), 2);
+  EXPECT_EQ(csv.back(), '\n');
+}
+
+TEST(Cli, PluginsListsTypesAndSkippedLibraries) {
+  auto r = sh("SKYGRAPH_PLUGIN_PATH=" + kTestPlugins + " " + kBin + " plugins");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("util.dark_blob"), std::string::npos);
+  EXPECT_NE(r.out.find("libskygraph_util.so"), std::string::npos);
+  EXPECT_NE(r.out.find("test.faulty"), std::string::npos);
+  EXPECT_NE(r.out.find("libtest_wrong_abi.so: built for SDK ABI 999"), std::string::npos) << r.out;
+}
+
+TEST(Cli, AGraphNeedingASkippedLibrarySaysWhy) {
+  auto d = temp("stale");
+  std::ofstream(d / "g.yaml") << "nodes:\n  s: { type: test.stale }\n";
+  auto r = sh("SKYGRAPH_PLUGIN_PATH=" + kTestPlugins + " " + kBin + " validate " + (d / "g.yaml").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("unknown node type 'test.stale'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("note: skipped plugin " + kTestPlugins + "/libtest_wrong_abi.so: built for SDK ABI 999"),
+            std::string::npos)
+      << r.out;
+}
+
+TEST(Cli, InspectShowsTheSpec) {
+  auto r = skygraph("inspect util.dark_blob");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("util.dark_blob — Largest dark blob"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("threshold       int     default 60        [0, 255]"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("frame           Frame         required"), std::string::npos) << r.out;
+  auto r2 = skygraph("inspect util.dark_blbo");
+  EXPECT_EQ(r2.code, 2);
+  EXPECT_NE(r2.out.find("did you mean 'util.dark_blob'?"), std::string::npos);
+  auto md = skygraph("inspect --markdown");
+  EXPECT_NE(md.out.find("### `util.test_pattern` (source)"), std::string::npos);
+}
+
+TEST(Cli, DotDrawsTheGraph) {
+  auto r = skygraph("dot " + demo);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("digraph \"demo\""), std::string::npos);
+  EXPECT_NE(r.out.find("\"camera\" -> \"head\" [label=\"frame → frame\\nFrame\"]"), std::string::npos) << r.out;
+}
+
+TEST(Cli, HelpAndBadFlags) {
+  EXPECT_EQ(skygraph("--help").code, 0);
+  EXPECT_EQ(skygraph("run --help").code, 0);
+  auto r = skygraph("run " + demo + " --frames lots");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(skygraph("frobnicate").code, 2);
+}
+
+}  // namespace
