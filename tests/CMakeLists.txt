@@ -19,5 +19,12 @@ add_dependencies(cli_tests skygraph skygraph_util test_faulty test_wrong_abi tes
 gtest_discover_tests(cli_tests PROPERTIES TIMEOUT 60)
 
 add_test(NAME install_and_out_of_tree_plugin
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/out_of_tree.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/out_of_tree.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${SKYGRAPH_SANITIZE}")
 set_tests_properties(install_and_out_of_tree_plugin PROPERTIES TIMEOUT 300)
+
+add_executable(engine_bench bench/engine_bench.cpp)
+target_link_libraries(engine_bench PRIVATE skygraph_engine benchmark::benchmark)
+target_compile_definitions(engine_bench PRIVATE SKYGRAPH_BUILD_PLUGIN_DIR="${SKYGRAPH_PLUGIN_DIR}")
+add_dependencies(engine_bench skygraph_util)
+# A smoke run keeps the benchmark building and working; the figures come from a full run.
+add_test(NAME engine_bench_smoke COMMAND engine_bench --benchmark_filter=SyncChain --benchmark_min_time=0.01)

@@ -2,7 +2,14 @@
 # Install skygraph, build sdk/examples/hello_plugin against the installed SDK,
 # drop it on SKYGRAPH_PLUGIN_PATH and run a graph that uses it.
 set -euo pipefail
-build=$1 src=$2
+build=$1 src=$2 sanitize=${3:-}
+flags=()
+case "$sanitize" in
+  address) flags=(-DCMAKE_CXX_FLAGS="-fsanitize=address,undefined" -DCMAKE_MODULE_LINKER_FLAGS="-fsanitize=address,undefined"
+                  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined") ;;
+  thread) flags=(-DCMAKE_CXX_FLAGS="-fsanitize=thread" -DCMAKE_MODULE_LINKER_FLAGS="-fsanitize=thread"
+                 -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread") ;;
+esac
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
@@ -11,7 +18,7 @@ for f in bin/skygraph lib/skygraph/libskygraph_util.so include/skygraph/skygraph
 done
 # Build against the installation only: no path into the source or build tree.
 cmake -S "$src/sdk/examples/hello_plugin" -B "$work/hello" -DCMAKE_PREFIX_PATH="$work/prefix" \
-  -DCMAKE_BUILD_TYPE=Release > "$work/configure.log" || { cat "$work/configure.log"; exit 1; }
+  -DCMAKE_BUILD_TYPE=Release "${flags[@]}" > "$work/configure.log" || { cat "$work/configure.log"; exit 1; }
 cmake --build "$work/hello" -j2 > "$work/build.log" || { cat "$work/build.log"; exit 1; }
 if [ -x "$work/hello/hello_test" ]; then "$work/hello/hello_test"; fi
 mkdir "$work/plugins"
