@@ -6,6 +6,7 @@
 #include <iostream>
 #include <sstream>
 
+#include <opencv2/core/utility.hpp>
 #include <skygraph/detail/yaml_params.hpp>
 
 #include "executor/executor.hpp"
@@ -78,6 +79,7 @@ int run(const RunArgs& a) {
     o << "# resolved from " << a.graph << " (after extends and --set)\n" << to_yaml(doc);
   }
 
+  cv::setNumThreads(a.cv_threads);
   g_interrupt = false;
   auto old = std::signal(SIGINT, on_sigint);
   auto old_term = std::signal(SIGTERM, on_sigint);

@@ -20,6 +20,7 @@ struct RunArgs {
   std::string trace;
   std::uint64_t seed = 0;
   bool quiet = false;
+  int cv_threads = 1;  // OpenCV's own pool: 1 keeps nodes from competing with the executor's threads
 };
 
 int run(const RunArgs& a);

@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   run->add_flag("--stats", ra.stats, "Print per-node calls, mean/p50/p95 time and rate at the end");
   run->add_option("--trace", ra.trace, "Write a Chrome trace JSON to this file");
   run->add_option("--seed", ra.seed, "Run seed (each node gets it mixed with its name)");
+  run->add_option("--cv-threads", ra.cv_threads, "OpenCV worker threads inside nodes (default 1: no gain measured from more)")
+      ->check(CLI::Range(0, 64));
   run->add_flag("-q,--quiet", ra.quiet, "No summary line");
 
   std::string graph, out, type;
