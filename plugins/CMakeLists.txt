@@ -1,2 +1,4 @@
 # One folder per family; each is one plugin library with its tests beside it.
 add_subdirectory(util)
+add_subdirectory(sim)
+add_subdirectory(io)

@@ -60,8 +60,16 @@ class Params {
 // Facts of the run a node may need: where to write, which seed to use.
 struct RunInfo {
   std::string node_name;
-  std::filesystem::path out_dir;  // empty: current directory
-  std::uint64_t seed = 0;         // run seed mixed with the node name
+  std::filesystem::path out_dir;    // empty: current directory
+  std::filesystem::path graph_dir;  // folder of the graph file (inputs may be relative to it)
+  std::uint64_t seed = 0;           // run seed mixed with the node name
+
+  // An input path: absolute as is; relative to the current directory if it exists
+  // there, else relative to the graph file's folder.
+  std::filesystem::path input_file(const std::filesystem::path& p) const {
+    if (p.is_absolute() || graph_dir.empty() || std::filesystem::exists(p)) return p;
+    return std::filesystem::exists(graph_dir / p) ? graph_dir / p : p;
+  }
 
   // Relative paths land in out_dir; absolute paths are kept.
   std::filesystem::path output_file(const std::filesystem::path& p) const {

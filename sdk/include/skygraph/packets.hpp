@@ -89,6 +89,9 @@ struct PersonTruth {
 struct GroundTruth {
   std::int64_t frame = 0;
   std::vector<PersonTruth> people;
+  // The drone's true pose (world metres, heading CCW from +x), when known.
+  double drone_x_m = 0, drone_y_m = 0, drone_z_m = 0, drone_yaw_deg = 0;
+  double time_s = 0;
 };
 
 }  // namespace skygraph

@@ -1,0 +1,118 @@
+#include "io_nodes.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+namespace skygraph::io {
+
+namespace fs = std::filesystem;
+
+void VideoSource::open(const RunInfo& run) {
+  const std::string p = param(kPath);
+  if (p.empty()) throw Error("param 'path' is empty: give a video file, an image folder or a camera index");
+  if (!p.empty() && std::all_of(p.begin(), p.end(), ::isdigit)) {
+    path_ = "camera " + p;
+    if (!cap_.open(std::stoi(p))) throw Error("cannot open camera " + p);
+  } else {
+    const fs::path f = run.input_file(p);
+    path_ = f.string();
+    if (fs::is_directory(f)) {
+      for (const auto& e : fs::directory_iterator(f)) {
+        auto ext = e.path().extension().string();
+        std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+        if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" || ext == ".tiff")
+          images_.push_back(e.path().string());
+      }
+      std::sort(images_.begin(), images_.end());
+      if (images_.empty()) throw Error("image folder '" + path_ + "' has no images (.png .jpg .bmp .tif)");
+    } else {
+      if (!fs::exists(f)) throw Error("video file '" + path_ + "' does not exist");
+      if (!cap_.open(path_)) throw Error("cannot open video '" + path_ + "' (not a format OpenCV/FFmpeg reads?)");
+      const double r = cap_.get(cv::CAP_PROP_FPS);
+      if (r > 0 && std::isfinite(r)) fps_ = r;
+    }
+  }
+  if (param(kFps) > 0) fps_ = param(kFps);
+}
+
+void VideoSource::process(Context& ctx) {
+  if (param(kFrames) > 0 && n_ >= param(kFrames)) return ctx.end_of_stream();
+  cv::Mat img;
+  while (true) {
+    if (!images_.empty()) {
+      if (size_t(n_ + bad_) >= images_.size()) return ctx.end_of_stream();
+      img = cv::imread(images_[size_t(n_ + bad_)], cv::IMREAD_COLOR);
+    } else if (!cap_.read(img)) {
+      return ctx.end_of_stream();
+    }
+    if (!img.empty()) break;
+    // A damaged frame is counted and skipped; the stream goes on.
+    ++bad_;
+    std::cerr << "warning: " << path_ << ": frame " << (n_ + bad_ - 1) << " could not be decoded; skipped (" << bad_
+              << " so far)\n";
+    if (images_.empty() && bad_ > 100) throw Error(path_ + ": more than 100 undecodable frames in a row");
+  }
+  ctx.emit(kFrame, Frame{img, n_, double(n_) / fps_});
+  ++n_;
+}
+
+void VideoWriter::open(const RunInfo& run) { path_ = run.output_file(param(kFile)).string(); }
+
+void VideoWriter::process(Context& ctx) {
+  const Frame& f = ctx.get(kFrame);
+  if (f.image.empty()) return;
+  if (!w_.isOpened()) {  // the size is known from the first frame
+    const auto c = param(kCodec);
+    if (!w_.open(path_, cv::VideoWriter::fourcc(c[0], c[1], c[2], c[3]), param(kFps), f.image.size(), f.image.channels() == 3))
+      throw Error("cannot write video '" + path_ + "' with codec " + c);
+  }
+  w_.write(f.image);
+}
+
+void VideoWriter::close() { w_.release(); }
+
+void TruthCsv::open(const RunInfo& run) {
+  const auto p = run.output_file(param(kFile));
+  people_.open(p);
+  if (!people_) throw Error("cannot write " + p.string());
+  people_ << "frame,person_id,is_target,visible,head_x,head_y,head_r,body_cx,body_cy,body_w,body_h,body_angle_deg,"
+             "direction_deg,moving\n";
+  if (!param(kDroneFile).empty()) {
+    const auto d = run.output_file(param(kDroneFile));
+    drone_.open(d);
+    if (!drone_) throw Error("cannot write " + d.string());
+    drone_ << "frame,time_s,x_m,y_m,z_m,yaw_deg\n";
+  }
+}
+
+void TruthCsv::process(Context& ctx) {
+  const GroundTruth& gt = ctx.get(kTruth);
+  char buf[512];
+  for (const auto& p : gt.people) {
+    // body_angle_deg: the shoulder line, counter-clockwise from +x with y up, in [0, 180).
+    const double ang = std::fmod(std::fmod(-double(p.body.angle), 180.0) + 180.0, 180.0);
+    std::snprintf(buf, sizeof buf, "%lld,%d,%d,%d,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%d\n",
+                  static_cast<long long>(gt.frame), p.person_id, int(p.is_target), int(p.visible), p.head.center.x,
+                  p.head.center.y, p.head.radius, p.body.center.x, p.body.center.y, p.body.size.width,
+                  p.body.size.height, ang, p.direction_deg, int(p.moving));
+    people_ << buf;
+  }
+  if (drone_.is_open()) {
+    std::snprintf(buf, sizeof buf, "%lld,%.4f,%.4f,%.4f,%.4f,%.2f\n", static_cast<long long>(gt.frame), gt.time_s,
+                  gt.drone_x_m, gt.drone_y_m, gt.drone_z_m, gt.drone_yaw_deg);
+    drone_ << buf;
+  }
+}
+
+void TruthCsv::close() {
+  people_.close();
+  drone_.close();
+}
+
+}  // namespace skygraph::io
+
+SKYGRAPH_PLUGIN(skygraph::io::VideoSource, skygraph::io::VideoWriter, skygraph::io::TruthCsv)

@@ -1,0 +1,70 @@
+#pragma once
+
+#include <skygraph/skygraph.hpp>
+
+#include <opencv2/videoio.hpp>
+
+#include <fstream>
+
+namespace skygraph::io {
+
+// Frames from a video file cv::VideoCapture opens, a folder of images (sorted by
+// name), or a camera index ("0").
+class VideoSource : public Node {
+ public:
+  static constexpr Output<Frame> kFrame{"frame", "decoded BGR frame"};
+  static constexpr Param<std::string> kPath{"path", "", "video file, image folder, or camera index"};
+  static constexpr Param<int> kFrames{"frames", 0, "stop after this many frames (0: to the end)", at_least(0)};
+  static constexpr Param<double> kFps{"fps", 0.0, "timestamps at this rate (0: the file's rate, else 30)", at_least(0)};
+  static NodeSpec spec() {
+    return skygraph::spec("io.video", Kind::source, "Video file, image folder or camera", kFrame, kPath, kFrames, kFps);
+  }
+  void open(const RunInfo& run) override;
+  void process(Context& ctx) override;
+
+ private:
+  cv::VideoCapture cap_;
+  std::vector<std::string> images_;
+  std::string path_;
+  double fps_ = 30;
+  std::int64_t n_ = 0, bad_ = 0;
+};
+
+// Writes frames to a video file (MJPG AVI by default; FFV1 for lossless).
+class VideoWriter : public Node {
+ public:
+  static constexpr Input<Frame> kFrame{"frame", "frames to write"};
+  static constexpr Param<std::string> kFile{"file", "video.avi", "output file (relative to --out)"};
+  static constexpr Param<std::string> kCodec{"codec", "MJPG", "FourCC", one_of("MJPG|FFV1|XVID|mp4v")};
+  static constexpr Param<double> kFps{"fps", 30.0, "frame rate written in the file", range(1, 240)};
+  static NodeSpec spec() {
+    return skygraph::spec("io.video_writer", Kind::sink, "Frames to a video file", kFrame, kFile, kCodec, kFps);
+  }
+  void open(const RunInfo& run) override;
+  void process(Context& ctx) override;
+  void close() override;
+
+ private:
+  cv::VideoWriter w_;
+  std::string path_;
+};
+
+// Ground truth as truth.csv (one row per person per frame) and the drone's true path.
+class TruthCsv : public Node {
+ public:
+  static constexpr Input<GroundTruth> kTruth{"truth", "ground truth of each frame"};
+  static constexpr Param<std::string> kFile{"file", "truth.csv", "people (relative to --out)"};
+  static constexpr Param<std::string> kDroneFile{"drone_file", "drone_truth.csv", "drone pose per frame (\"\": none)"};
+  static NodeSpec spec() {
+    return skygraph::spec("io.truth_csv", Kind::sink, "Ground truth to truth.csv in the design's columns", kTruth, kFile,
+                          kDroneFile);
+  }
+  void open(const RunInfo& run) override;
+  void process(Context& ctx) override;
+  void close() override;
+
+ private:
+  std::ofstream people_, drone_;
+};
+
+}  // namespace skygraph::io

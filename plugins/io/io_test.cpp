@@ -1,0 +1,111 @@
+#include <gtest/gtest.h>
+
+#include <skygraph/harness.hpp>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "io_nodes.hpp"
+
+namespace skygraph::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temp(const std::string& n) {
+  auto d = fs::temp_directory_path() / ("skygraph_io_" + n + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Video, WriteThenReadBackEveryFrame) {
+  const auto d = temp("rw");
+  RunInfo run;
+  run.out_dir = d;
+  {
+    Harness<VideoWriter> w("{ file: v.avi }", run);
+    for (int i = 0; i < 12; ++i) {
+      cv::Mat img(120, 160, CV_8UC3, cv::Scalar(i * 20, 100, 200 - i * 10));
+      w.push(VideoWriter::kFrame, Frame{img, i}).tick();
+    }
+  }
+  Harness<VideoSource> r("{ path: " + (d / "v.avi").string() + " }");
+  int n = 0;
+  while (!r.ended()) {
+    r.tick();
+    if (const Frame* f = r.last(VideoSource::kFrame)) {
+      EXPECT_EQ(f->index, n);
+      EXPECT_EQ(f->image.size(), cv::Size(160, 120));
+      EXPECT_NEAR(f->image.at<cv::Vec3b>(60, 80)[0], n * 20, 12);  // MJPG is lossy but close
+      ++n;
+    }
+  }
+  EXPECT_EQ(n, 12);
+}
+
+TEST(Video, ImageFolderInNameOrderSkippingDamagedFiles) {
+  const auto d = temp("folder");
+  for (int i = 0; i < 3; ++i) cv::imwrite((d / ("f" + std::to_string(i) + ".png")).string(), cv::Mat(8, 8, CV_8UC3, cv::Scalar(i)));
+  std::ofstream(d / "f1b.png") << "not a png";  // between f1 and f2
+  Harness<VideoSource> r("{ path: " + d.string() + " }");
+  std::vector<int> seen;
+  for (int i = 0; i < 6 && !r.ended(); ++i) {
+    r.tick();
+    if (const Frame* f = r.last(VideoSource::kFrame)) seen.push_back(f->image.at<cv::Vec3b>(0, 0)[0]);
+  }
+  EXPECT_EQ(seen, (std::vector<int>{0, 1, 2}));
+}
+
+TEST(Video, BadInputsNameTheFile) {
+  const auto d = temp("bad");
+  EXPECT_NE(error_of([&] { Harness<VideoSource>("{ path: " + (d / "nope.avi").string() + " }").tick(); })
+                .find("nope.avi' does not exist"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { Harness<VideoSource>("{ path: " + d.string() + " }").tick(); }).find("has no images"),
+            std::string::npos);
+  std::ofstream(d / "junk.avi") << "garbage";
+  EXPECT_NE(error_of([&] { Harness<VideoSource>("{ path: " + (d / "junk.avi").string() + " }").tick(); })
+                .find("cannot open video"),
+            std::string::npos);
+}
+
+TEST(TruthCsv, DesignColumns) {
+  const auto d = temp("truth");
+  RunInfo run;
+  run.out_dir = d;
+  {
+    Harness<TruthCsv> h("", run);
+    GroundTruth gt;
+    gt.frame = 4;
+    gt.drone_z_m = 3;
+    PersonTruth p{2, true, true, true, Circle{{100, 50}, 20, 1}, cv::RotatedRect({100, 60}, {90, 50}, -30), 45};
+    gt.people.push_back(p);
+    h.push(TruthCsv::kTruth, gt).tick();
+  }
+  std::ifstream in(d / "truth.csv");
+  std::string header, row;
+  std::getline(in, header);
+  std::getline(in, row);
+  EXPECT_EQ(header, "frame,person_id,is_target,visible,head_x,head_y,head_r,body_cx,body_cy,body_w,body_h,body_angle_deg,"
+                    "direction_deg,moving");
+  EXPECT_EQ(row, "4,2,1,1,100.00,50.00,20.00,100.00,60.00,90.00,50.00,30.00,45.00,1");
+  std::ifstream dr(d / "drone_truth.csv");
+  std::getline(dr, header);
+  std::getline(dr, row);
+  EXPECT_EQ(row, "4,0.0000,0.0000,0.0000,3.0000,0.00");
+}
+
+}  // namespace
+}  // namespace skygraph::io

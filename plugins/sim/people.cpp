@@ -1,0 +1,133 @@
+#include "people.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+
+namespace skygraph::sim {
+
+namespace {
+constexpr double kDeg = CV_PI / 180;
+constexpr double kTurnTime = 0.3;  // a sudden turn takes this long
+}  // namespace
+
+Walker::Walker(const PersonSpec& spec) : spec_(spec), pos_(spec.start), heading_deg_(spec.heading_deg), base_heading_deg_(spec.heading_deg) {
+  // A `turn:` becomes a short segment turning at speed; `for:` after it walks on.
+  double last_speed = 0;
+  for (const auto& s : spec.path) {
+    if (s.turn != 0) {
+      PathSegment t;
+      t.duration_s = kTurnTime;
+      t.speed = s.duration_s > 0 ? s.speed : last_speed;
+      t.turn_rate = s.turn / kTurnTime;
+      segs_.push_back(t);
+    }
+    if (s.duration_s > 0) {
+      PathSegment w = s;
+      w.turn = 0;
+      segs_.push_back(w);
+      last_speed = s.speed;
+    }
+  }
+  if (!segs_.empty() && spec.start_s <= 0) speed_ = segs_.front().speed;  // already walking at t = 0
+}
+
+void Walker::step(double dt) {
+  t_ += dt;
+  if (!present()) return;
+  double left = dt;
+  while (left > 1e-12) {
+    if (seg_ >= segs_.size()) {  // path done: stand still
+      speed_ = 0;
+      break;
+    }
+    const PathSegment& s = segs_[seg_];
+    const double d = std::min(left, s.duration_s - seg_t_);
+    base_heading_deg_ += s.turn_rate * d;
+    seg_t_ += d;
+    double zig = 0;
+    if (s.zigzag > 0) {  // triangle wave: straight legs, sharp corners
+      const double p = std::fmod(seg_t_ / s.period, 1.0);
+      zig = s.zigzag * (p < 0.5 ? (4 * p - 1) : (3 - 4 * p));
+    }
+    heading_deg_ = base_heading_deg_ + zig;
+    speed_ = s.speed;
+    pos_ += cv::Point2d(std::cos(heading_deg_ * kDeg), std::sin(heading_deg_ * kDeg)) * (speed_ * d);
+    phase_ += 2 * CV_PI * speed_ * d / Figure::kStride;
+    left -= d;
+    if (seg_t_ >= s.duration_s - 1e-12) {
+      ++seg_;
+      seg_t_ = 0;
+    }
+  }
+  heading_deg_ = std::fmod(std::fmod(heading_deg_, 360) + 360, 360);
+}
+
+cv::Point2d Walker::head_position() const {
+  const double h = heading_deg_ * kDeg;
+  return pos_ + cv::Point2d(std::cos(h), std::sin(h)) * Figure::kHeadForward;
+}
+
+namespace {
+
+constexpr int kShift = 4;
+
+struct Painter {
+  cv::Mat& img;
+  const cv::Matx23d& A;
+  cv::Point2d c;     // body centre
+  cv::Point2d f, l;  // forward / left unit vectors (world)
+
+  cv::Point img_px(cv::Point2d w) const {
+    return {cvRound((A(0, 0) * w.x + A(0, 1) * w.y + A(0, 2)) * (1 << kShift)),
+            cvRound((A(1, 0) * w.x + A(1, 1) * w.y + A(1, 2)) * (1 << kShift))};
+  }
+  cv::Point2d body(double fwd, double left) const { return c + f * fwd + l * left; }
+  // An ellipse in the body frame (axes along forward / left), drawn exactly through A.
+  void ellipse(cv::Point2d centre, double half_fwd, double half_left, double rot_deg, const cv::Scalar& col) const {
+    std::vector<cv::Point> poly;
+    const double r = rot_deg * kDeg;
+    const cv::Point2d ff = f * std::cos(r) + l * std::sin(r), ll = l * std::cos(r) - f * std::sin(r);
+    for (int k = 0; k < 32; ++k) {
+      const double a = k * 2 * CV_PI / 32;
+      poly.push_back(img_px(centre + ff * (half_fwd * std::cos(a)) + ll * (half_left * std::sin(a))));
+    }
+    cv::fillConvexPoly(img, poly, col, cv::LINE_AA, kShift);
+  }
+};
+
+}  // namespace
+
+void draw_walker(cv::Mat& img, const Walker& w, const cv::Matx23d& A) {
+  if (!w.present()) return;
+  const double h = w.heading_deg() * kDeg;
+  Painter p{img, A, w.position(), {std::cos(h), std::sin(h)}, {-std::sin(h), std::cos(h)}};
+  const double swing = w.speed() > 0.05 ? std::sin(w.gait_phase()) : 0;
+  const cv::Scalar shoe(32, 30, 34), skin(135, 165, 215);
+  const cv::Scalar& clothes = w.spec().clothes;
+  const cv::Scalar sleeve = clothes * 0.85;
+  // Feet step out from under the body, opposite to the arms.
+  p.ellipse(p.body(0.22 * swing, 0.09), 0.13, 0.05, 0, shoe);
+  p.ellipse(p.body(-0.22 * swing, -0.09), 0.13, 0.05, 0, shoe);
+  // Arms swing forward and back at the shoulders' ends; hands show skin.
+  for (int side : {1, -1}) {
+    const double s = side * swing;
+    p.ellipse(p.body(0.16 * s, side * (Figure::kShoulderHalf - 0.01)), 0.16, 0.055, 0, sleeve);
+    p.ellipse(p.body(0.30 * s, side * (Figure::kShoulderHalf - 0.02)), 0.05, 0.04, 0, skin);
+  }
+  // Torso in the clothes colour, a darker rim so it stands out from the floor.
+  p.ellipse(p.body(0, 0), Figure::kTorsoHalf + 0.012, Figure::kShoulderHalf + 0.012, 0, clothes * 0.6);
+  p.ellipse(p.body(0, 0), Figure::kTorsoHalf, Figure::kShoulderHalf, 0, clothes);
+  // Head slightly ahead of the shoulder line: dark hair, or a cap with a brim.
+  const double r = w.spec().head_radius_m;
+  const cv::Point2d head = p.body(Figure::kHeadForward, 0);
+  if (w.spec().cap) {
+    p.ellipse(p.body(Figure::kHeadForward + r * 0.75, 0), r * 0.55, r * 0.8, 0, *w.spec().cap * 0.85);  // brim
+    p.ellipse(head, r, r, 0, *w.spec().cap);
+  } else {
+    p.ellipse(head, r, r, 0, cv::Scalar(24, 22, 26));
+    p.ellipse(head + p.f * (-0.25 * r) + p.l * (0.2 * r), r * 0.35, r * 0.25, 30, cv::Scalar(45, 42, 46));  // sheen
+  }
+}
+
+}  // namespace skygraph::sim

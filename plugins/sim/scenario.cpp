@@ -1,0 +1,164 @@
+#include "scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <skygraph/detail/yaml_params.hpp>
+#include <skygraph/node.hpp>
+
+#include <fstream>
+#include <sstream>
+
+namespace skygraph::sim {
+
+namespace {
+
+struct Reader {
+  std::string file;
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& msg) const {
+    auto m = n.Mark();
+    throw Error(file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": " + key + ": " + msg);
+  }
+  void only(const YAML::Node& map, const std::vector<std::string>& keys, const std::string& what) const {
+    if (!map.IsMap()) fail(map, what, "must be a map");
+    for (const auto& kv : map) {
+      const auto k = kv.first.as<std::string>();
+      if (std::find(keys.begin(), keys.end(), k) == keys.end())
+        fail(kv.first, what, "unknown key '" + k + "'" + detail::did_you_mean(k, keys));
+    }
+  }
+  double num(const YAML::Node& n, const std::string& key, double lo, double hi) const {
+    double v;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(n, key, "expects a number");
+    }
+    if (!(v >= lo && v <= hi)) {
+      std::ostringstream os;
+      os << "must be in [" << lo << ", " << hi << "], got " << v;
+      fail(n, key, os.str());
+    }
+    return v;
+  }
+  cv::Point2d point(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsSequence() || n.size() != 2) fail(n, key, "expects [x, y] in metres");
+    return {num(n[0], key, -1e4, 1e4), num(n[1], key, -1e4, 1e4)};
+  }
+  cv::Scalar colour(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsSequence() || n.size() != 3) fail(n, key, "expects [b, g, r] in 0..255");
+    return {num(n[0], key, 0, 255), num(n[1], key, 0, 255), num(n[2], key, 0, 255)};
+  }
+};
+
+PersonSpec person(const Reader& r, const YAML::Node& n, int index) {
+  const std::string where = "people[" + std::to_string(index) + "]";
+  r.only(n, {"id", "target", "start", "heading", "clothes", "cap", "head_radius", "enter_at", "path"}, where);
+  PersonSpec p;
+  p.id = n["id"] ? int(r.num(n["id"], where + ".id", 0, 1e6)) : index + 1;
+  if (n["target"]) p.target = n["target"].as<bool>();
+  if (!n["start"]) r.fail(n, where, "needs start: [x, y]");
+  p.start = r.point(n["start"], where + ".start");
+  if (n["heading"]) p.heading_deg = r.num(n["heading"], where + ".heading", -720, 720);
+  if (n["clothes"]) p.clothes = r.colour(n["clothes"], where + ".clothes");
+  if (n["cap"]) p.cap = r.colour(n["cap"], where + ".cap");
+  if (n["head_radius"]) p.head_radius_m = r.num(n["head_radius"], where + ".head_radius", 0.05, 0.2);
+  if (n["enter_at"]) p.start_s = r.num(n["enter_at"], where + ".enter_at", 0, 1e5);
+  if (n["path"]) {
+    if (!n["path"].IsSequence()) r.fail(n["path"], where + ".path", "must be a list of segments");
+    int i = 0;
+    for (const auto& s : n["path"]) {
+      const std::string sw = where + ".path[" + std::to_string(i++) + "]";
+      r.only(s, {"for", "speed", "turn_rate", "turn", "zigzag", "period"}, sw);
+      PathSegment seg;
+      if (s["for"]) seg.duration_s = r.num(s["for"], sw + ".for", 0, 1e5);
+      if (s["speed"]) seg.speed = r.num(s["speed"], sw + ".speed", 0, 4);
+      if (s["turn_rate"]) seg.turn_rate = r.num(s["turn_rate"], sw + ".turn_rate", -360, 360);
+      if (s["turn"]) seg.turn = r.num(s["turn"], sw + ".turn", -360, 360);
+      if (s["zigzag"]) seg.zigzag = r.num(s["zigzag"], sw + ".zigzag", 0, 80);
+      if (s["period"]) seg.period = r.num(s["period"], sw + ".period", 0.2, 60);
+      if (!s["for"] && !s["turn"]) r.fail(s, sw, "needs for: seconds (or turn: degrees)");
+      p.path.push_back(seg);
+    }
+  }
+  return p;
+}
+
+}  // namespace
+
+std::string to_string(Ground g) {
+  switch (g) {
+    case Ground::simple: return "simple";
+    case Ground::cluttered: return "cluttered";
+    case Ground::outdoors: return "outdoors";
+  }
+  return "?";
+}
+
+Scenario parse_scenario(const std::string& text, const std::string& name) {
+  Reader r{name};
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw Error(name + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                ": malformed YAML: " + e.msg);
+  }
+  if (!root.IsMap()) throw Error(name + ":1:1: a scenario must be a YAML map");
+  r.only(root, {"scenario", "description", "seed", "ground", "altitude", "frames", "fps", "camera", "wind",
+                "exposure_drift", "noise", "drone", "goal", "people"},
+         "scenario");
+  Scenario s;
+  s.name = root["scenario"] ? root["scenario"].as<std::string>() : std::filesystem::path(name).stem().string();
+  if (root["seed"]) s.seed = std::uint64_t(r.num(root["seed"], "seed", 0, 4e9));
+  if (root["ground"]) {
+    const auto g = root["ground"].as<std::string>();
+    if (g == "simple") s.ground = Ground::simple;
+    else if (g == "cluttered") s.ground = Ground::cluttered;
+    else if (g == "outdoors") s.ground = Ground::outdoors;
+    else r.fail(root["ground"], "ground", "must be simple, cluttered or outdoors, got '" + g + "'" +
+                                              detail::did_you_mean(g, {"simple", "cluttered", "outdoors"}));
+  }
+  if (root["altitude"]) s.altitude_m = r.num(root["altitude"], "altitude", 0.5, 20);
+  if (root["frames"]) s.frames = int(r.num(root["frames"], "frames", 1, 1e7));
+  if (root["fps"]) s.fps = r.num(root["fps"], "fps", 1, 240);
+  if (auto c = root["camera"]) {
+    r.only(c, {"width", "height"}, "camera");
+    if (c["width"]) s.width = int(r.num(c["width"], "camera.width", 32, 4096));
+    if (c["height"]) s.height = int(r.num(c["height"], "camera.height", 32, 4096));
+  }
+  if (auto w = root["wind"]) {
+    r.only(w, {"mean", "gust", "shake"}, "wind");
+    if (w["mean"]) s.wind.mean = r.point(w["mean"], "wind.mean");
+    if (w["gust"]) s.wind.gust = r.num(w["gust"], "wind.gust", 0, 10);
+    if (w["shake"]) s.wind.shake = r.num(w["shake"], "wind.shake", 0, 10);
+  }
+  if (root["exposure_drift"]) s.exposure_drift = r.num(root["exposure_drift"], "exposure_drift", 0, 0.5);
+  if (root["noise"]) s.noise = r.num(root["noise"], "noise", 0, 40);
+  if (auto d = root["drone"]) {
+    r.only(d, {"start", "yaw"}, "drone");
+    if (d["start"]) s.drone_start = r.point(d["start"], "drone.start");
+    if (d["yaw"]) s.drone_yaw_deg = r.num(d["yaw"], "drone.yaw", -720, 720);
+  }
+  if (root["goal"]) s.goal = r.point(root["goal"], "goal");
+  if (!root["people"] || !root["people"].IsSequence()) r.fail(root, "people", "needs a list of people");
+  int i = 0, targets = 0;
+  for (const auto& p : root["people"]) {
+    s.people.push_back(person(r, p, i++));
+    targets += s.people.back().target;
+  }
+  if (targets > 1) r.fail(root["people"], "people", "at most one person can be target: true");
+  if (targets == 0 && !s.people.empty()) s.people.front().target = true;
+  return s;
+}
+
+Scenario load_scenario(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw Error("cannot open scenario file '" + file.string() + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  Scenario s = parse_scenario(ss.str(), file.string());
+  s.file = file;
+  return s;
+}
+
+}  // namespace skygraph::sim

@@ -1,0 +1,257 @@
+// The simulated world against what it promises: truth on the rendered pixels,
+// calibration, drone dynamics, determinism, scenario errors.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <skygraph/harness.hpp>
+
+#include <filesystem>
+
+#include "nodes.hpp"
+#include "world.hpp"
+
+namespace skygraph::sim {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kScenarios = fs::path(SKYGRAPH_SOURCE_DIR) / "graphs" / "scenarios";
+const fs::path kOut = SKYGRAPH_TEST_OUT;
+
+Scenario one_person(Ground g, double alt = 3.0) {
+  return parse_scenario("seed: 5\nground: " + to_string(g) + "\naltitude: " + std::to_string(alt) +
+                            "\nnoise: 0\npeople:\n  - { target: true, start: [0, 0], heading: 30, clothes: [40, 60, 200],"
+                            " path: [ { for: 20, speed: 1.2 } ] }\n",
+                        "inline.yaml");
+}
+
+TEST(Camera, OneMetreAtThreeMetresSpansTheStudysPixels) {
+  const CameraModel c = CameraModel::study(640, 480);
+  const cv::Matx23d A = c.img_from_world({0, 0}, 90, 3.0);
+  // 2.91 m across the width and 2.1 m down the height at 3 m: 1 m = 219.9 px across, 228.6 px down.
+  auto px = [&](double x, double y) { return cv::Point2d(A(0, 0) * x + A(0, 1) * y + A(0, 2), A(1, 0) * x + A(1, 1) * y + A(1, 2)); };
+  EXPECT_NEAR(cv::norm(px(0.5, 0) - px(-0.5, 0)), 640 / 2.91, 0.01);
+  EXPECT_NEAR(cv::norm(px(0, 0.5) - px(0, -0.5)), 480 / 2.1, 0.01);
+  EXPECT_NEAR(px(0, 0).x, 320, 1e-9);
+  EXPECT_LT(px(0, 1).y, 240);  // forward (yaw 90 = +y) is up in the image
+  // The head radius in pixels follows from the altitude.
+  World w(one_person(Ground::simple));
+  EXPECT_NEAR(w.head_radius_px(0.1), 0.1 * 0.5 * (c.fx + c.fy) / 3.0, 1e-9);
+  EXPECT_NEAR(w.head_radius_px(0.1), 22.4, 0.1);  // the design's "~20 px" head at 3 m
+}
+
+TEST(Camera, MarkerOnTheFloorSpansTheExpectedPixels) {
+  // A 1 m marker on the floor, painted through the world's own view transform.
+  Scenario s = parse_scenario("ground: simple\naltitude: 3\nnoise: 0\npeople: []\n", "m.yaml");
+  World w(s);
+  cv::Mat img = w.render();
+  const cv::Matx23d A = w.view();
+  auto px = [&](double x, double y) { return cv::Point(cvRound(A(0, 0) * x + A(0, 1) * y + A(0, 2)), cvRound(A(1, 0) * x + A(1, 1) * y + A(1, 2))); };
+  cv::line(img, px(-0.5, 0), px(0.5, 0), cv::Scalar(0, 0, 0), 1);
+  cv::Mat mask;
+  cv::inRange(img, cv::Scalar(0, 0, 0), cv::Scalar(10, 10, 10), mask);
+  const cv::Rect box = cv::boundingRect(mask);
+  EXPECT_NEAR(box.width, 640 / 2.91, 2);  // 220 px
+}
+
+TEST(World, TruthHeadLandsOnTheRenderedHead) {
+  for (Ground g : {Ground::simple, Ground::cluttered, Ground::outdoors}) {
+    World w(one_person(g));
+    for (int i = 0; i < 60; ++i) {
+      if (i) w.step();
+      const cv::Mat img = w.render();
+      const GroundTruth t = w.truth();
+      ASSERT_EQ(t.people.size(), 1u);
+      const auto& p = t.people[0];
+      if (!p.visible) continue;
+      const cv::Vec3b c = img.at<cv::Vec3b>(cvRound(p.head.center.y), cvRound(p.head.center.x));
+      EXPECT_LT(int(c[0]) + c[1] + c[2], 3 * 60) << to_string(g) << " frame " << i;  // dark hair under the truth
+      // The truth body centre sits on the clothes colour (red-dominant here).
+      // Along the shoulder line, 35 % of the way out: on the shirt.
+      const float a = p.body.angle * float(CV_PI / 180);
+      const cv::Point2f b = p.body.center + cv::Point2f(std::cos(a), std::sin(a)) * (0.35f * p.body.size.width);
+      const cv::Vec3b cl = img.at<cv::Vec3b>(cvRound(b.y), cvRound(b.x));
+      EXPECT_GT(int(cl[2]), int(cl[0]) + 60) << to_string(g) << " frame " << i;
+    }
+  }
+}
+
+TEST(World, DirectionMatchesMotionInTheImage) {
+  World w(one_person(Ground::simple));
+  w.set_pilot(Pilot::hover);  // camera still, so image motion is the person's
+  GroundTruth prev = w.truth();
+  for (int i = 0; i < 30; ++i) {
+    w.step();
+    w.render();
+    const GroundTruth t = w.truth();
+    const cv::Point2f d = t.people[0].head.center - prev.people[0].head.center;
+    const double motion = std::fmod(std::atan2(-d.y, d.x) * 180 / CV_PI + 360, 360);
+    EXPECT_NEAR(motion, t.people[0].direction_deg, 1.0);
+    EXPECT_TRUE(t.people[0].moving);
+    prev = t;
+  }
+  // Heading 30 in the world, drone facing +y: 30 deg in the image, stretched by the
+  // study's non-square pixels (fx 659.8, fy 685.7): atan2(fy sin 30, fx cos 30) = 30.97.
+  const CameraModel c = CameraModel::study(640, 480);
+  const double expected = std::atan2(c.fy * 0.5, c.fx * std::sqrt(3.0) / 2) * 180 / CV_PI;
+  EXPECT_NEAR(prev.people[0].direction_deg, expected, 0.05);
+}
+
+TEST(World, APersonOutsideTheViewIsInvisible) {
+  Scenario s = parse_scenario("ground: simple\nnoise: 0\ndrone: { start: [0, 0] }\npeople:\n"
+                              "  - { target: true, start: [0, 0], path: [ { for: 10, speed: 1.5 } ] }\n"
+                              "  - { start: [6, 0], clothes: [200, 60, 60] }\n", "v.yaml");
+  World w(s);
+  w.set_pilot(Pilot::hover);
+  GroundTruth t = w.truth();
+  EXPECT_TRUE(t.people[0].visible);
+  EXPECT_FALSE(t.people[1].visible);  // 6 m away: outside a 2.9 m view
+  for (int i = 0; i < 60; ++i) w.step();  // 2 s at 1.5 m/s: 3 m, out of view
+  t = w.truth();
+  EXPECT_FALSE(t.people[0].visible);
+}
+
+TEST(World, SameSeedSameFramesOtherSeedOtherFrames) {
+  auto run = [](std::uint64_t seed) {
+    World w(load_scenario(kScenarios / "simple_3m_one.yaml"), seed);
+    cv::Mat last;
+    for (int i = 0; i < 20; ++i) {
+      if (i) w.step();
+      last = w.render();
+    }
+    return last;
+  };
+  const cv::Mat a = run(3), b = run(3), c = run(4);
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0);
+  EXPECT_GT(cv::norm(a, c, cv::NORM_L1), 0);
+}
+
+TEST(Drone, FullForwardReachesTopSpeedWithTheLag) {
+  Wind calm;
+  DroneModel d(DronePose{{0, 0}, 3, 90, {}, 0, 0, 0, 0, true}, calm, 1);
+  Command full;
+  full.pitch = -1;  // nose down: forward
+  d.command(full);
+  const double dt = 1.0 / 30;
+  double t = 0, v_tau = -1;
+  while (t < 3) {
+    d.step(dt);
+    t += dt;
+    if (v_tau < 0 && t >= d.limits().tau - 1e-9) v_tau = d.pose().v.y;
+  }
+  EXPECT_NEAR(d.pose().v.y, 5.0, 0.01);            // 18 km/h, along the heading (+y)
+  EXPECT_NEAR(v_tau / 5.0, 1 - std::exp(-1.0), 0.05);  // first-order lag: 63 % after tau
+  EXPECT_NEAR(d.pose().v.x, 0, 1e-9);
+  EXPECT_LT(d.pose().pitch_deg, 0.5);
+}
+
+TEST(Drone, CommandsAreClampedAndTheMinimumSpeedsHold) {
+  Wind calm;
+  DroneModel d(DronePose{{0, 0}, 3, 90, {}, 0, 0, 0, 0, true}, calm, 1);
+  Command wild;
+  wild.roll = 7.0f;
+  wild.gaz = -std::numeric_limits<float>::infinity();
+  wild.yaw = std::numeric_limits<float>::quiet_NaN();
+  d.command(wild);
+  for (int i = 0; i < 120; ++i) d.step(1.0 / 30);
+  EXPECT_NEAR(d.pose().v.x, 5.0, 0.01);  // roll +7 clamps to +1: full speed to the right (+x)
+  EXPECT_NEAR(d.pose().yaw_rate, 0, 1e-9);  // NaN yaw: ignored
+  EXPECT_NEAR(DroneModel::axis_speed(0.05, 0.735, 5, 0.02), 0.735 + (5 - 0.735) * 0.03 / 0.98, 1e-9);
+  EXPECT_EQ(DroneModel::axis_speed(0.01, 0.735, 5, 0.02), 0);
+  EXPECT_NEAR(DroneModel::axis_speed(-0.021, 0.1017, 1, 0.02), -0.1017, 0.001);
+}
+
+TEST(Drone, LandsAndTakesOff) {
+  Wind calm;
+  DroneModel d(DronePose{{0, 0}, 1.2, 90, {}, 0, 0, 0, 0, true}, calm, 1);
+  Command land;
+  land.action = Command::Action::land;
+  d.command(land);
+  for (int i = 0; i < 150 && d.pose().flying; ++i) d.step(1.0 / 30);
+  EXPECT_FALSE(d.pose().flying);
+  EXPECT_EQ(d.pose().z, 0);
+  Command up;
+  up.action = Command::Action::takeoff;
+  d.command(up);
+  Command climb;
+  climb.gaz = 1;
+  d.command(climb);
+  for (int i = 0; i < 60; ++i) d.step(1.0 / 30);
+  EXPECT_TRUE(d.pose().flying);
+  EXPECT_GT(d.pose().z, 1.0);
+}
+
+TEST(Drone, WindPushesAndShakes) {
+  Wind w{{1.0, 0}, 0.5, 1.0};
+  DroneModel d(DronePose{{0, 0}, 3, 90, {}, 0, 0, 0, 0, true}, w, 9);
+  for (int i = 0; i < 300; ++i) d.step(1.0 / 30);
+  EXPECT_GT(d.pose().xy.x, 1.0);  // drifted downwind while hovering
+  EXPECT_GT(std::abs(d.shake_deg().x) + std::abs(d.shake_deg().y), 0.0);
+}
+
+TEST(Scenario, ErrorsNameFileLineAndKey) {
+  auto err = [](const std::string& text) {
+    try {
+      parse_scenario(text, "bad.yaml");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(err("ground: grass\npeople: []\n"),
+            "bad.yaml:1:9: ground: must be simple, cluttered or outdoors, got 'grass'");
+  EXPECT_NE(err("altitude: 50\npeople: []\n").find("bad.yaml:1:11: altitude: must be in [0.5, 20], got 50"), std::string::npos);
+  EXPECT_NE(err("people:\n  - { start: [0, 0], clothe: [1, 2, 3] }\n").find("unknown key 'clothe'; did you mean 'clothes'?"),
+            std::string::npos);
+  EXPECT_NE(err("people:\n  - { start: [0] }\n").find("people[0].start: expects [x, y] in metres"), std::string::npos);
+  EXPECT_NE(err("people: [ { start: [0, 0], path: [ { speed: 1 } ] } ]\n").find("needs for: seconds"), std::string::npos);
+  EXPECT_NE(err("nodes: {").find("malformed YAML"), std::string::npos);
+}
+
+TEST(Scenario, EveryShippedScenarioLoads) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(kScenarios)) {
+    if (e.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(load_scenario(e.path())) << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 1);
+}
+
+TEST(Nodes, CameraAndDroneShareAWorld) {
+  Harness<AerialCamera> cam("{ scenario: " + (kScenarios / "simple_3m_one.yaml").string() + ", world: t1, frames: 40 }");
+  Harness<SimDrone> drone("{ world: t1 }");
+  Command climb;
+  climb.gaz = 1;
+  double z0 = -1;
+  for (int i = 0; i < 40; ++i) {
+    cam.tick();
+    if (i == 0) z0 = cam.last(AerialCamera::kState)->altitude_m;
+    drone.push(SimDrone::kCommand, climb).tick();
+  }
+  EXPECT_GT(cam.last(AerialCamera::kState)->altitude_m, z0 + 0.5);  // the commands flew it
+  EXPECT_EQ(cam.last(AerialCamera::kFrame)->image.size(), cv::Size(640, 480));
+  cam.tick();
+  EXPECT_TRUE(cam.ended());
+}
+
+TEST(Screens, OneFramePerGround) {
+  // Written for a person to look at: build/test-output/sim_<ground>.png
+  fs::create_directories(kOut);
+  for (Ground g : {Ground::simple, Ground::cluttered, Ground::outdoors}) {
+    Scenario s = parse_scenario("seed: 3\nground: " + to_string(g) + "\npeople:\n"
+                                "  - { target: true, start: [0, 0], heading: 20, clothes: [40, 60, 200], path: [ { for: 9, speed: 1.2 } ] }\n"
+                                "  - { start: [0.9, 0.6], heading: 200, clothes: [40, 60, 200], path: [ { for: 9, speed: 1.0 } ] }\n"
+                                "  - { start: [-0.9, -0.5], heading: 100, clothes: [160, 120, 40], cap: [40, 200, 230], path: [ { for: 9, speed: 0.8 } ] }\n",
+                                "screens.yaml");
+    World w(s);
+    w.set_pilot(Pilot::hover);
+    for (int i = 0; i < 10; ++i) w.step();
+    const cv::Mat img = w.render();
+    ASSERT_TRUE(cv::imwrite((kOut / ("sim_" + to_string(g) + ".png")).string(), img));
+  }
+}
+
+}  // namespace
+}  // namespace skygraph::sim

@@ -1,0 +1,208 @@
+#include "world.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <map>
+
+namespace skygraph::sim {
+
+namespace {
+constexpr double kDeg = CV_PI / 180;
+
+DronePose start_pose(const Scenario& s) {
+  DronePose p;
+  p.z = s.altitude_m;
+  p.yaw_deg = s.drone_yaw_deg;
+  if (s.drone_start) p.xy = *s.drone_start;
+  else
+    for (const auto& person : s.people)
+      if (person.target) p.xy = person.start;
+  return p;
+}
+
+double wrap360(double a) { return std::fmod(std::fmod(a, 360) + 360, 360); }
+}  // namespace
+
+CameraModel CameraModel::study(int w, int h) {
+  CameraModel c;
+  c.width = w, c.height = h;
+  c.fx = w * 3.0 / 2.91;
+  c.fy = h * 3.0 / 2.1;
+  c.cx = w / 2.0, c.cy = h / 2.0;
+  return c;
+}
+
+cv::Matx23d CameraModel::img_from_world(cv::Point2d c, double yaw_deg, double h) const {
+  const double y = yaw_deg * kDeg, s = std::sin(y), co = std::cos(y);
+  const double ax = fx / h, ay = fy / h;
+  // u = cx + ax * (P - c)·right,  v = cy - ay * (P - c)·forward;  right = (sin, -cos), forward = (cos, sin)
+  return {ax * s, -ax * co, cx - ax * (s * c.x - co * c.y), -ay * co, -ay * s, cy + ay * (co * c.x + s * c.y)};
+}
+
+Command ScriptedOperator::decide(double t, const DronePose& d, std::optional<cv::Point2d> target, double dt) {
+  Command c;
+  c.state = "operator";
+  const double Td = 4.0;  // the pilot's aim wanders slowly
+  for (double* x : {&drift_.x, &drift_.y}) *x += -*x / Td * dt + 0.25 * std::sqrt(2 * dt / Td) * rng_.gaussian(1.0);
+  c.gaz = float(std::clamp(0.6 * (altitude_ - d.z), -0.3, 0.3));
+  if (!target) return c;
+  seen_.emplace_back(t, *target);
+  while (seen_.size() > 1 && seen_[1].first <= t - lag_s_) seen_.pop_front();
+  const cv::Point2d err = seen_.front().second + drift_ - d.xy;
+  if (std::hypot(err.x, err.y) < deadband_m_) return c;
+  const double yaw = d.yaw_deg * kDeg;
+  const double ef = err.dot({std::cos(yaw), std::sin(yaw)}), er = err.dot({std::sin(yaw), -std::cos(yaw)});
+  c.pitch = float(-std::clamp(gain_ * ef, -0.5, 0.5));
+  c.roll = float(std::clamp(gain_ * er, -0.5, 0.5));
+  return c;
+}
+
+World::World(Scenario s, std::uint64_t seed)
+    : scenario_(std::move(s)),
+      seed_(seed ? seed : scenario_.seed),
+      camera_(CameraModel::study(scenario_.width, scenario_.height)),
+      ground_(scenario_.ground, seed_),
+      drone_(start_pose(scenario_), scenario_.wind, seed_),
+      operator_(seed_, scenario_.altitude_m),
+      rng_(seed_ * 2654435761u + 1) {
+  for (const auto& p : scenario_.people) people_.emplace_back(p);
+  // Sensor noise: two precomputed planes (positive / negative part) sampled at a
+  // random offset each frame, instead of drawing 900k Gaussians per frame.
+  const int W = scenario_.width + 64, H = scenario_.height + 64;
+  cv::Mat n(H, W, CV_32FC3);
+  rng_.fill(n, cv::RNG::NORMAL, 0, scenario_.noise);
+  cv::Mat pos = cv::max(n, 0), neg = cv::max(-n, 0);
+  pos.convertTo(noise_pos_, CV_8UC3);
+  neg.convertTo(noise_neg_, CV_8UC3);
+}
+
+void World::command(const Command& c) {
+  std::lock_guard lk(cmd_mu_);
+  pending_ = c;
+}
+
+void World::step() {
+  const double dt = 1.0 / scenario_.fps;
+  const double t = time_s();
+  if (pilot_ == Pilot::operator_) {
+    std::optional<cv::Point2d> target;
+    for (const auto& w : people_)
+      if (w.spec().target && w.present()) target = w.position();
+    drone_.command(operator_.decide(t, drone_.pose(), target, dt));
+  } else if (pilot_ == Pilot::external) {
+    std::optional<Command> c;
+    {
+      std::lock_guard lk(cmd_mu_);
+      c.swap(pending_);
+    }
+    if (c) drone_.command(*c);  // a controller's last command holds until the next
+  } else {
+    drone_.command(Command{});
+  }
+  drone_.step(dt);
+  for (auto& w : people_) w.step(dt);
+  ++frame_;
+}
+
+cv::Matx23d World::view() const {
+  const DronePose& p = drone_.pose();
+  const double h = std::max(p.z, 0.3);  // on the floor the lens still sees a little
+  const double yaw = p.yaw_deg * kDeg;
+  const cv::Point2d fwd(std::cos(yaw), std::sin(yaw)), right(std::sin(yaw), -std::cos(yaw));
+  // Nose down (negative pitch) points the bottom camera backwards; right roll points it left.
+  const cv::Point2d centre = p.xy + fwd * (h * std::tan(p.pitch_deg * kDeg)) - right * (h * std::tan(p.roll_deg * kDeg));
+  return camera_.img_from_world(centre, p.yaw_deg, h);
+}
+
+double World::head_radius_px(double r) const {
+  const double h = std::max(drone_.pose().z, 0.3);
+  return r * 0.5 * (camera_.fx + camera_.fy) / h;
+}
+
+cv::Mat World::render() {
+  cv::Mat img(scenario_.height, scenario_.width, CV_8UC3);
+  const cv::Matx23d A = view();
+  ground_.render(img, A);
+  for (const auto& w : people_) draw_walker(img, w, A);
+  const double t = time_s();
+  if (scenario_.exposure_drift > 0) {
+    const double g = 1 + scenario_.exposure_drift * (0.7 * std::sin(2 * CV_PI * t / 20 + double(seed_ % 7)) +
+                                                     0.3 * std::sin(2 * CV_PI * t / 3.7));
+    img.convertTo(img, -1, g, 0);
+  }
+  // Motion blur along the faster shake axis over a 1/60 s exposure.
+  const cv::Point2d rate = drone_.shake_rate();
+  const double bx = std::abs(rate.x) * kDeg * camera_.fx / 60, by = std::abs(rate.y) * kDeg * camera_.fy / 60;
+  const int k = int(std::round(std::max(bx, by)));
+  if (k >= 2) cv::blur(img, img, bx > by ? cv::Size(k + 1, 1) : cv::Size(1, k + 1));
+  if (scenario_.noise > 0) {
+    const int ox = rng_.uniform(0, 64), oy = rng_.uniform(0, 64);
+    const cv::Rect r(ox, oy, img.cols, img.rows);
+    cv::add(img, noise_pos_(r), img);
+    cv::subtract(img, noise_neg_(r), img);
+  }
+  return img;
+}
+
+GroundTruth World::truth() const {
+  GroundTruth gt;
+  gt.frame = frame_;
+  gt.time_s = time_s();
+  const DronePose& d = drone_.pose();
+  gt.drone_x_m = d.xy.x, gt.drone_y_m = d.xy.y, gt.drone_z_m = d.z, gt.drone_yaw_deg = d.yaw_deg;
+  const cv::Matx23d A = view();
+  auto px = [&](cv::Point2d w) {
+    return cv::Point2f(float(A(0, 0) * w.x + A(0, 1) * w.y + A(0, 2)), float(A(1, 0) * w.x + A(1, 1) * w.y + A(1, 2)));
+  };
+  for (const auto& w : people_) {
+    PersonTruth p;
+    p.person_id = w.spec().id;
+    p.is_target = w.spec().target;
+    p.moving = w.moving();
+    const cv::Point2f head = px(w.head_position());
+    p.head = Circle{head, float(head_radius_px(w.spec().head_radius_m)), 1};
+    p.visible = w.present() && head.x >= 0 && head.y >= 0 && head.x < scenario_.width && head.y < scenario_.height;
+    // Direction: the facing vector mapped into the image, 0 = +x, 90 = up.
+    const double h = w.heading_deg() * kDeg;
+    const cv::Point2f c = px(w.position());
+    const cv::Point2f ahead = px(w.position() + cv::Point2d(std::cos(h), std::sin(h)));
+    p.direction_deg = wrap360(std::atan2(-(ahead.y - c.y), ahead.x - c.x) / kDeg);
+    // Body: the torso's rotated rectangle (shoulder line = width), OpenCV angle convention.
+    const cv::Point2d left(-std::sin(h), std::cos(h));
+    const cv::Point2f sh = px(w.position() + left * Figure::kShoulderHalf);
+    const cv::Point2f fr = px(w.position() + cv::Point2d(std::cos(h), std::sin(h)) * Figure::kTorsoHalf);
+    const float bw = float(2 * cv::norm(sh - c)), bh = float(2 * cv::norm(fr - c));
+    p.body = cv::RotatedRect(c, cv::Size2f(bw, bh), float(std::atan2(sh.y - c.y, sh.x - c.x) / kDeg));
+    gt.people.push_back(p);
+  }
+  return gt;
+}
+
+DroneState World::drone_state() const {
+  const DronePose& d = drone_.pose();
+  DroneState s;
+  s.flying = d.flying;
+  s.altitude_m = d.z;
+  s.roll_deg = d.roll_deg;
+  s.pitch_deg = d.pitch_deg;
+  // AR.Drone reports yaw clockwise from its start heading; ours is world CCW: report -(yaw - start).
+  s.yaw_deg = wrap360(-(d.yaw_deg - scenario_.drone_yaw_deg) + 180) - 180;
+  const double yaw = d.yaw_deg * kDeg;
+  s.vx_mps = d.v.dot({std::cos(yaw), std::sin(yaw)});
+  s.vy_mps = d.v.dot({std::sin(yaw), -std::cos(yaw)});
+  s.vz_mps = d.vz;
+  s.battery_pct = drone_.battery();
+  return s;
+}
+
+std::shared_ptr<WorldSlot> world_slot(const std::string& name) {
+  static std::mutex mu;
+  static std::map<std::string, std::shared_ptr<WorldSlot>> slots;
+  std::lock_guard lk(mu);
+  auto& s = slots[name];
+  if (!s) s = std::make_shared<WorldSlot>();
+  return s;
+}
+
+}  // namespace skygraph::sim
