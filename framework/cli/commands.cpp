@@ -55,10 +55,18 @@ Registry& registry() {
 
 int run(const RunArgs& a) {
   GraphDoc doc;
+  try {
+    doc = load_graph_file(a.graph);
+  } catch (const GraphError& e) {
+    return report(e);
+  }
+  return run_doc(std::move(doc), a);
+}
+
+int run_doc(GraphDoc doc, const RunArgs& a) {
   Graph g;
   fs::path out;
   try {
-    doc = load_graph_file(a.graph);
     for (const auto& s : a.sets) apply_set(doc, s);
     const std::string name = doc.name.empty() ? fs::path(a.graph).stem().string() : doc.name;
     out = a.out.empty() ? fs::path("out") / name : fs::path(a.out);
@@ -105,6 +113,39 @@ int run(const RunArgs& a) {
   if (!a.quiet) std::cerr << "ran " << r.ticks << " ticks of " << g.name << " (" << g.executor << ") in " << std::fixed
                           << std::setprecision(2) << r.wall_s << " s; outputs in " << out.string() << "\n";
   return code;
+}
+
+namespace {
+std::string quoted(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  return q + "\"";
+}
+}  // namespace
+
+int sim_render(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
+               const std::string& codec) {
+  std::error_code ec;
+  if (!fs::is_regular_file(scenario, ec)) {
+    std::cerr << "error: cannot open scenario file '" << scenario << "'\n";
+    return 2;
+  }
+  const fs::path abs = fs::absolute(scenario);
+  std::string text = "graph: sim_render\nnodes:\n";
+  text += "  camera: { type: sim.aerial_camera, params: { scenario: " + quoted(abs.string()) + ", pilot: operator, seed: " +
+          std::to_string(seed) + " } }\n";
+  text += "  video: { type: io.video_writer, inputs: { frame: camera.frame }, params: { file: video.avi, codec: " +
+          quoted(codec) + " } }\n";
+  text += "  truth: { type: io.truth_csv, inputs: { truth: camera.truth } }\n";
+  RunArgs a;
+  a.graph = scenario;
+  a.out = out.empty() ? (fs::path("out") / abs.stem()).string() : out;
+  a.frames = frames;
+  try {
+    return run_doc(load_graph_text(text, "<sim render " + scenario + ">"), a);
+  } catch (const GraphError& e) {
+    return report(e);
+  }
 }
 
 int validate(const std::string& graph, const std::vector<std::string>& sets) {

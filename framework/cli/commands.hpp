@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "loader/graph_file.hpp"
 #include "registry/registry.hpp"
 
 namespace skygraph::cli {
@@ -24,6 +25,12 @@ struct RunArgs {
 };
 
 int run(const RunArgs& a);
+// Runs an already-loaded graph (a.graph only labels it).
+int run_doc(engine::GraphDoc doc, const RunArgs& a);
+// skygraph sim render SCENARIO --out DIR: video.avi + truth.csv + drone_truth.csv,
+// flown by the scripted imperfect operator.
+int sim_render(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
+               const std::string& codec);
 int validate(const std::string& graph, const std::vector<std::string>& sets);
 int plugins();
 int inspect(const std::string& type, bool markdown);

@@ -41,6 +41,18 @@ int main(int argc, char** argv) {
   dot->add_option("--set", sets, "Overrides, as for run");
   dot->add_option("-o,--output", out, "Write to this file instead of stdout");
 
+  auto* sim = app.add_subcommand("sim", "The simulated world");
+  sim->require_subcommand(1);
+  std::string scenario, sim_out, codec = "MJPG";
+  std::int64_t sim_frames = -1;
+  std::uint64_t sim_seed = 0;
+  auto* render = sim->add_subcommand("render", "Render a scenario to DIR/video.avi + DIR/truth.csv (scripted operator flies)");
+  render->add_option("scenario", scenario, "Scenario YAML (graphs/scenarios/...)")->required();
+  render->add_option("--out", sim_out, "Output folder (default out/<scenario>)");
+  render->add_option("--frames", sim_frames, "Frames (default: the scenario's length)");
+  render->add_option("--seed", sim_seed, "World seed (default: the scenario's)");
+  render->add_option("--codec", codec, "FourCC: MJPG (default) or FFV1 (lossless)")->check(CLI::IsMember({"MJPG", "FFV1", "XVID", "mp4v"}));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -53,6 +65,7 @@ int main(int argc, char** argv) {
     if (*plg) return c::plugins();
     if (*ins) return c::inspect(type, markdown);
     if (*dot) return c::dot(graph, sets, out);
+    if (*render) return c::sim_render(scenario, sim_out, sim_frames, sim_seed, codec);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

@@ -1,17 +1,11 @@
-# Simple ground (blue sheet), 3 m, one person walking a gentle S.
+# simple ground, 3 m, one person: a gentle S.
 scenario: simple_3m_one
 seed: 101
 ground: simple
 altitude: 3.0
 frames: 600
+exposure_drift: 0.03
+noise: 3
 people:
-  - id: 1
-    target: true
-    start: [0, 0]
-    heading: 0
-    clothes: [50, 60, 200]
-    path:
-      - { for: 5, speed: 1.1 }
-      - { for: 5, speed: 1.1, turn_rate: 12 }
-      - { for: 5, speed: 1.2, turn_rate: -15 }
-      - { for: 5, speed: 1.0 }
+  - { id: 1, target: true, start: [0, 0], heading: 0, clothes: [50, 60, 200],
+      path: [ { for: 6, speed: 1.1 }, { for: 6, speed: 1.1, turn_rate: 12 }, { for: 8, speed: 1.2, turn_rate: -15 } ] }

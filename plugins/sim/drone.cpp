@@ -89,8 +89,12 @@ void DroneModel::step(double dt) {
   // Tilt follows acceleration (a multicopter leans into it), plus the wind's shake.
   accel_ = (pose_.v - v_old) / dt;
   const double af = accel_.dot(fwd), ar = accel_.dot(right);
-  pose_.pitch_deg = -std::atan2(af, 9.81) / kDeg + shake_.y;
-  pose_.roll_deg = std::atan2(ar, 9.81) / kDeg + shake_.x;
+  const double kt = 1 - std::exp(-dt / lim_.tau_tilt);
+  const double m = lim_.max_tilt_deg;
+  tilt_.y += (std::clamp(-std::atan2(af, 9.81) / kDeg, -m, m) - tilt_.y) * kt;
+  tilt_.x += (std::clamp(std::atan2(ar, 9.81) / kDeg, -m, m) - tilt_.x) * kt;
+  pose_.pitch_deg = tilt_.y + shake_.y;
+  pose_.roll_deg = tilt_.x + shake_.x;
   if (landing_ && pose_.z <= 0.0) {
     pose_.flying = false;
     landing_ = false;

@@ -21,6 +21,8 @@ struct DroneLimits {
   double tau_z = 0.25, tau_yaw = 0.2;
   double wind_coupling = 0.3;  // fraction of the wind the drone's own hold does not cancel
   double max_altitude = 20;
+  double max_tilt_deg = 12;  // AR.Drone euler_angle_max default (0.21 rad)
+  double tau_tilt = 0.12;    // s, attitude response
 };
 
 struct DronePose {
@@ -56,7 +58,7 @@ class DroneModel {
   cv::RNG rng_;
   Command cmd_;
   bool landing_ = false;
-  cv::Point2d gust_, shake_, shake_rate_, accel_;
+  cv::Point2d gust_, shake_, shake_rate_, accel_, tilt_;
   double battery_ = 100;
 };
 

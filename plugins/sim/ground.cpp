@@ -35,38 +35,48 @@ struct ChunkFrame {
   int thick(double m) const { return std::max(1, cvRound(m * S)); }
 };
 
-// Smooth value noise on a world lattice of `cell` metres, added to tex (amplitude in grey levels).
-void add_value_noise(cv::Mat& tex, std::uint64_t seed, int cx, int cy, double cell, double amp, cv::Scalar tint) {
-  const int n = int(std::round(GroundTexture::kChunkM / cell));
-  cv::Mat grid(n + 1, n + 1, CV_32F);
+constexpr int kLowPx = kChunkPx / 4;  // noise fields are smooth: compute them at 1/4 resolution
+
+// Smooth value noise in [-1, 1] on a world lattice of `cell` metres, at 1/4 resolution.
+// Lattice points sit on chunk corners, so neighbouring chunks agree at their border.
+cv::Mat noise_field(std::uint64_t seed, int cx, int cy, double cell) {
+  const int n = std::max(1, int(std::round(GroundTexture::kChunkM / cell)));
+  std::vector<float> grid(size_t((n + 1) * (n + 1)));
   const int gx0 = cx * n, gy0 = cy * n;
   for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) grid.at<float>(j, i) = float(hash01(hash64(seed, u(gx0 + i), u(gy0 + j), 77)) * 2 - 1);
-  // Bilinear between lattice points, lattice points on the chunk's corners: seamless.
-  cv::Mat field(kChunkPx, kChunkPx, CV_32F);
-  const double step = double(n) / kChunkPx;
-  for (int y = 0; y < kChunkPx; ++y) {
+    for (int i = 0; i <= n; ++i) grid[size_t(j * (n + 1) + i)] = float(hash01(hash64(seed, u(gx0 + i), u(gy0 + j), 77)) * 2 - 1);
+  cv::Mat field(kLowPx, kLowPx, CV_32F);
+  const double step = double(n) / kLowPx;
+  for (int y = 0; y < kLowPx; ++y) {
     const double gy = (y + 0.5) * step;
     const int j = std::min(int(gy), n - 1);
-    const double fy = gy - j;
-    const float* r0 = grid.ptr<float>(j);
-    const float* r1 = grid.ptr<float>(j + 1);
+    const double fy = gy - j, sy = fy * fy * (3 - 2 * fy);
+    const float* r0 = &grid[size_t(j * (n + 1))];
+    const float* r1 = r0 + (n + 1);
     float* out = field.ptr<float>(y);
-    for (int x = 0; x < kChunkPx; ++x) {
+    for (int x = 0; x < kLowPx; ++x) {
       const double gx = (x + 0.5) * step;
       const int i = std::min(int(gx), n - 1);
-      const double fx = gx - i;
-      const double sx = fx * fx * (3 - 2 * fx), sy = fy * fy * (3 - 2 * fy);
+      const double fx = gx - i, sx = fx * fx * (3 - 2 * fx);
       out[x] = float((r0[i] * (1 - sx) + r0[i + 1] * sx) * (1 - sy) + (r1[i] * (1 - sx) + r1[i + 1] * sx) * sy);
     }
   }
-  cv::Mat f3;
+  return field;
+}
+
+// tex += amp * tint * field, upsampled in 16 bits (no full-size float buffers).
+void add_noise(cv::Mat& tex, const cv::Mat& field, double amp, cv::Scalar tint) {
   cv::Mat chans[3] = {field * (amp * tint[0]), field * (amp * tint[1]), field * (amp * tint[2])};
-  cv::merge(chans, 3, f3);
-  cv::Mat t32;
-  tex.convertTo(t32, CV_32FC3);
-  t32 += f3;
-  t32.convertTo(tex, CV_8UC3);
+  cv::Mat small, small16;
+  cv::merge(chans, 3, small);
+  small.convertTo(small16, CV_16SC3);
+  thread_local cv::Mat big;
+  cv::resize(small16, big, tex.size(), 0, 0, cv::INTER_LINEAR);
+  cv::add(tex, big, tex, cv::noArray(), CV_8UC3);
+}
+
+void add_value_noise(cv::Mat& tex, std::uint64_t seed, int cx, int cy, double cell, double amp, cv::Scalar tint) {
+  add_noise(tex, noise_field(seed, cx, cy, cell), amp, tint);
 }
 
 // Calls f(cell_x, cell_y, hash) for the cells around a chunk whose features may reach into it.
@@ -228,15 +238,20 @@ void GroundTexture::paint_outdoors(cv::Mat& tex, int cx, int cy) const {
                     cv::Scalar(g, g + 2, g + 6), cv::FILLED, cv::LINE_8, kShift);
     }
   add_value_noise(tex, seed_, cx, cy, 0.2, 12, {1, 1, 1});
-  // Grass where a coarse noise field is high: green patches with ragged edges.
-  cv::Mat grass(kChunkPx, kChunkPx, CV_8UC3, cv::Scalar(128, 128, 128));
-  add_value_noise(grass, seed_ ^ 0x55, cx, cy, 2.0, 120, {1, 1, 1});
-  cv::Mat mask;
-  cv::extractChannel(grass, mask, 0);
-  cv::threshold(mask, mask, 175, 255, cv::THRESH_BINARY);
-  cv::Mat green(kChunkPx, kChunkPx, CV_8UC3, cv::Scalar(55, 130, 75));
-  add_value_noise(green, seed_ ^ 0x77, cx, cy, 0.1, 25, {0.6, 1, 0.6});
-  green.copyTo(tex, mask);
+  // Grass where a coarse noise field is high: green patches with soft ragged edges.
+  {
+    cv::Mat f = noise_field(seed_ ^ 0x55, cx, cy, 2.0) + noise_field(seed_ ^ 0x56, cx, cy, 0.5) * 0.15;
+    cv::Mat m8, mask;
+    cv::threshold(f, f, 0.45, 255, cv::THRESH_BINARY);
+    f.convertTo(m8, CV_8U);
+    if (cv::countNonZero(m8) > 0) {
+      cv::resize(m8, mask, tex.size(), 0, 0, cv::INTER_LINEAR);
+      cv::threshold(mask, mask, 127, 255, cv::THRESH_BINARY);
+      cv::Mat green(kChunkPx, kChunkPx, CV_8UC3, cv::Scalar(55, 130, 75));
+      add_value_noise(green, seed_ ^ 0x77, cx, cy, 0.1, 25, {0.6, 1, 0.6});
+      green.copyTo(tex, mask);
+    }
+  }
   each_cell(cx, cy, seed_, 3, [&](int i, int j, std::uint64_t h) {
     const int stains = int(rnd(h) * 5);
     for (int s = 0; s < stains; ++s) {
@@ -254,23 +269,24 @@ void GroundTexture::paint_outdoors(cv::Mat& tex, int cx, int cy) const {
       cv::circle(tex, cf.px(x, y), cf.len(0.06 + 0.06 * rnd(h)), cv::Scalar(35, 35, 40), cv::FILLED, cv::LINE_AA, kShift);
     }
   });
-  // Tree shadows: large soft darkening discs (multiplied), one per cell at most.
-  cv::Mat shade(kChunkPx, kChunkPx, CV_8UC1, cv::Scalar(0));
+  // Tree shadows: large soft darkening discs, drawn and blurred at 1/4 resolution.
+  cv::Mat shade(kLowPx, kLowPx, CV_8UC1, cv::Scalar(0));
+  const ChunkFrame low{cf.x0, cf.y0};
   each_cell(cx, cy, seed_, 4, [&](int i, int j, std::uint64_t h) {
     if (rnd(h) < 0.3) {
       const double x = (i + rnd(h)) * kChunkM, y = (j + rnd(h)) * kChunkM;
-      cv::circle(shade, cf.px(x, y), cf.len(0.8 + 1.2 * rnd(h)), cv::Scalar(110), cv::FILLED, cv::LINE_AA, kShift);
+      cv::circle(shade, low.px(x, y) / 4, low.len(0.8 + 1.2 * rnd(h)) / 4, cv::Scalar(110), cv::FILLED, cv::LINE_AA, kShift);
     }
   });
   if (cv::countNonZero(shade) > 0) {
-    cv::GaussianBlur(shade, shade, cv::Size(0, 0), 12);
-    cv::Mat f, t32;
-    shade.convertTo(f, CV_32F, -1.0 / 255, 1.0);
-    cv::Mat f3;
-    cv::merge(std::vector<cv::Mat>{f, f, f}, f3);
-    tex.convertTo(t32, CV_32FC3);
-    cv::multiply(t32, f3, t32);
-    t32.convertTo(tex, CV_8UC3);
+    cv::GaussianBlur(shade, shade, cv::Size(0, 0), 3);
+    cv::Mat big;
+    cv::resize(shade, big, tex.size(), 0, 0, cv::INTER_LINEAR);
+    cv::Mat keep;
+    cv::subtract(cv::Scalar(255), big, keep);  // 255 = no shade
+    cv::Mat keep3;
+    cv::merge(std::vector<cv::Mat>{keep, keep, keep}, keep3);
+    cv::multiply(tex, keep3, tex, 1.0 / 255);
   }
 }
 

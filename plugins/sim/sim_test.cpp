@@ -219,6 +219,28 @@ TEST(Scenario, EveryShippedScenarioLoads) {
   EXPECT_GE(n, 1);
 }
 
+TEST(Scenario, CourseGoalIsWhereTheWalkEnds) {
+  Scenario s = load_scenario(kScenarios / "course_sheet_10m.yaml");
+  EXPECT_NEAR(course_goal(s).x, 10, 1e-9);  // given
+  s.goal.reset();
+  EXPECT_NEAR(course_goal(s).x, 9 * 1.1, 0.05);  // walked: 9 s at 1.1 m/s
+  EXPECT_NEAR(course_goal(s).y, 0, 1e-6);
+}
+
+TEST(Scenario, TheSetCoversTheStudysCells) {
+  for (std::string g : {"simple", "cluttered", "outdoors"})
+    for (std::string a : {"3", "4"})
+      for (std::string c : {"one", "several"}) {
+        Scenario s = load_scenario(kScenarios / (g + "_" + a + "m_" + c + ".yaml"));
+        EXPECT_EQ(to_string(s.ground), g);
+        EXPECT_EQ(s.altitude_m, std::stod(a));
+        int same = 0;
+        for (const auto& p : s.people) same += !p.target && p.clothes == s.people[0].clothes;
+        EXPECT_EQ(c == "several", same >= 2) << g << a << c;
+      }
+  EXPECT_TRUE(load_scenario(kScenarios / "cap_cluttered_3m.yaml").people[0].cap.has_value());
+}
+
 TEST(Nodes, CameraAndDroneShareAWorld) {
   Harness<AerialCamera> cam("{ scenario: " + (kScenarios / "simple_3m_one.yaml").string() + ", world: t1, frames: 40 }");
   Harness<SimDrone> drone("{ world: t1 }");

@@ -46,15 +46,40 @@ Command ScriptedOperator::decide(double t, const DronePose& d, std::optional<cv:
   const double Td = 4.0;  // the pilot's aim wanders slowly
   for (double* x : {&drift_.x, &drift_.y}) *x += -*x / Td * dt + 0.25 * std::sqrt(2 * dt / Td) * rng_.gaussian(1.0);
   c.gaz = float(std::clamp(0.6 * (altitude_ - d.z), -0.3, 0.3));
-  if (!target) return c;
-  seen_.emplace_back(t, *target);
-  while (seen_.size() > 1 && seen_[1].first <= t - lag_s_) seen_.pop_front();
-  const cv::Point2d err = seen_.front().second + drift_ - d.xy;
-  if (std::hypot(err.x, err.y) < deadband_m_) return c;
-  const double yaw = d.yaw_deg * kDeg;
-  const double ef = err.dot({std::cos(yaw), std::sin(yaw)}), er = err.dot({std::sin(yaw), -std::cos(yaw)});
-  c.pitch = float(-std::clamp(gain_ * ef, -0.5, 0.5));
-  c.roll = float(std::clamp(gain_ * er, -0.5, 0.5));
+  cv::Point2d want;  // (roll, -pitch) the pilot would like to hold
+  if (target) {
+    seen_.emplace_back(t, *target);
+    while (seen_.size() > 2 && seen_[1].first <= t - lag_s_ - 0.5) seen_.pop_front();
+    // What the pilot saw lag_s ago, and how fast it was moving then.
+    auto at = [&](double when) {
+      for (auto it = seen_.rbegin(); it != seen_.rend(); ++it)
+        if (it->first <= when) return it->second;
+      return seen_.front().second;
+    };
+    const cv::Point2d p = at(t - lag_s_), p0 = at(t - lag_s_ - 0.5);
+    const cv::Point2d vel = (p - p0) / 0.5;
+    const cv::Point2d err = p + vel * lag_s_ + drift_ - d.xy;  // anticipate by the reaction time
+    cv::Point2d v = vel + err * 0.8;                            // follow the walk, close the gap
+    if (std::hypot(err.x, err.y) < deadband_m_ && std::hypot(vel.x, vel.y) < 0.2) v = {};
+    const double yaw = d.yaw_deg * kDeg;
+    const double vf = v.dot({std::cos(yaw), std::sin(yaw)}), vr = v.dot({std::sin(yaw), -std::cos(yaw)});
+    // Stick deflection for a speed: the inverse of the drone's speed map (DroneModel::axis_speed).
+    auto stick = [&](double speed, double min_speed) {
+      const DroneLimits lim;
+      const double a = std::abs(speed);
+      if (a < 0.5 * min_speed) return 0.0;
+      const double c = lim.dead_zone + (1 - lim.dead_zone) * std::max(0.0, a - min_speed) / (lim.max_speed - min_speed);
+      return std::copysign(std::min(c, max_cmd_), speed);
+    };
+    const DroneLimits lim;
+    want = {stick(vr, lim.min_lateral), stick(vf, lim.min_forward)};
+  }
+  // Thumbs move the sticks at a limited rate.
+  const double step = thumb_rate_ * dt;
+  last_.x += std::clamp(want.x - last_.x, -step, step);
+  last_.y += std::clamp(want.y - last_.y, -step, step);
+  c.roll = float(last_.x);
+  c.pitch = float(-last_.y);
   return c;
 }
 
@@ -194,6 +219,19 @@ DroneState World::drone_state() const {
   s.vz_mps = d.vz;
   s.battery_pct = drone_.battery();
   return s;
+}
+
+cv::Point2d course_goal(const Scenario& s) {
+  if (s.goal) return *s.goal;
+  for (const auto& p : s.people)
+    if (p.target) {
+      Walker w(p);
+      double total = p.start_s;
+      for (const auto& seg : p.path) total += seg.duration_s + (seg.turn != 0 ? 0.3 : 0);
+      for (double t = 0; t < total + 0.1; t += 1.0 / s.fps) w.step(1.0 / s.fps);
+      return w.position();
+    }
+  return {};
 }
 
 std::shared_ptr<WorldSlot> world_slot(const std::string& name) {

@@ -42,8 +42,8 @@ class ScriptedOperator {
  private:
   cv::RNG rng_;
   double altitude_;
-  double lag_s_ = 0.6, deadband_m_ = 0.3, gain_ = 0.45;
-  cv::Point2d drift_;
+  double lag_s_ = 0.5, deadband_m_ = 0.3, max_cmd_ = 0.6, thumb_rate_ = 2.0;  // thumb: command units per second
+  cv::Point2d drift_, last_;
   std::deque<std::pair<double, cv::Point2d>> seen_;
 };
 
@@ -86,6 +86,9 @@ class World {
   std::mutex cmd_mu_;
   std::optional<Command> pending_;
 };
+
+// Where a closed-loop course ends: the scenario's goal, else where the target's walk ends.
+cv::Point2d course_goal(const Scenario& s);
 
 // Worlds shared by name between the camera source and the drone sink of one graph.
 struct WorldSlot {

@@ -1,0 +1,11 @@
+# cluttered ground, 4 m, one person: stop and go.
+scenario: cluttered_4m_one
+seed: 107
+ground: cluttered
+altitude: 4.0
+frames: 600
+exposure_drift: 0.05
+noise: 3.5
+people:
+  - { id: 1, target: true, start: [0, 0], heading: 0, clothes: [50, 60, 200],
+      path: [ { for: 5, speed: 1.2 }, { for: 2, speed: 0 }, { for: 5, speed: 1.3, turn_rate: 10 }, { for: 2, speed: 0 }, { for: 6, speed: 1.2 } ] }
