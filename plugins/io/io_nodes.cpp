@@ -31,7 +31,9 @@ void VideoSource::open(const RunInfo& run) {
       if (images_.empty()) throw Error("image folder '" + path_ + "' has no images (.png .jpg .bmp .tif)");
     } else {
       if (!fs::exists(f)) throw Error("video file '" + path_ + "' does not exist");
-      if (!cap_.open(path_)) throw Error("cannot open video '" + path_ + "' (not a format OpenCV/FFmpeg reads?)");
+      // FFmpeg (libavcodec) for files, then OpenCV's image-sequence reader
+      // ("img_%04d.png"); never the camera backends, which probe USB devices.
+      if (!cap_.open(path_, cv::CAP_FFMPEG) && !cap_.open(path_, cv::CAP_IMAGES)) throw Error("cannot open video '" + path_ + "' (not a format OpenCV/FFmpeg reads?)");
       const double r = cap_.get(cv::CAP_PROP_FPS);
       if (r > 0 && std::isfinite(r)) fps_ = r;
     }

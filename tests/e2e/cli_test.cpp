@@ -166,6 +166,35 @@ TEST(Cli, DotDrawsTheGraph) {
   EXPECT_NE(r.out.find("\"camera\" -> \"head\" [label=\"frame → frame\\nFrame\"]"), std::string::npos) << r.out;
 }
 
+TEST(Cli, SimRenderWritesVideoAndTruthDeterministically) {
+  const std::string sc = (kSource / "graphs" / "scenarios" / "cluttered_3m_several.yaml").string();
+  auto a = temp("render_a"), b = temp("render_b"), c = temp("render_c");
+  ASSERT_EQ(skygraph("sim render " + sc + " --frames 45 --out " + a.string()).code, 0);
+  ASSERT_EQ(skygraph("sim render " + sc + " --frames 45 --out " + b.string()).code, 0);
+  ASSERT_EQ(skygraph("sim render " + sc + " --frames 45 --seed 999 --out " + c.string()).code, 0);
+  const auto truth = read(a / "truth.csv");
+  EXPECT_EQ(truth.substr(0, truth.find('\n')),
+            "frame,person_id,is_target,visible,head_x,head_y,head_r,body_cx,body_cy,body_w,body_h,body_angle_deg,"
+            "direction_deg,moving");
+  EXPECT_EQ(lines(truth), 1 + 45 * 5);  // five people, every frame
+  EXPECT_EQ(lines(read(a / "drone_truth.csv")), 46);
+  EXPECT_EQ(truth, read(b / "truth.csv"));
+  EXPECT_EQ(read(a / "video.avi"), read(b / "video.avi"));  // same scenario and seed: same frames
+  EXPECT_NE(read(a / "video.avi"), read(c / "video.avi"));
+  EXPECT_GT(fs::file_size(a / "video.avi"), 100000u);
+}
+
+TEST(Cli, SimRenderBadScenario) {
+  auto d = temp("badscenario");
+  std::ofstream(d / "s.yaml") << "ground: grass\npeople: []\n";
+  auto r = skygraph("sim render " + (d / "s.yaml").string() + " --out " + (d / "out").string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find((d / "s.yaml").string() + ":1:9: ground: must be simple, cluttered or outdoors, got 'grass'"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(skygraph("sim render /nonexistent.yaml").code, 2);
+}
+
 TEST(Cli, HelpAndBadFlags) {
   EXPECT_EQ(skygraph("--help").code, 0);
   EXPECT_EQ(skygraph("run --help").code, 0);
