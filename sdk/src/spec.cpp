@@ -155,23 +155,20 @@ void Params::set(std::string_view name, Value v) {
   items_.emplace_back(std::string(name), std::move(v));
 }
 
-int Context::input_index(const InputDecl& d) const {
-  const auto& ins = spec_->inputs;
-  for (size_t i = 0; i < ins.size(); ++i)
-    if (ins[i].decl == &d) return int(i);
-  for (size_t i = 0; i < ins.size(); ++i)
-    if (ins[i].name == d.name) return int(i);
-  throw Error(std::string("node type ") + spec_->type + " has no input '" + d.name + "' in its spec");
+namespace {
+// By the constant's identity first (one pointer compare per port), then by name
+// (a constant from another translation unit, e.g. a test's copy).
+int find_port(const NodeSpec& spec, const std::vector<PortSpec>& ports, const PortDecl& d, const char* what) {
+  for (size_t i = 0; i < ports.size(); ++i)
+    if (ports[i].decl == &d) return int(i);
+  for (size_t i = 0; i < ports.size(); ++i)
+    if (ports[i].name == d.name) return int(i);
+  throw Error("node type " + spec.type + " has no " + what + " '" + d.name + "' in its spec");
 }
+}  // namespace
 
-int Context::output_index(const OutputDecl& d) const {
-  const auto& outs = spec_->outputs;
-  for (size_t i = 0; i < outs.size(); ++i)
-    if (outs[i].decl == &d) return int(i);
-  for (size_t i = 0; i < outs.size(); ++i)
-    if (outs[i].name == d.name) return int(i);
-  throw Error(std::string("node type ") + spec_->type + " has no output '" + d.name + "' in its spec");
-}
+int Context::input_index(const InputDecl& d) const { return find_port(*spec_, spec_->inputs, d, "input"); }
+int Context::output_index(const OutputDecl& d) const { return find_port(*spec_, spec_->outputs, d, "output"); }
 
 void Context::emit(const OutputDecl& out, Packet p) {
   int i = output_index(out);
