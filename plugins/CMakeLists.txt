@@ -2,3 +2,6 @@
 add_subdirectory(util)
 add_subdirectory(sim)
 add_subdirectory(io)
+add_subdirectory(vision)
+add_subdirectory(predict)
+add_subdirectory(eval)

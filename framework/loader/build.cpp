@@ -187,8 +187,9 @@ Graph build_graph(const GraphDoc& doc, Registry& registry, const BuildOptions& o
     gn.library = types[i]->library.string();
     gn.inputs = bindings[i];
     gn.thread = doc.nodes[i].thread.empty() ? (doc.threads.empty() ? "main" : doc.threads.front().name) : doc.nodes[i].thread;
-    gn.run = RunInfo{gn.name, opt.out_dir, doc.file.has_parent_path() ? doc.file.parent_path() : fs::path(),
-                     node_seed(opt.seed, gn.name)};
+    std::vector<fs::path> dirs;
+    for (const auto& f : doc.files) dirs.push_back(f.has_parent_path() ? f.parent_path() : fs::path("."));
+    gn.run = RunInfo{gn.name, opt.out_dir, dirs, node_seed(opt.seed, gn.name)};
     if (opt.instantiate) {
       gn.node = registry.create(*types[i]);
       NodeAccess::set_params(*gn.node, std::move(params[i]));

@@ -201,6 +201,7 @@ GraphDoc load_file(const fs::path& file, std::vector<fs::path>& stack, const Loc
   GraphDoc d = parse(root, r, stack);
   stack.pop_back();
   d.file = file;
+  d.files.insert(d.files.begin(), file);
   return d;
 }
 
@@ -310,6 +311,7 @@ GraphDoc load_graph_text(const std::string& text, const std::string& name, const
   std::vector<fs::path> stack;
   GraphDoc d = parse(root, r, stack);
   d.file = name;
+  d.files.insert(d.files.begin(), base_dir / "graph.yaml");
   return d;
 }
 

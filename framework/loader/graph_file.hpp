@@ -53,6 +53,7 @@ struct ThreadEntry {
 
 struct GraphDoc {
   fs::path file;
+  std::vector<fs::path> files;  // this file, then the files it extends (nearest first)
   std::string name;
   std::string executor = "sync";
   Loc executor_loc;

@@ -125,6 +125,8 @@ nodes:
   EXPECT_TRUE(add->params[0].carried_over);
   EXPECT_TRUE(doc.node("sink")->inputs.empty());  // replaced wholesale
   EXPECT_EQ(doc.node("extra"), nullptr);
+  ASSERT_EQ(doc.files.size(), 2u);  // relative inputs resolve against both files' folders
+  EXPECT_EQ(doc.files[1], d / "base.yaml");
 }
 
 TEST(GraphFile, ExtendsLoopAndMissingFile) {

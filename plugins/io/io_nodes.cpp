@@ -115,6 +115,32 @@ void TruthCsv::close() {
   drone_.close();
 }
 
+void TargetsCsv::open(const RunInfo& run) {
+  const auto p = run.output_file(param(kFile));
+  out_.open(p);
+  if (!out_) throw Error("cannot write " + p.string());
+  out_ << "frame,present,head_x,head_y,head_r,body_cx,body_cy,body_w,body_h,body_angle_deg,direction_deg\n";
+}
+
+void TargetsCsv::process(Context& ctx) {
+  const Frame& f = ctx.get(kFrame);
+  const Target* t = ctx.try_get(kTarget);
+  if (!t || !t->present) {
+    out_ << f.index << ",0,,,,,,,,,\n";
+    return;
+  }
+  // body_w is the shoulder (long) side; its angle counter-clockwise from +x, y up, in [0, 180).
+  const cv::RotatedRect& b = t->body;
+  const bool wide = b.size.width >= b.size.height;
+  const double along = b.angle + (wide ? 0 : 90);
+  const double ang = std::fmod(std::fmod(-along, 180.0) + 180.0, 180.0);
+  char buf[320];
+  std::snprintf(buf, sizeof buf, "%lld,1,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f\n", static_cast<long long>(f.index),
+                t->head.center.x, t->head.center.y, t->head.radius, b.center.x, b.center.y,
+                wide ? b.size.width : b.size.height, wide ? b.size.height : b.size.width, ang, t->direction_deg);
+  out_ << buf;
+}
+
 }  // namespace skygraph::io
 
-SKYGRAPH_PLUGIN(skygraph::io::VideoSource, skygraph::io::VideoWriter, skygraph::io::TruthCsv)
+SKYGRAPH_PLUGIN(skygraph::io::VideoSource, skygraph::io::VideoWriter, skygraph::io::TruthCsv, skygraph::io::TargetsCsv)

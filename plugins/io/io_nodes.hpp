@@ -67,4 +67,22 @@ class TruthCsv : public Node {
   std::ofstream people_, drone_;
 };
 
+// The design's targets.csv: one row per frame, empty fields while the target is absent.
+class TargetsCsv : public Node {
+ public:
+  static constexpr Input<Frame> kFrame{"frame", "one row per frame"};
+  static constexpr OptionalInput<Target> kTarget{"target", "the target (absent or not present: empty row)"};
+  static constexpr Param<std::string> kFile{"file", "targets.csv", "output CSV (relative to --out)"};
+  static NodeSpec spec() {
+    return skygraph::spec("io.targets_csv", Kind::sink, "Targets to targets.csv in the design's columns", kFrame,
+                          kTarget, kFile);
+  }
+  void open(const RunInfo& run) override;
+  void process(Context& ctx) override;
+  void close() override { out_.close(); }
+
+ private:
+  std::ofstream out_;
+};
+
 }  // namespace skygraph::io

@@ -78,21 +78,20 @@ void DroneModel::step(double dt) {
   if (std::hypot(target.x, target.y) > lim_.max_speed) target *= lim_.max_speed / std::hypot(target.x, target.y);
   const double k = 1 - std::exp(-dt / lim_.tau), kz = 1 - std::exp(-dt / lim_.tau_z), ky = 1 - std::exp(-dt / lim_.tau_yaw);
   const cv::Point2d v_old = pose_.v;
-  const cv::Point2d air = pose_.v + (target - pose_.v) * k;
-  pose_.v = air;
+  pose_.v += (target - pose_.v) * k;  // first-order lag
   pose_.vz += (vz - pose_.vz) * kz;
   pose_.yaw_rate += (wr - pose_.yaw_rate) * ky;
   const cv::Point2d drift = (wind_.mean + gust_) * lim_.wind_coupling;
   pose_.xy += (pose_.v + drift) * dt;
   pose_.z = std::clamp(pose_.z + pose_.vz * dt, 0.0, lim_.max_altitude);
   pose_.yaw_deg = std::fmod(std::fmod(pose_.yaw_deg + pose_.yaw_rate * dt, 360) + 360, 360);
-  // Tilt follows acceleration (a multicopter leans into it), plus the wind's shake.
+  // The stick sets the tilt, and the tilt holds the commanded speed against drag:
+  // full speed (5 m/s) at the AR.Drone's 12 deg. The camera leans with it, plus shake.
   accel_ = (pose_.v - v_old) / dt;
-  const double af = accel_.dot(fwd), ar = accel_.dot(right);
+  const double drag = 9.81 * std::tan(lim_.max_tilt_deg * kDeg) / lim_.max_speed;
   const double kt = 1 - std::exp(-dt / lim_.tau_tilt);
-  const double m = lim_.max_tilt_deg;
-  tilt_.y += (std::clamp(-std::atan2(af, 9.81) / kDeg, -m, m) - tilt_.y) * kt;
-  tilt_.x += (std::clamp(std::atan2(ar, 9.81) / kDeg, -m, m) - tilt_.x) * kt;
+  tilt_.y += (-std::atan2(drag * vf, 9.81) / kDeg - tilt_.y) * kt;
+  tilt_.x += (std::atan2(drag * vr, 9.81) / kDeg - tilt_.x) * kt;
   pose_.pitch_deg = tilt_.y + shake_.y;
   pose_.roll_deg = tilt_.x + shake_.x;
   if (landing_ && pose_.z <= 0.0) {

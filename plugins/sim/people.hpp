@@ -11,6 +11,7 @@ namespace skygraph::sim {
 struct Figure {
   static constexpr double kShoulderHalf = 0.22;  // half the shoulder width
   static constexpr double kTorsoHalf = 0.12;     // half the chest depth
+  static constexpr double kBodyHalf = 0.26;      // half the clothes' width: shoulders and upper arms
   static constexpr double kHeadForward = 0.05;   // head centre ahead of the shoulder line
   static constexpr double kStride = 1.4;         // metres per full gait cycle
 };

@@ -140,10 +140,11 @@ TEST(Drone, FullForwardReachesTopSpeedWithTheLag) {
     t += dt;
     if (v_tau < 0 && t >= d.limits().tau - 1e-9) v_tau = d.pose().v.y;
   }
-  EXPECT_NEAR(d.pose().v.y, 5.0, 0.01);            // 18 km/h, along the heading (+y)
+  EXPECT_NEAR(d.pose().v.y, 5.0, 0.01);                // 18 km/h, along the heading (+y)
   EXPECT_NEAR(v_tau / 5.0, 1 - std::exp(-1.0), 0.05);  // first-order lag: 63 % after tau
   EXPECT_NEAR(d.pose().v.x, 0, 1e-9);
-  EXPECT_LT(d.pose().pitch_deg, 0.5);
+  EXPECT_NEAR(d.pose().pitch_deg, -12, 0.1);  // full forward stick: the AR.Drone's 12 deg tilt
+
 }
 
 TEST(Drone, CommandsAreClampedAndTheMinimumSpeedsHold) {

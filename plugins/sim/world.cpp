@@ -193,9 +193,10 @@ GroundTruth World::truth() const {
     const cv::Point2f c = px(w.position());
     const cv::Point2f ahead = px(w.position() + cv::Point2d(std::cos(h), std::sin(h)));
     p.direction_deg = wrap360(std::atan2(-(ahead.y - c.y), ahead.x - c.x) / kDeg);
-    // Body: the torso's rotated rectangle (shoulder line = width), OpenCV angle convention.
+    // Body: the clothes' rotated rectangle (shoulders with upper arms x chest depth; the
+    // shoulder line is the width), OpenCV angle convention.
     const cv::Point2d left(-std::sin(h), std::cos(h));
-    const cv::Point2f sh = px(w.position() + left * Figure::kShoulderHalf);
+    const cv::Point2f sh = px(w.position() + left * Figure::kBodyHalf);
     const cv::Point2f fr = px(w.position() + cv::Point2d(std::cos(h), std::sin(h)) * Figure::kTorsoHalf);
     const float bw = float(2 * cv::norm(sh - c)), bh = float(2 * cv::norm(fr - c));
     p.body = cv::RotatedRect(c, cv::Size2f(bw, bh), float(std::atan2(sh.y - c.y, sh.x - c.x) / kDeg));

@@ -42,7 +42,7 @@ class ScriptedOperator {
  private:
   cv::RNG rng_;
   double altitude_;
-  double lag_s_ = 0.5, deadband_m_ = 0.3, max_cmd_ = 0.6, thumb_rate_ = 2.0;  // thumb: command units per second
+  double lag_s_ = 0.5, deadband_m_ = 0.3, max_cmd_ = 0.45, thumb_rate_ = 0.8;  // thumb: command units per second
   cv::Point2d drift_, last_;
   std::deque<std::pair<double, cv::Point2d>> seen_;
 };

@@ -61,14 +61,16 @@ class Params {
 struct RunInfo {
   std::string node_name;
   std::filesystem::path out_dir;    // empty: current directory
-  std::filesystem::path graph_dir;  // folder of the graph file (inputs may be relative to it)
+  std::vector<std::filesystem::path> graph_dirs;  // folders of the graph file and the files it extends
   std::uint64_t seed = 0;           // run seed mixed with the node name
 
   // An input path: absolute as is; relative to the current directory if it exists
-  // there, else relative to the graph file's folder.
+  // there, else to the first graph file's folder (variant first, then its bases) that has it.
   std::filesystem::path input_file(const std::filesystem::path& p) const {
-    if (p.is_absolute() || graph_dir.empty() || std::filesystem::exists(p)) return p;
-    return std::filesystem::exists(graph_dir / p) ? graph_dir / p : p;
+    if (p.is_absolute() || std::filesystem::exists(p)) return p;
+    for (const auto& d : graph_dirs)
+      if (std::filesystem::exists(d / p)) return d / p;
+    return p;
   }
 
   // Relative paths land in out_dir; absolute paths are kept.

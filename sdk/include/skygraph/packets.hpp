@@ -35,11 +35,15 @@ struct Circles {
   std::vector<Circle> items;
 };
 
-// The clothes region: the minimum-area rotated rectangle and the contour it came from.
+// A tracked region and its colour model: the clothes (hue) or the head (brightness).
 struct BodyRegion {
-  cv::RotatedRect box;
-  std::vector<cv::Point2f> contour;
-  cv::Mat hue_histogram;  // clothes colour model, may be empty
+  cv::RotatedRect box;                // minimum-area rectangle (OpenCV angle convention)
+  std::vector<cv::Point2f> contour;   // the snake's contour, when it came from one
+  cv::Mat histogram;                  // 1-D CV_32F model over `channel`, normalised to max 255
+  int channel = 0;                    // HSV channel of the model: 0 hue, 2 value (brightness)
+  cv::Scalar mean_bgr;                // mean colour of the region's model pixels
+  double sigma_bgr = 0;               // spread of those pixels (BGR Euclidean)
+  double model_value = 0;             // the model's main mode (hue or brightness)
 };
 
 // The particular person: one row of targets.csv.

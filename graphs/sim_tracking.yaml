@@ -1,0 +1,19 @@
+# The study's image-processing chain on a simulator scenario, scored against the
+# ground truth:  skygraph run graphs/sim_tracking.yaml --set camera.scenario=scenarios/outdoors_3m_one.yaml
+graph: sim_tracking
+nodes:
+  camera:   { type: sim.aerial_camera, params: { scenario: scenarios/cluttered_3m_one.yaml } }
+  heads:    { type: vision.hough_head, inputs: { frame: camera.frame, state: camera.state, around: kalman.prediction@-1 } }
+  clothes:  { type: vision.acm_clothes, inputs: { frame: camera.frame, heads: heads.heads, last: kalman.target@-1, state: camera.state } }
+  head:     { type: vision.meanshift, params: { part: head },
+              inputs: { frame: camera.frame, init: clothes.head, recenter: kalman.target@-1 } }
+  body:     { type: vision.meanshift, params: { part: body },
+              inputs: { frame: camera.frame, init: clothes.body, recenter: kalman.target@-1 } }
+  exist:    { type: vision.existence, inputs: { frame: camera.frame, head: head.region, body: body.region } }
+  person:   { type: vision.particular_person, inputs: { frame: camera.frame, target: exist.target, body: body.region, last: kalman.target@-1 } }
+  redetect: { type: vision.pf_redetect, inputs: { frame: camera.frame, target: person.target, body: body.region, heads: heads.heads, last: kalman.target@-1 } }
+  direction: { type: vision.direction, inputs: { target: redetect.target } }
+  kalman:   { type: predict.kalman, inputs: { target: direction.target } }
+  targets:  { type: io.targets_csv, inputs: { frame: camera.frame, target: kalman.target } }
+  score:    { type: eval.truth, inputs: { target: kalman.target, truth: camera.truth } }
+  truth:    { type: io.truth_csv, inputs: { truth: camera.truth } }

@@ -1,0 +1,7 @@
+skygraph_add_plugin(skygraph_predict kalman.cpp LIBRARIES Eigen3::Eigen)
+
+if(SKYGRAPH_BUILD_TESTS)
+  add_executable(predict_tests kalman_test.cpp kalman.cpp)
+  target_link_libraries(predict_tests PRIVATE skygraph::sdk Eigen3::Eigen GTest::gtest_main)
+  gtest_discover_tests(predict_tests)
+endif()

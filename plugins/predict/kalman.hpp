@@ -1,0 +1,48 @@
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <skygraph/skygraph.hpp>
+
+#include <deque>
+
+namespace skygraph::predict {
+
+// The study's Kalman filter: state (x, y, theta, dx, dy, dtheta), constant
+// velocity, H observes (x, y, theta), the velocity part seeded from the average
+// change over the last 5 observations. Corrects while the target is seen,
+// predicts while it is lost; angles wrap.
+class KalmanPredictor : public Node {
+ public:
+  static constexpr Input<Target> kTarget{"target", "measured target (present or not)"};
+  static constexpr Output<Target> kOut{"target", "smoothed target; predicted position while lost"};
+  static constexpr Output<Prediction> kPrediction{"prediction", "next position, direction and velocity"};
+  static constexpr Param<double> kQPos{"q_pos", 1.0, "process noise, position (px^2)", range(0, 1e6)};
+  static constexpr Param<double> kQVel{"q_vel", 0.3, "process noise, velocity (px^2/frame^2)", range(0, 1e6)};
+  static constexpr Param<double> kQAng{"q_angle", 4.0, "process noise, direction (deg^2)", range(0, 1e6)};
+  static constexpr Param<double> kRPos{"r_pos", 4.0, "measurement noise, position (px^2)", range(1e-6, 1e6)};
+  static constexpr Param<double> kRAng{"r_angle", 60.0, "measurement noise, direction (deg^2)", range(1e-6, 1e6)};
+  static constexpr Param<int> kSeedFrames{"seed_frames", 5, "observations averaged to seed the velocity", range(2, 100)};
+  static constexpr Param<int> kMaxPredict{"max_predict", 15, "stop extrapolating after this many lost frames", at_least(0)};
+  static NodeSpec spec() {
+    return skygraph::spec("predict.kalman", Kind::predictor, "6-state constant-velocity Kalman filter", kTarget, kOut,
+                          kPrediction, kQPos, kQVel, kQAng, kRPos, kRAng, kSeedFrames, kMaxPredict);
+  }
+  void process(Context& ctx) override;
+
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  const Vec6& state() const { return x_; }
+
+ private:
+  void init_from_history();
+  Vec6 x_ = Vec6::Zero();
+  Eigen::Matrix<double, 6, 6> P_ = Eigen::Matrix<double, 6, 6>::Identity() * 100;
+  bool ready_ = false;
+  std::deque<Eigen::Vector3d> history_;
+  Target last_;
+};
+
+double wrap180(double a);  // to [-180, 180)
+double wrap360(double a);  // to [0, 360)
+
+}  // namespace skygraph::predict

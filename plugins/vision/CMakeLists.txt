@@ -1,0 +1,9 @@
+set(vision_sources colour.cpp hough_head.cpp cap_model.cpp cap_model_node.cpp snake.cpp acm_clothes.cpp meanshift.cpp
+    existence.cpp particular_person.cpp pf_redetect.cpp direction.cpp)
+skygraph_add_plugin(skygraph_vision ${vision_sources} plugin.cpp LIBRARIES opencv_imgproc opencv_video opencv_imgcodecs)
+
+if(SKYGRAPH_BUILD_TESTS)
+  add_executable(vision_tests vision_test.cpp ${vision_sources})
+  target_link_libraries(vision_tests PRIVATE skygraph::sdk opencv_imgproc opencv_video opencv_imgcodecs GTest::gtest_main)
+  gtest_discover_tests(vision_tests PROPERTIES TIMEOUT 60)
+endif()

@@ -1,0 +1,124 @@
+#include "acm_clothes.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include "colour.hpp"
+
+namespace skygraph::vision {
+
+double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px, double min_share, double tol) {
+  // Sample a ring just outside the head: the shoulders are there whatever the heading.
+  std::vector<double> hues;
+  int samples = 0;
+  for (int k = 0; k < 72; ++k) {
+    const double a = k * CV_PI / 36;
+    const int x = cvRound(head.center.x + ring_px * std::cos(a)), y = cvRound(head.center.y + ring_px * std::sin(a));
+    if (x < 0 || y < 0 || x >= hsv.cols || y >= hsv.rows) continue;
+    ++samples;
+    const cv::Vec3b p = hsv.at<cv::Vec3b>(y, x);
+    if (p[1] >= 60 && p[2] >= 50) hues.push_back(p[0]);
+  }
+  if (samples < 36 || hues.empty()) return -1;
+  double best = -1;
+  int best_n = 0;
+  for (double h : hues) {
+    int n = 0;
+    for (double g : hues) n += hue_distance(h, g) <= tol;
+    if (n > best_n) best_n = n, best = h;
+  }
+  // The shoulders cover both sides of the head: require a good share of the ring.
+  if (best_n < min_share * samples) return -1;
+  // ...and the floor further out must be another colour, or the "clothes" are the floor.
+  int floor_same = 0, floor_n = 0;
+  for (int k = 0; k < 72; ++k) {
+    const double a = k * CV_PI / 36;
+    const int x = cvRound(head.center.x + 3.2 * ring_px * std::cos(a)), y = cvRound(head.center.y + 3.2 * ring_px * std::sin(a));
+    if (x < 0 || y < 0 || x >= hsv.cols || y >= hsv.rows) continue;
+    ++floor_n;
+    const cv::Vec3b p = hsv.at<cv::Vec3b>(y, x);
+    floor_same += p[1] >= 60 && p[2] >= 50 && hue_distance(p[0], best) <= tol;
+  }
+  return (floor_n > 0 && floor_same > 0.6 * floor_n) ? -1 : best;
+}
+
+cv::RotatedRect torso_box(const cv::Mat& clothes, double torso_px) {
+  // A disc wider than a swinging arm, narrower than the chest.
+  const cv::Mat opened = open_disc(clothes, torso_px * 0.3);
+  const cv::RotatedRect box = moment_box(opened);
+  return box.size.area() > 0 ? box : moment_box(clothes);
+}
+
+ClothesFit fit_clothes(const cv::Mat& bgr, const cv::Mat& hsv, const Circle& head, double hue, double tol,
+                       double start_px, double torso_px, int points, const SnakeParams& sp) {
+  ClothesFit fit;
+  fit.hue = hue;
+  // Clothes-likeness: pixels of that hue, smoothed; its gradient is the snake's image energy.
+  const cv::Rect win = clip(cv::Rect(cvRound(head.center.x - start_px - 6), cvRound(head.center.y - start_px - 6),
+                                     cvRound(2 * start_px + 12), cvRound(2 * start_px + 12)),
+                            hsv.size());
+  const cv::Mat like = hue_band(hsv(win), hue, tol);
+  cv::Mat lf, gx, gy, mag;
+  like.convertTo(lf, CV_32F);
+  cv::GaussianBlur(lf, lf, cv::Size(0, 0), 2.0);
+  cv::Sobel(lf, gx, CV_32F, 1, 0);
+  cv::Sobel(lf, gy, CV_32F, 0, 1);
+  cv::magnitude(gx, gy, mag);
+  const cv::Point2f off(float(win.x), float(win.y));
+  auto init = ellipse_points(head.center - off, float(start_px), float(start_px), 0, points);
+  auto local = greedy_snake(mag, init, sp);
+  fit.contour.reserve(local.size());
+  for (auto& p : local) fit.contour.push_back(p + off);
+  // Clothes pixels: inside the contour and of the clothes hue.
+  fit.mask = cv::Mat::zeros(hsv.size(), CV_8U);
+  std::vector<cv::Point> poly;
+  for (auto& p : fit.contour) poly.emplace_back(cvRound(p.x), cvRound(p.y));
+  cv::fillPoly(fit.mask, std::vector<std::vector<cv::Point>>{poly}, 255);
+  cv::Mat hue_ok = cv::Mat::zeros(hsv.size(), CV_8U);
+  like.copyTo(hue_ok(win));
+  fit.mask &= hue_ok;
+  fit.torso = torso_box(fit.mask, torso_px);
+  return fit;
+}
+
+void AcmClothes::process(Context& ctx) {
+  const Target* last = ctx.try_get(kLast);
+  const bool lost_long = last && !last->present && param(kReacquire) > 0 && last->missing >= param(kReacquire);
+  if (acquired_ && !lost_long) return;
+  const Frame& f = ctx.get(kFrame);
+  const Circles& heads = ctx.get(kHeads);
+  if (heads.items.empty()) return;
+  const DroneState* st = ctx.try_get(kState);
+  const double alt = (st && st->altitude_m > 0.3) ? st->altitude_m : param(kAltitude);
+  const double ppm = px_per_m(alt, f.image.cols);
+  cv::Mat hsv;
+  cv::cvtColor(f.image, hsv, cv::COLOR_BGR2HSV);
+  SnakeParams sp;
+  sp.alpha = param(kAlpha), sp.beta = param(kBeta), sp.gamma = param(kGamma);
+  for (const Circle& h : heads.items) {
+    // The first head (best first) with clothes under it is the target, as in the study.
+    const double hue = clothes_hue_around(hsv, h, h.radius + 0.07 * ppm, param(kMinClothes), param(kHueTol));
+    if (hue < 0) continue;
+    ClothesFit fit = fit_clothes(f.image, hsv, h, hue, param(kHueTol), param(kStart) * ppm, 0.24 * ppm, param(kPoints), sp);
+    if (fit.torso.size.area() < 0.25 * (0.44 * 0.24) * ppm * ppm) continue;  // too little clothes: not a person
+    BodyRegion body;
+    // Centre and shoulder axis from the clothes; the size from the camera model, as
+    // the study starts from the body's known thickness (sleeves make measured sizes noisy).
+    const float bw = float(param(kBodyWidth) * ppm), bd = float(param(kBodyDepth) * ppm);
+    const bool wide = fit.torso.size.width >= fit.torso.size.height;
+    body.box = cv::RotatedRect(fit.torso.center, cv::Size2f(bw, bd), fit.torso.angle + (wide ? 0.f : 90.f));
+    body.contour = fit.contour;
+    describe(body, f.image, hsv, fit.mask, 0);
+    body.model_value = hue;
+    BodyRegion head;
+    head.box = cv::RotatedRect(h.center, cv::Size2f(2 * h.radius, 2 * h.radius), 0);
+    cv::Mat hm = cv::Mat::zeros(hsv.size(), CV_8U);
+    cv::circle(hm, h.center, std::max(2, cvRound(h.radius * 0.8)), 255, cv::FILLED);
+    describe(head, f.image, hsv, hm, 2);
+    ctx.emit(kBody, std::move(body));
+    ctx.emit(kHead, std::move(head));
+    acquired_ = true;
+    return;
+  }
+}
+
+}  // namespace skygraph::vision

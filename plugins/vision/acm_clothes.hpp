@@ -1,0 +1,58 @@
+#pragma once
+
+#include <skygraph/skygraph.hpp>
+
+#include "snake.hpp"
+
+namespace skygraph::vision {
+
+// The study's clothes extraction: for the best head with clothes under it, a
+// snake starts on a circle around the head and converges onto the body outline
+// (edges of the clothes-likeness map); the hue histogram inside is the clothes
+// model and the torso's minimum-area rectangle the body region. Runs to acquire
+// the target (no model yet), not while tracking.
+class AcmClothes : public Node {
+ public:
+  static constexpr Input<Frame> kFrame{"frame", "BGR image"};
+  static constexpr Input<Circles> kHeads{"heads", "head candidates, best first"};
+  static constexpr OptionalInput<Target> kLast{"last", "the final target of the previous tick (@-1)"};
+  static constexpr OptionalInput<DroneState> kState{"state", "altitude for body size"};
+  static constexpr Output<BodyRegion> kBody{"body", "clothes model (hue) and body region, when (re)acquired"};
+  static constexpr Output<BodyRegion> kHead{"head", "head model (brightness) and head region, when (re)acquired"};
+  static constexpr Param<double> kAlpha{"alpha", 0.6, "snake continuity weight", range(0, 10)};
+  static constexpr Param<double> kBeta{"beta", 0.5, "snake curvature weight", range(0, 10)};
+  static constexpr Param<double> kGamma{"gamma", 1.2, "snake image-energy weight", range(0, 10)};
+  static constexpr Param<double> kStart{"start_radius", 0.42, "initial circle around the head (m)", range(0.1, 2)};
+  static constexpr Param<int> kPoints{"points", 48, "snake points", range(8, 400)};
+  static constexpr Param<double> kHueTol{"hue_tolerance", 7.0, "clothes hue band (OpenCV hue units)", range(1, 90)};
+  static constexpr Param<double> kMinClothes{"min_clothes", 0.35, "share of the ring around the head in one hue to count as clothes", range(0, 1)};
+  static constexpr Param<double> kAltitude{"altitude", 3.0, "altitude (m) when no state input", range(0.3, 30)};
+  static constexpr Param<double> kBodyWidth{"body_width", 0.5, "shoulder width with upper arms (m): the body box's size", range(0.1, 2)};
+  static constexpr Param<double> kBodyDepth{"body_depth", 0.24, "chest depth (m)", range(0.05, 1)};
+  static constexpr Param<int> kReacquire{"reacquire_after", 0, "also re-acquire after this many lost frames (0: only once)", at_least(0)};
+  static NodeSpec spec() {
+    return skygraph::spec("vision.acm_clothes", Kind::detector, "Active-contour clothes extraction around the head",
+                          kFrame, kHeads, kLast, kState, kBody, kHead, kAlpha, kBeta, kGamma, kStart, kPoints, kHueTol,
+                          kMinClothes, kAltitude, kBodyWidth, kBodyDepth, kReacquire);
+  }
+  void process(Context& ctx) override;
+
+ private:
+  bool acquired_ = false;
+};
+
+// The pieces, for tests and for the redetector.
+struct ClothesFit {
+  std::vector<cv::Point2f> contour;
+  cv::RotatedRect torso;
+  cv::Mat mask;  // clothes pixels (full image size)
+  double hue = 0;
+};
+// Dominant clothes hue on a ring around the head, or <0 when there are no clothes there.
+double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px, double min_share, double tol);
+ClothesFit fit_clothes(const cv::Mat& bgr, const cv::Mat& hsv, const Circle& head, double hue, double hue_tol,
+                       double start_radius_px, double torso_px, int points, const SnakeParams& sp);
+// Torso only: clothes pixels opened with a disc that removes arms.
+cv::RotatedRect torso_box(const cv::Mat& clothes_mask, double torso_px);
+
+}  // namespace skygraph::vision

@@ -1,0 +1,110 @@
+#include "colour.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+
+namespace skygraph::vision {
+
+cv::Rect clip(const cv::Rect& r, const cv::Size& s) { return r & cv::Rect(0, 0, s.width, s.height); }
+
+cv::Rect around(cv::Point2f c, float hw, float hh, const cv::Size& s) {
+  return clip(cv::Rect(cvRound(c.x - hw), cvRound(c.y - hh), cvRound(2 * hw), cvRound(2 * hh)), s);
+}
+
+cv::Mat hue_mask(const cv::Mat& hsv, int min_s, int min_v) {
+  cv::Mat m;
+  cv::inRange(hsv, cv::Scalar(0, min_s, min_v), cv::Scalar(180, 256, 256), m);
+  return m;
+}
+
+cv::Mat histogram(const cv::Mat& hsv, const cv::Mat& mask, int channel) {
+  const int bins = channel == 0 ? kHueBins : kValueBins;
+  const float range[] = {0, channel == 0 ? 180.f : 256.f};
+  const float* ranges[] = {range};
+  cv::Mat hist;
+  cv::calcHist(&hsv, 1, &channel, mask, hist, 1, &bins, ranges);
+  cv::normalize(hist, hist, 0, 255, cv::NORM_MINMAX);
+  return hist;
+}
+
+cv::Mat back_project(const cv::Mat& hsv, const cv::Mat& hist, int channel) {
+  const float range[] = {0, channel == 0 ? 180.f : 256.f};
+  const float* ranges[] = {range};
+  cv::Mat bp;
+  cv::calcBackProject(&hsv, 1, &channel, hist, bp, ranges);
+  if (channel == 0) bp &= hue_mask(hsv);
+  return bp;
+}
+
+double main_mode(const cv::Mat& hist, int channel) {
+  cv::Point mx;
+  cv::minMaxLoc(hist, nullptr, nullptr, nullptr, &mx);
+  const double width = (channel == 0 ? 180.0 : 256.0) / hist.rows;
+  return (mx.y + 0.5) * width;
+}
+
+double hue_distance(double a, double b) {
+  const double d = std::fmod(std::abs(a - b), 180.0);
+  return std::min(d, 180.0 - d);
+}
+
+cv::Mat hue_band(const cv::Mat& hsv, double hue, double tol) {
+  const double lo = hue - tol, hi = hue + tol;
+  cv::Mat m;
+  cv::inRange(hsv, cv::Scalar(std::max(0.0, lo), 60, 50), cv::Scalar(std::min(179.0, hi), 255, 255), m);
+  if (lo < 0 || hi > 179) {  // the band wraps around red
+    cv::Mat w;
+    if (lo < 0) cv::inRange(hsv, cv::Scalar(180 + lo, 60, 50), cv::Scalar(179, 255, 255), w);
+    else cv::inRange(hsv, cv::Scalar(0, 60, 50), cv::Scalar(hi - 180, 255, 255), w);
+    m |= w;
+  }
+  return m;
+}
+
+cv::Mat open_disc(const cv::Mat& mask, double radius) {
+  if (radius < 1) return mask.clone();
+  cv::Mat d, core, rest, out;
+  cv::distanceTransform(mask, d, cv::DIST_L2, cv::DIST_MASK_5);  // erosion: inside by >= radius
+  core = d >= radius;
+  cv::Mat inv = ~core;
+  cv::distanceTransform(inv, rest, cv::DIST_L2, cv::DIST_MASK_5);  // dilation of the core by radius
+  out = rest < radius;
+  return out & mask;
+}
+
+cv::RotatedRect moment_box(const cv::Mat& mask) {
+  const cv::Moments m = cv::moments(mask, true);
+  if (m.m00 < 5) return {};
+  const double cx = m.m10 / m.m00, cy = m.m01 / m.m00;
+  const double a = m.mu20 / m.m00, b = m.mu11 / m.m00, c = m.mu02 / m.m00;
+  const double t = std::sqrt(std::max(0.0, (a - c) * (a - c) / 4 + b * b));
+  const double l1 = (a + c) / 2 + t, l2 = std::max(0.0, (a + c) / 2 - t);
+  const double angle = 0.5 * std::atan2(2 * b, a - c) * 180 / CV_PI;  // major axis, image coordinates
+  return cv::RotatedRect(cv::Point2f(float(cx), float(cy)), cv::Size2f(float(4 * std::sqrt(l1)), float(4 * std::sqrt(l2))),
+                         float(angle));
+}
+
+cv::RotatedRect with_model_size(const cv::RotatedRect& m, const cv::RotatedRect& model) {
+  const bool wide = m.size.width >= m.size.height;
+  const float W = std::max(model.size.width, model.size.height), H = std::min(model.size.width, model.size.height);
+  return cv::RotatedRect(m.center, cv::Size2f(W, H), m.angle + (wide ? 0.f : 90.f));
+}
+
+void describe(BodyRegion& r, const cv::Mat& bgr, const cv::Mat& hsv, const cv::Mat& mask, int channel) {
+  r.channel = channel;
+  r.histogram = histogram(hsv, mask, channel);
+  r.model_value = main_mode(r.histogram, channel);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(bgr, mean, sd, mask);
+  r.mean_bgr = mean;
+  r.sigma_bgr = std::sqrt(sd[0] * sd[0] + sd[1] * sd[1] + sd[2] * sd[2]);
+}
+
+double px_per_m(double altitude_m, int image_width) { return image_width / (2.91 / 3.0 * std::max(altitude_m, 0.3)); }
+
+double head_radius_px(double radius_m, double altitude_m, int image_width) {
+  return radius_m * px_per_m(altitude_m, image_width);
+}
+
+}  // namespace skygraph::vision

@@ -1,0 +1,49 @@
+// Colour work shared by the vision nodes: HSV in a window, masks where hue is
+// meaningful, 1-D histograms and back-projection, circular hue distance.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <skygraph/packets.hpp>
+
+namespace skygraph::vision {
+
+constexpr int kHueBins = 30, kValueBins = 32;
+
+// A window clipped to the image (may be empty).
+cv::Rect clip(const cv::Rect& r, const cv::Size& s);
+cv::Rect around(cv::Point2f c, float half_w, float half_h, const cv::Size& s);
+
+// Pixels whose hue is trustworthy: saturated and not too dark.
+cv::Mat hue_mask(const cv::Mat& hsv, int min_s = 60, int min_v = 50);
+
+// Histogram over one HSV channel of `hsv` under `mask`, normalised to max 255.
+cv::Mat histogram(const cv::Mat& hsv, const cv::Mat& mask, int channel);
+// Back-projection of a channel histogram (CV_8U, 0..255); hue back-projection is
+// zeroed where hue is not trustworthy.
+cv::Mat back_project(const cv::Mat& hsv, const cv::Mat& hist, int channel);
+// The histogram's main mode, in channel units (hue 0..180, value 0..256).
+double main_mode(const cv::Mat& hist, int channel);
+
+double hue_distance(double a, double b);  // on the 180-step OpenCV hue circle
+
+// Pixels of hue within tol of `hue` (wrapping), saturated and bright enough to trust.
+cv::Mat hue_band(const cv::Mat& hsv, double hue, double tol);
+// Morphological opening with a disc of `radius` px, by two distance transforms:
+// the cost does not grow with the radius (an arm-removing disc is ~20 px).
+cv::Mat open_disc(const cv::Mat& mask, double radius);
+// The region's box from its second moments: centroid, principal axis, 4 sigma
+// per axis (exact for a filled ellipse; arms and ragged edges barely move it).
+cv::RotatedRect moment_box(const cv::Mat& mask);
+// `measured`'s centre and long axis with the model's size (long side = width).
+cv::RotatedRect with_model_size(const cv::RotatedRect& measured, const cv::RotatedRect& model);
+
+// Fills mean_bgr / sigma_bgr / histogram / model_value of a region from the pixels under mask.
+void describe(BodyRegion& r, const cv::Mat& bgr, const cv::Mat& hsv, const cv::Mat& mask, int channel);
+
+// Head radius in pixels for a head of radius_m seen from altitude_m (the study's camera:
+// 2.91 m across 640 px at 3 m); width scales it to other image widths.
+double head_radius_px(double radius_m, double altitude_m, int image_width);
+double px_per_m(double altitude_m, int image_width);
+
+}  // namespace skygraph::vision

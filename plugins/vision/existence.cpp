@@ -1,0 +1,40 @@
+#include "existence.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include "colour.hpp"
+
+namespace skygraph::vision {
+
+void Existence::process(Context& ctx) {
+  const Frame& f = ctx.get(kFrame);
+  const BodyRegion& head = ctx.get(kHead);
+  const BodyRegion& body = ctx.get(kBody);
+  auto share = [&](const cv::RotatedRect& box, double scale, const std::function<bool(const cv::Vec3b&)>& match) {
+    const cv::Rect r = around(box.center, box.size.width * float(scale) / 2, box.size.height * float(scale) / 2, f.image.size());
+    if (r.area() == 0) return 0.0;
+    cv::Mat hsv;
+    cv::cvtColor(f.image(r), hsv, cv::COLOR_BGR2HSV);
+    int n = 0;
+    for (int y = 0; y < hsv.rows; ++y)
+      for (int x = 0; x < hsv.cols; ++x) n += match(hsv.at<cv::Vec3b>(y, x));
+    return double(n) / r.area();
+  };
+  const double vh = head.model_value, hc = body.model_value, th = param(kThHead), tc = param(kThClothes);
+  // The head window is the inner part of the head; the clothes window the torso box.
+  const double head_share = share(head.box, 0.7, [&](const cv::Vec3b& p) { return std::abs(p[2] - vh) <= th; });
+  const cv::RotatedRect upright(body.box.center, cv::Size2f(std::min(body.box.size.width, body.box.size.height),
+                                                            std::min(body.box.size.width, body.box.size.height)), 0);
+  const double body_share = share(upright, 1.0, [&](const cv::Vec3b& p) {
+    return p[1] >= 60 && p[2] >= 50 && hue_distance(p[0], hc) <= tc;
+  });  // small windows: a per-pixel test is cheaper than building masks
+  Target t;
+  t.present = head_share >= param(kMinHead) && body_share >= param(kMinBody);
+  missing_ = t.present ? 0 : missing_ + 1;
+  t.missing = missing_;
+  t.head = Circle{head.box.center, head.box.size.width / 2, float(head_share)};
+  t.body = body.box;
+  ctx.emit(kTarget, t);
+}
+
+}  // namespace skygraph::vision

@@ -1,0 +1,31 @@
+#pragma once
+
+#include <skygraph/skygraph.hpp>
+
+namespace skygraph::vision {
+
+// The study's existence judgement (eq. 15/16): the target is there when enough
+// pixels in the head window are as dark as the head (within th_head) and enough
+// in the clothes window have the clothes hue (within th_clothes). Otherwise the
+// missing count N grows.
+class Existence : public Node {
+ public:
+  static constexpr Input<Frame> kFrame{"frame", "BGR image"};
+  static constexpr Input<BodyRegion> kHead{"head", "tracked head region and model"};
+  static constexpr Input<BodyRegion> kBody{"body", "tracked clothes region and model"};
+  static constexpr Output<Target> kTarget{"target", "present/lost, head, body, missing count"};
+  static constexpr Param<double> kThHead{"th_head", 45.0, "TH_h: brightness tolerance around the head model", range(1, 255)};
+  static constexpr Param<double> kThClothes{"th_clothes", 7.0, "TH_c: hue tolerance around the clothes model", range(1, 90)};
+  static constexpr Param<double> kMinHead{"min_head", 0.35, "share of head-window pixels that must match", range(0, 1)};
+  static constexpr Param<double> kMinBody{"min_body", 0.30, "share of clothes-window pixels that must match", range(0, 1)};
+  static NodeSpec spec() {
+    return skygraph::spec("vision.existence", Kind::utility, "Target present or lost, and the missing count N", kFrame,
+                          kHead, kBody, kTarget, kThHead, kThClothes, kMinHead, kMinBody);
+  }
+  void process(Context& ctx) override;
+
+ private:
+  int missing_ = 0;
+};
+
+}  // namespace skygraph::vision

@@ -1,0 +1,72 @@
+#include "hough_head.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+
+#include "cap_model.hpp"
+#include "colour.hpp"
+
+namespace skygraph::vision {
+
+void HoughHeadDetector::open(const RunInfo& run) {
+  if (param(kModel) == "black") {
+    // Black hair: brightness concentrated in the darkest quarter.
+    model_ = cv::Mat::zeros(kValueBins, 1, CV_32F);
+    for (int i = 0; i < kValueBins; ++i) {  // 1 up to V 64, fading to 0 at V 104
+      const float v = (i + 0.5f) * 256.f / kValueBins;
+      model_.at<float>(i) = 255.f * std::clamp((104.f - v) / 40.f, 0.f, 1.f);
+    }
+    channel_ = 2;
+  } else {
+    const CapModel cap = load_cap_model(run.input_file(param(kModel)));
+    model_ = cap.histogram;
+    channel_ = cap.channel;
+  }
+}
+
+void HoughHeadDetector::process(Context& ctx) {
+  const Frame& f = ctx.get(kFrame);
+  const DroneState* st = ctx.try_get(kState);
+  const double alt = (st && st->altitude_m > 0.3) ? st->altitude_m : param(kAltitude);
+  const double r = head_radius_px(param(kHeadRadius), alt, f.image.cols);
+  const int rmin = std::max(3, int(r * (1 - param(kMargin)))), rmax = int(std::ceil(r * (1 + param(kMargin))));
+
+  cv::Rect roi(0, 0, f.image.cols, f.image.rows);
+  // Near a prediction while the target is seen; the whole frame once it is only extrapolated.
+  if (const Prediction* p = ctx.try_get(kAround); p && !p->predicted_only) {
+    const float half = float(param(kSearch) * 4 * r);
+    const cv::Rect near = around(p->position, half, half, f.image.size());
+    if (near.width > 2 * rmax && near.height > 2 * rmax) roi = near;
+  }
+  cv::Mat grey;
+  cv::cvtColor(f.image(roi), grey, cv::COLOR_BGR2GRAY);
+  cv::GaussianBlur(grey, grey, cv::Size(5, 5), 1.2);
+  std::vector<cv::Vec3f> found;
+  cv::HoughCircles(grey, found, cv::HOUGH_GRADIENT, 1, rmin * 1.5, param(kCanny), param(kVotes), rmin, rmax);
+
+  cv::Mat hsv;
+  cv::cvtColor(f.image(roi), hsv, cv::COLOR_BGR2HSV);
+  Circles out;
+  for (const auto& c : found) {
+    const int rr = std::max(2, cvRound(c[2] * 0.8f));  // inner part: no floor at the rim
+    const cv::Rect box = clip(cv::Rect(cvRound(c[0]) - rr, cvRound(c[1]) - rr, 2 * rr + 1, 2 * rr + 1), hsv.size());
+    if (box.area() < 9) continue;
+    cv::Mat mask = cv::Mat::zeros(box.size(), CV_8U);
+    cv::circle(mask, cv::Point(cvRound(c[0]) - box.x, cvRound(c[1]) - box.y), rr, 255, cv::FILLED);
+    const cv::Mat h = histogram(hsv(box), mask, channel_);
+    // Similarity: the circle's pixels weighted by the model's likelihood (1 at its mode).
+    double mass = 0, sim = 0, qmax = 0;
+    cv::minMaxLoc(model_, nullptr, &qmax);
+    for (int i = 0; i < h.rows; ++i) mass += h.at<float>(i);
+    for (int i = 0; i < h.rows; ++i) sim += h.at<float>(i) * model_.at<float>(i) / std::max(qmax, 1e-6);
+    sim = mass > 0 ? sim / mass : 0;
+    if (sim < param(kMinScore)) continue;
+    out.items.push_back(Circle{cv::Point2f(c[0] + roi.x, c[1] + roi.y), c[2], float(sim)});
+  }
+  std::sort(out.items.begin(), out.items.end(), [](const Circle& a, const Circle& b) { return a.score > b.score; });
+  if (int(out.items.size()) > param(kMax)) out.items.resize(size_t(param(kMax)));
+  ctx.emit(kHeads, std::move(out));
+}
+
+}  // namespace skygraph::vision

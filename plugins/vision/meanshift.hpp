@@ -1,0 +1,33 @@
+#pragma once
+
+#include <skygraph/skygraph.hpp>
+
+namespace skygraph::vision {
+
+// Mean Shift on the back-projection of a colour model: hue for the clothes,
+// brightness for the head (two instances). Colour work is restricted to a window
+// three times the region. Re-centred on the previous tick's final target, so a
+// redetection or a corrected position moves the tracker.
+class MeanShiftTracker : public Node {
+ public:
+  static constexpr Input<Frame> kFrame{"frame", "BGR image"};
+  static constexpr OptionalInput<BodyRegion> kInit{"init", "a new model and window (from vision.acm_clothes)"};
+  static constexpr OptionalInput<Target> kRecenter{"recenter", "the final target of the previous tick (@-1)"};
+  static constexpr Output<BodyRegion> kRegion{"region", "tracked region with its model"};
+  static constexpr Param<std::string> kPart{"part", "body", "which part of a Target re-centres this tracker", one_of("body|head")};
+  static constexpr Param<int> kIterations{"iterations", 10, "mean shift iterations per frame", range(1, 100)};
+  static constexpr Param<double> kSearch{"search", 3.0, "colour work window, in region sizes", range(1.2, 10)};
+  static constexpr Param<int> kRecenterMax{"recenter_max_missing", 45, "follow the target's prediction for at most this many lost frames", at_least(0)};
+  static NodeSpec spec() {
+    return skygraph::spec("vision.meanshift", Kind::tracker, "Mean Shift on a colour back-projection", kFrame, kInit,
+                          kRecenter, kRegion, kPart, kIterations, kSearch, kRecenterMax);
+  }
+  void process(Context& ctx) override;
+
+ private:
+  BodyRegion model_;
+  cv::Rect2f window_;
+  bool has_model_ = false;
+};
+
+}  // namespace skygraph::vision

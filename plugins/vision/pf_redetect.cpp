@@ -1,0 +1,113 @@
+#include "pf_redetect.hpp"
+
+#include <cmath>
+
+namespace skygraph::vision {
+
+void PfRedetect::process(Context& ctx) {
+  Target t = ctx.get(kTarget);
+  if (t.present) {
+    active_ = false;
+    // Hough circles are sharper than a brightness tracker: snap to one that is right there.
+    if (const Circles* heads = ctx.try_get(kHeads)) {
+      const Circle* best = nullptr;
+      double bd = t.head.radius;
+      for (const auto& h : heads->items)
+        if (const double d = cv::norm(h.center - t.head.center); d < bd) bd = d, best = &h;
+      if (best) t.head = *best;
+    }
+    return ctx.emit(kOut, t);
+  }
+  const Frame& f = ctx.get(kFrame);
+  const BodyRegion& model = ctx.get(kBody);
+  const Target* last = ctx.try_get(kLast);
+  const int n = param(kParticles);
+  const float size = std::max(model.box.size.width, model.box.size.height);
+  if (!active_) {  // scatter around where the target was last seen
+    const cv::Point2f c = last ? last->body.center : t.body.center;
+    p_.assign(size_t(n), {});
+    for (auto& q : p_) {
+      q.x = c.x + float(rng_.gaussian(size)), q.y = c.y + float(rng_.gaussian(size));
+      q.u = float(rng_.gaussian(2)), q.v = float(rng_.gaussian(2));
+    }
+    active_ = true;
+  }
+  // Constant velocity: F = [[1,0,1,0],[0,1,0,1],[0,0,1,0],[0,0,0,1]], plus noise.
+  const float s = float(param(kSpread));
+  for (auto& q : p_) {
+    q.x += q.u + float(rng_.gaussian(s));
+    q.y += q.v + float(rng_.gaussian(s));
+    q.u += float(rng_.gaussian(1.0));
+    q.v += float(rng_.gaussian(1.0));
+  }
+  // Likelihood: Gaussian of the BGR distance to the clothes colour.
+  const double sigma = std::max(12.0, model.sigma_bgr);
+  const cv::Scalar m = model.mean_bgr;
+  float best = 0;
+  for (auto& q : p_) {
+    const int x = cvRound(q.x), y = cvRound(q.y);
+    if (x < 1 || y < 1 || x >= f.image.cols - 1 || y >= f.image.rows - 1) {
+      q.w = 0;
+      continue;
+    }
+    double e2 = 0;  // 3x3 mean colour: one pixel of noise should not decide
+    cv::Vec3d acc(0, 0, 0);
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const cv::Vec3b p = f.image.at<cv::Vec3b>(y + dy, x + dx);
+        acc += cv::Vec3d(p[0], p[1], p[2]);
+      }
+    acc /= 9.0;
+    for (int c = 0; c < 3; ++c) e2 += (acc[c] - m[c]) * (acc[c] - m[c]);
+    q.w = float(std::exp(-e2 / (2 * sigma * sigma)));
+    best = std::max(best, q.w);
+  }
+  // Keep the likely ones; their spread is the body region.
+  std::vector<Particle> kept;
+  for (const auto& q : p_)
+    if (q.w >= param(kKeep) * best && q.w > 0) kept.push_back(q);
+  bool found = false;
+  if (best >= param(kMinLikelihood) && kept.size() >= 5) {
+    double sx = 0, sy = 0, sw = 0;
+    for (const auto& q : kept) sx += q.x * q.w, sy += q.y * q.w, sw += q.w;
+    const cv::Point2f c(float(sx / sw), float(sy / sw));
+    double vx = 0, vy = 0;
+    for (const auto& q : kept) vx += q.w * (q.x - c.x) * (q.x - c.x), vy += q.w * (q.y - c.y) * (q.y - c.y);
+    const double spread = std::sqrt((vx + vy) / sw);
+    const Circles* heads = ctx.try_get(kHeads);
+    if (heads && spread < size) {
+      const Circle* head = nullptr;
+      double hd = param(kHeadDistance) * size;
+      for (const auto& h : heads->items) {
+        const double d = cv::norm(h.center - c);
+        if (d < hd) hd = d, head = &h;
+      }
+      if (head) {
+        t.present = true;
+        t.missing = 0;
+        t.head = *head;
+        t.body = cv::RotatedRect(c, model.box.size, model.box.angle);
+        found = true;
+      }
+    }
+  }
+  // Resample (systematic) so the cloud follows the evidence; keep a floor of
+  // spread so it can still find the target elsewhere.
+  std::vector<Particle> next;
+  next.reserve(size_t(n));
+  double total = 0;
+  for (const auto& q : p_) total += q.w + 1e-6;
+  const double step = total / n;
+  double u = rng_.uniform(0.0, step), acc = 0;
+  size_t i = 0;
+  for (int k = 0; k < n; ++k) {
+    const double target = u + k * step;
+    while (i + 1 < p_.size() && acc + p_[i].w + 1e-6 < target) acc += p_[i++].w + 1e-6;
+    next.push_back(p_[i]);
+  }
+  p_.swap(next);
+  if (found) active_ = false;
+  ctx.emit(kOut, t);
+}
+
+}  // namespace skygraph::vision

@@ -1,0 +1,43 @@
+#pragma once
+
+#include <skygraph/skygraph.hpp>
+
+namespace skygraph::vision {
+
+// The study's redetection while the target is lost: a particle filter over the
+// clothes (state X, Y, U, V, constant velocity; likelihood N(Ed; sigma) of the
+// BGR distance to the clothes colour, sigma from the clothes model; particles
+// below keep x max likelihood are dropped and the survivors' spread is the body
+// region), confirmed by a Hough head next to it. Seeded: reproducible.
+// A present target passes through untouched.
+class PfRedetect : public Node {
+ public:
+  static constexpr Input<Frame> kFrame{"frame", "BGR image"};
+  static constexpr Input<Target> kTarget{"target", "the judged target this tick"};
+  static constexpr Input<BodyRegion> kBody{"body", "the clothes model"};
+  static constexpr OptionalInput<Circles> kHeads{"heads", "Hough head candidates"};
+  static constexpr OptionalInput<Target> kLast{"last", "the final target of the previous tick (@-1)"};
+  static constexpr Output<Target> kOut{"target", "the target, redetected when it was lost"};
+  static constexpr Param<int> kParticles{"particles", 400, "particle count", range(10, 100000)};
+  static constexpr Param<double> kSpread{"spread", 12.0, "position noise per frame (px)", range(0, 500)};
+  static constexpr Param<double> kKeep{"keep", 0.5, "drop particles below this share of the best likelihood", range(0, 1)};
+  static constexpr Param<double> kMinLikelihood{"min_likelihood", 0.3, "best likelihood needed to believe the clothes are seen", range(0, 1)};
+  static constexpr Param<double> kHeadDistance{"head_distance", 1.0, "head within this many body sizes of the clothes", range(0, 10)};
+  static NodeSpec spec() {
+    return skygraph::spec("vision.pf_redetect", Kind::redetector, "Particle-filter clothes + Hough head redetection",
+                          kFrame, kTarget, kBody, kHeads, kLast, kOut, kParticles, kSpread, kKeep, kMinLikelihood,
+                          kHeadDistance);
+  }
+  void open(const RunInfo& run) override { rng_ = cv::RNG(run.seed ? run.seed : 0x5eed); }
+  void process(Context& ctx) override;
+
+  struct Particle { float x, y, u, v, w; };
+  const std::vector<Particle>& particles() const { return p_; }
+
+ private:
+  cv::RNG rng_;
+  std::vector<Particle> p_;
+  bool active_ = false;
+};
+
+}  // namespace skygraph::vision

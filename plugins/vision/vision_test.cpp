@@ -1,0 +1,244 @@
+// The study's vision steps, each on a case whose answer is known.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <fstream>
+
+#include <skygraph/harness.hpp>
+
+#include <filesystem>
+
+#include "acm_clothes.hpp"
+#include "cap_model.hpp"
+#include "colour.hpp"
+#include "direction.hpp"
+#include "existence.hpp"
+#include "hough_head.hpp"
+#include "meanshift.hpp"
+#include "particular_person.hpp"
+#include "pf_redetect.hpp"
+#include "snake.hpp"
+
+namespace skygraph::vision {
+namespace {
+
+const cv::Scalar kFloor(178, 118, 52), kShirt(50, 60, 200), kHair(24, 22, 26);
+
+// A person from above on a plain floor: shirt ellipse, dark head slightly ahead.
+cv::Mat person(cv::Point2f body, double heading_deg, cv::Size size = {640, 480}) {
+  cv::Mat img(size, CV_8UC3, kFloor);
+  const double a = heading_deg * CV_PI / 180;
+  const cv::Point2f fwd(float(std::cos(a)), float(-std::sin(a)));
+  // Shoulder line perpendicular to the heading: ellipse long axis across it.
+  cv::ellipse(img, body, cv::Size(55, 26), -heading_deg + 90, 0, 360, kShirt, cv::FILLED, cv::LINE_AA);
+  cv::circle(img, body + fwd * 11, 22, kHair, cv::FILLED, cv::LINE_AA);
+  return img;
+}
+
+TEST(Snake, ConvergesOntoAKnownEllipse) {
+  cv::Mat like = cv::Mat::zeros(300, 300, CV_8U);
+  cv::ellipse(like, cv::Point(150, 150), cv::Size(80, 50), 20, 0, 360, 255, cv::FILLED);
+  cv::Mat f, gx, gy, mag;
+  like.convertTo(f, CV_32F);
+  cv::GaussianBlur(f, f, cv::Size(0, 0), 2);
+  cv::Sobel(f, gx, CV_32F, 1, 0);
+  cv::Sobel(f, gy, CV_32F, 0, 1);
+  cv::magnitude(gx, gy, mag);
+  auto c = greedy_snake(mag, ellipse_points({150, 150}, 120, 120, 0, 60), SnakeParams{});
+  // Every point ends on the ellipse's outline: |(x/a)^2 + (y/b)^2 - 1| small in the ellipse frame.
+  const double t = 20 * CV_PI / 180;
+  double worst = 0;
+  for (auto& p : c) {
+    const double x = (p.x - 150) * std::cos(t) + (p.y - 150) * std::sin(t);
+    const double y = -(p.x - 150) * std::sin(t) + (p.y - 150) * std::cos(t);
+    const double r = std::sqrt(x * x / (80.0 * 80) + y * y / (50.0 * 50));
+    worst = std::max(worst, std::abs(r - 1));
+  }
+  EXPECT_LT(worst, 0.08) << "a point stayed more than 8 % off the outline";
+}
+
+TEST(HoughHead, FindsTheDarkHeadAndIgnoresABrightCircle) {
+  cv::Mat img = person({300, 240}, 0);
+  cv::circle(img, cv::Point(500, 100), 22, cv::Scalar(230, 230, 230), cv::FILLED, cv::LINE_AA);  // a white ball
+  Harness<HoughHeadDetector> h("{ altitude: 3.0 }");
+  h.push(HoughHeadDetector::kFrame, Frame{img}).tick();
+  const Circles* c = h.last(HoughHeadDetector::kHeads);
+  ASSERT_NE(c, nullptr);
+  ASSERT_FALSE(c->items.empty());
+  EXPECT_LT(cv::norm(c->items[0].center - cv::Point2f(311, 240)), 3);
+  for (const auto& x : c->items) EXPECT_GT(cv::norm(x.center - cv::Point2f(500, 100)), 10) << "the white ball scored as a head";
+}
+
+TEST(HoughHead, RadiusRangeFollowsAltitude) {
+  EXPECT_NEAR(head_radius_px(0.105, 3.0, 640), 23.1, 0.1);
+  EXPECT_NEAR(head_radius_px(0.105, 4.0, 640), 17.3, 0.1);
+  cv::Mat img = person({300, 240}, 0);
+  Harness<HoughHeadDetector> high("{ altitude: 8.0 }");  // expects ~8 px heads: a 22 px one is out of range
+  high.push(HoughHeadDetector::kFrame, Frame{img}).tick();
+  for (const auto& x : high.last(HoughHeadDetector::kHeads)->items) EXPECT_LT(x.radius, 12);
+}
+
+TEST(AcmClothes, AcquiresTheClothesModelUnderTheHead) {
+  cv::Mat img = person({300, 240}, 0);
+  Harness<AcmClothes> acm("{ altitude: 3.0 }");
+  Circles heads;
+  heads.items.push_back(Circle{{311, 240}, 22, 1});
+  acm.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, heads).tick();
+  const BodyRegion* body = acm.last(AcmClothes::kBody);
+  ASSERT_NE(body, nullptr);
+  cv::Mat px(1, 1, CV_8UC3, kShirt), hsv;
+  cv::cvtColor(px, hsv, cv::COLOR_BGR2HSV);
+  EXPECT_LT(hue_distance(body->model_value, hsv.at<cv::Vec3b>(0, 0)[0]), 8);
+  EXPECT_LT(cv::norm(body->box.center - cv::Point2f(300, 240)), 6);
+  // Shoulder line vertical (heading 0 = +x): the box's long side runs along y.
+  const double along = std::fmod(std::abs(body->box.angle), 180.0);
+  EXPECT_NEAR(std::min(along, 180 - along), 90, 12);
+  EXPECT_FALSE(body->contour.empty());
+  ASSERT_NE(acm.last(AcmClothes::kHead), nullptr);
+  EXPECT_LT(acm.last(AcmClothes::kHead)->model_value, 60);  // dark hair
+  // A head on bare floor has no clothes under it: nothing is acquired.
+  Harness<AcmClothes> none;
+  cv::Mat bare(480, 640, CV_8UC3, kFloor);
+  cv::circle(bare, {300, 240}, 22, kHair, cv::FILLED);
+  none.push(AcmClothes::kFrame, Frame{bare}).push(AcmClothes::kHeads, heads).tick();
+  EXPECT_EQ(none.last(AcmClothes::kBody), nullptr);
+}
+
+BodyRegion clothes_model(const cv::Mat& img, cv::Point2f c) {
+  cv::Mat hsv;
+  cv::cvtColor(img, hsv, cv::COLOR_BGR2HSV);
+  cv::Mat mask = hue_band(hsv, 0, 180) & hue_mask(hsv);
+  cv::Mat blue = hue_band(hsv, 105, 10);
+  mask &= ~blue;
+  BodyRegion r;
+  describe(r, img, hsv, mask, 0);
+  r.box = cv::RotatedRect(c, cv::Size2f(110, 53), 90);
+  return r;
+}
+
+TEST(MeanShift, FollowsAMovingShirt) {
+  Harness<MeanShiftTracker> ms;
+  cv::Mat first = person({200, 240}, 0);
+  ms.push(MeanShiftTracker::kInit, clothes_model(first, {200, 240}));
+  for (int i = 0; i < 30; ++i) {
+    const cv::Point2f c(200.f + 6 * i, 240.f + 2 * i);
+    ms.push(MeanShiftTracker::kFrame, Frame{person(c, 0)}).tick();
+    const BodyRegion* r = ms.last(MeanShiftTracker::kRegion);
+    ASSERT_NE(r, nullptr);
+    EXPECT_LT(cv::norm(r->box.center - c), 6) << "frame " << i;
+  }
+}
+
+TEST(Existence, PresentThenLostWithMissingCount) {
+  cv::Mat img = person({300, 240}, 0);
+  BodyRegion body = clothes_model(img, {300, 240});
+  BodyRegion head;
+  head.box = cv::RotatedRect({311, 240}, {44, 44}, 0);
+  head.model_value = 24;
+  Harness<Existence> e;
+  e.push(Existence::kFrame, Frame{img}).push(Existence::kHead, head).push(Existence::kBody, body).tick();
+  EXPECT_TRUE(e.last(Existence::kTarget)->present);
+  cv::Mat empty(480, 640, CV_8UC3, kFloor);
+  for (int i = 0; i < 3; ++i) e.push(Existence::kFrame, Frame{empty}).push(Existence::kHead, head).push(Existence::kBody, body).tick();
+  EXPECT_FALSE(e.last(Existence::kTarget)->present);
+  EXPECT_EQ(e.last(Existence::kTarget)->missing, 3);
+}
+
+TEST(ParticularPerson, NearestSameClothesPersonAndNoJumps) {
+  // Two people in the same shirt; the target was last at the left one.
+  cv::Mat img = person({250, 240}, 0);
+  cv::Mat other = person({400, 240}, 0);
+  other(cv::Rect(330, 0, 310, 480)).copyTo(img(cv::Rect(330, 0, 310, 480)));
+  const BodyRegion model = clothes_model(img, {250, 240});
+  Target last;
+  last.present = true;
+  last.body = cv::RotatedRect({255, 240}, {110, 53}, 90);
+  Target drifted = last;  // the tracker slid towards the other person
+  drifted.body.center = {330, 240};
+  Harness<ParticularPerson> pp("{ max_jump: 30, window: 4 }");
+  pp.push(ParticularPerson::kFrame, Frame{img}).push(ParticularPerson::kTarget, drifted)
+      .push(ParticularPerson::kBody, model).push(ParticularPerson::kLast, last).tick();
+  const Target* t = pp.last(ParticularPerson::kOut);
+  ASSERT_NE(t, nullptr);
+  EXPECT_TRUE(t->present);
+  EXPECT_LT(std::abs(t->body.center.x - 250), 6) << t->body.center;
+  // Last seen far from anyone: a 150 px jump is not the same person.
+  Target far = last;
+  far.body.center = {100, 240};  // the nearest shirt (x 250) is 150 px away
+  pp.push(ParticularPerson::kFrame, Frame{img}).push(ParticularPerson::kTarget, drifted)
+      .push(ParticularPerson::kBody, model).push(ParticularPerson::kLast, far).tick();
+  EXPECT_FALSE(pp.last(ParticularPerson::kOut)->present);
+}
+
+TEST(PfRedetect, RefindsTheTargetFromClothesAndHeadAndIsSeeded) {
+  cv::Mat img = person({420, 300}, 0);
+  const BodyRegion model = clothes_model(img, {420, 300});
+  Circles heads;
+  heads.items.push_back(Circle{{431, 300}, 22, 1});
+  Target lost;
+  lost.present = false;
+  lost.missing = 3;
+  lost.body = cv::RotatedRect({380, 280}, {110, 53}, 90);  // last seen 45 px away
+  auto run = [&](std::uint64_t seed) {
+    RunInfo info;
+    info.seed = seed;
+    Harness<PfRedetect> pf("", info);
+    cv::Point2f found(-1, -1);
+    for (int i = 0; i < 10 && found.x < 0; ++i) {
+      pf.push(PfRedetect::kFrame, Frame{img}).push(PfRedetect::kTarget, lost).push(PfRedetect::kBody, model)
+          .push(PfRedetect::kHeads, heads).push(PfRedetect::kLast, lost).tick();
+      if (pf.last(PfRedetect::kOut)->present) found = pf.last(PfRedetect::kOut)->body.center;
+      for (const auto& p : pf.node().particles()) EXPECT_TRUE(std::isfinite(p.w));
+    }
+    return found;
+  };
+  const cv::Point2f a = run(7), b = run(7);
+  ASSERT_GE(a.x, 0) << "not redetected";
+  EXPECT_LT(cv::norm(a - cv::Point2f(420, 300)), 25);
+  EXPECT_EQ(a, b);  // same seed, same answer
+}
+
+TEST(Direction, PerpendicularToTheShouldersTowardsTheHead) {
+  for (double heading : {0.0, 45.0, 90.0, 170.0, 260.0, 315.0}) {
+    const double a = heading * CV_PI / 180;
+    const cv::Point2f c(300, 240), fwd(float(std::cos(a)), float(-std::sin(a)));
+    // OpenCV angle: the shoulder line is perpendicular to the heading.
+    const cv::RotatedRect body(c, cv::Size2f(110, 53), float(-heading + 90));
+    const double d = walking_direction(body, c + fwd * 11, 1.5, 1.15, -1);
+    double err = std::fmod(std::abs(d - heading), 360.0);
+    EXPECT_LT(std::min(err, 360 - err), 0.5) << heading;
+  }
+  // A square box has no shoulder line: ambiguous.
+  EXPECT_LT(walking_direction(cv::RotatedRect({0, 0}, {50, 50}, 0), {10, 0}, 1.5, 1.15, -1), 0);
+}
+
+TEST(CapModel, LearnsSavesAndLoadsAndRefusesOtherFiles) {
+  const auto d = std::filesystem::temp_directory_path() / ("skygraph_cap_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  std::vector<std::filesystem::path> refs;
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat img(80, 80, CV_8UC3, cv::Scalar(120, 120, 120));
+    cv::circle(img, {40, 40}, 30, cv::Scalar(40, 200 - i * 5, 230), cv::FILLED);  // a yellow cap
+    refs.push_back(d / ("cap" + std::to_string(i) + ".png"));
+    cv::imwrite(refs.back().string(), img);
+  }
+  const CapModel m = learn_cap_model(refs);
+  EXPECT_EQ(m.channel, 0);
+  save_cap_model(m, d / "cap.yaml");
+  const CapModel back = load_cap_model(d / "cap.yaml");
+  EXPECT_EQ(cv::norm(back.histogram, m.histogram, cv::NORM_INF), 0);
+  std::ofstream(d / "junk.yaml") << "hello: world\n";
+  try {
+    load_cap_model(d / "junk.yaml");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("junk.yaml: not a cap model"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(load_cap_model(d / "missing.yaml"), Error);
+  std::filesystem::remove_all(d);
+}
+
+}  // namespace
+}  // namespace skygraph::vision
