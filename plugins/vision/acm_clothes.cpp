@@ -44,7 +44,7 @@ double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px
 cv::RotatedRect torso_box(const cv::Mat& clothes, double torso_px) {
   // A disc wider than a swinging arm, narrower than the chest.
   const cv::Mat opened = open_disc(clothes, torso_px * 0.3);
-  const cv::RotatedRect box = moment_box(opened);
+  const cv::RotatedRect box = shoulder_box(opened, torso_px);
   return box.size.area() > 0 ? box : moment_box(clothes);
 }
 

@@ -85,6 +85,16 @@ cv::RotatedRect moment_box(const cv::Mat& mask) {
                          float(angle));
 }
 
+cv::RotatedRect shoulder_box(const cv::Mat& mask, double torso_px) {
+  cv::RotatedRect box = moment_box(mask);
+  if (box.size.area() <= 0) return box;
+  cv::Mat core = cv::Mat::zeros(mask.size(), CV_8U);
+  cv::circle(core, box.center, cvRound(torso_px * 0.85), 255, cv::FILLED);
+  const cv::RotatedRect axis = moment_box(mask & core);
+  if (axis.size.area() > 0) box.angle = axis.angle, box.size = axis.size;
+  return box;
+}
+
 cv::RotatedRect with_model_size(const cv::RotatedRect& m, const cv::RotatedRect& model) {
   const bool wide = m.size.width >= m.size.height;
   const float W = std::max(model.size.width, model.size.height), H = std::min(model.size.width, model.size.height);

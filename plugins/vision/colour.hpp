@@ -35,6 +35,9 @@ cv::Mat open_disc(const cv::Mat& mask, double radius);
 // The region's box from its second moments: centroid, principal axis, 4 sigma
 // per axis (exact for a filled ellipse; arms and ragged edges barely move it).
 cv::RotatedRect moment_box(const cv::Mat& mask);
+// moment_box's centre with the axis from the pixels within 0.85 torso depths of it:
+// the sleeves' swinging ends tilt the second moments with the gait.
+cv::RotatedRect shoulder_box(const cv::Mat& mask, double torso_px);
 // `measured`'s centre and long axis with the model's size (long side = width).
 cv::RotatedRect with_model_size(const cv::RotatedRect& measured, const cv::RotatedRect& model);
 

@@ -58,7 +58,7 @@ void ParticularPerson::process(Context& ctx) {
     return ctx.emit(kOut, t);
   }
   const cv::Mat comp = (labels == pick.label);
-  cv::RotatedRect box = moment_box(comp);
+  cv::RotatedRect box = shoulder_box(comp, torso);
   if (box.size.area() > 0) {
     box.center += cv::Point2f(float(win.x), float(win.y));
     // Keep the head with its body: move it by the same correction.
