@@ -61,8 +61,10 @@ void ParticularPerson::process(Context& ctx) {
   cv::RotatedRect box = shoulder_box(comp, torso);
   if (box.size.area() > 0) {
     box.center += cv::Point2f(float(win.x), float(win.y));
-    // Keep the head with its body: move it by the same correction.
-    t.head.center += box.center - t.body.center;
+    // The head tracker is usually right when the body tracker lags; move the head with
+    // the correction only if it would not sit on the corrected body.
+    if (cv::norm(t.head.center - box.center) > 0.5 * std::max(model.box.size.width, model.box.size.height))
+      t.head.center += box.center - t.body.center;
     t.body = with_model_size(box, model.box);
   }
   ctx.emit(kOut, t);
