@@ -34,7 +34,7 @@ void TruthEval::process(Context& ctx) {
   const bool head = cv::norm(t->head.center - truth->head.center) <= truth->head.radius;
   c_.head += head;
   c_.tracking += head && iou(t->body.boundingRect2f(), truth->body.boundingRect2f()) >= param(kIou);
-  if (truth->moving) {
+  if (truth->moving && head) {  // someone else's direction is no success
     double d = std::fmod(std::abs(t->direction_deg - truth->direction_deg), 360.0);
     d = std::min(d, 360.0 - d);
     c_.direction += d < param(kTolerance);

@@ -11,7 +11,8 @@ namespace skygraph::eval {
 //   head success: detected head centre within the true head radius;
 //   tracking success: head success and IoU >= 0.5 of the body boxes (axis-aligned
 //     boxes of the rotated rectangles), which also means the right person;
-//   direction success: wrapped |theta - theta_true| < tolerance on frames where the target moves.
+//   direction success: wrapped |theta - theta_true| < tolerance on frames where the target
+//     moves, measured on the right person (head success).
 // Writes metrics.json and a Markdown table in the shape of the study's at close.
 class TruthEval : public Node {
  public:

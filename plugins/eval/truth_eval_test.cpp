@@ -1,1 +1,78 @@
 #include <gtest/gtest.h>
+
+#include <skygraph/harness.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "truth_eval.hpp"
+
+namespace skygraph::eval {
+namespace {
+
+GroundTruth truth(float x, bool visible = true, bool moving = true, double dir = 0) {
+  GroundTruth g;
+  PersonTruth p;
+  p.person_id = 1;
+  p.is_target = true;
+  p.visible = visible;
+  p.moving = moving;
+  p.head = Circle{{x + 11, 100}, 20, 1};
+  p.body = cv::RotatedRect({x, 100}, {110, 53}, 90);
+  p.direction_deg = dir;
+  g.people.push_back(p);
+  PersonTruth other = p;  // someone else in the same shirt, 200 px away
+  other.person_id = 2;
+  other.is_target = false;
+  other.head.center.x += 200;
+  other.body.center.x += 200;
+  g.people.push_back(other);
+  return g;
+}
+
+Target answer(float x, double dir = 0) {
+  Target t;
+  t.present = true;
+  t.head = Circle{{x + 11, 100}, 20, 1};
+  t.body = cv::RotatedRect({x, 100}, {110, 53}, 90);
+  t.direction_deg = dir;
+  return t;
+}
+
+TEST(TruthEval, TheDesignsProtocol) {
+  const auto d = std::filesystem::temp_directory_path() / ("skygraph_eval_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  RunInfo run;
+  run.out_dir = d;
+  {
+    Harness<TruthEval> e("{ label: unit }", run);
+    e.push(TruthEval::kTruth, truth(100)).push(TruthEval::kTarget, answer(100, 5)).tick();     // all three succeed
+    e.push(TruthEval::kTruth, truth(100)).push(TruthEval::kTarget, answer(115, 12)).tick();    // head within 20 px, IoU ok, dir 12 off
+    e.push(TruthEval::kTruth, truth(100)).push(TruthEval::kTarget, answer(300)).tick();        // on the other person
+    e.push(TruthEval::kTruth, truth(100)).tick();                                              // nothing reported
+    e.push(TruthEval::kTruth, truth(100, false)).push(TruthEval::kTarget, answer(300)).tick(); // not visible: not counted
+    e.push(TruthEval::kTruth, truth(100, true, false)).push(TruthEval::kTarget, answer(100, 90)).tick();  // standing: no direction
+    const auto& c = e.node().counts();
+    EXPECT_EQ(c.frames, 5);
+    EXPECT_EQ(c.head, 3);
+    EXPECT_EQ(c.tracking, 3);
+    EXPECT_EQ(c.moving, 4);
+    EXPECT_EQ(c.direction, 1);
+  }
+  std::ifstream j(d / "metrics.json");
+  std::stringstream ss;
+  ss << j.rdbuf();
+  EXPECT_NE(ss.str().find("\"tracking_sr\": 0.6"), std::string::npos) << ss.str();
+  EXPECT_NE(ss.str().find("\"direction_sr\": 0.25"), std::string::npos) << ss.str();
+  std::filesystem::remove_all(d);
+}
+
+TEST(TruthEval, Iou) {
+  EXPECT_DOUBLE_EQ(iou({0, 0, 10, 10}, {0, 0, 10, 10}), 1);
+  EXPECT_DOUBLE_EQ(iou({0, 0, 10, 10}, {5, 0, 10, 10}), 50.0 / 150.0);
+  EXPECT_DOUBLE_EQ(iou({0, 0, 10, 10}, {20, 20, 5, 5}), 0);
+}
+
+}  // namespace
+}  // namespace skygraph::eval

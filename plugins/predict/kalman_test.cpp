@@ -1,1 +1,73 @@
 #include <gtest/gtest.h>
+
+#include <skygraph/harness.hpp>
+
+#include <cmath>
+#include <limits>
+
+#include "kalman.hpp"
+
+namespace skygraph::predict {
+namespace {
+
+Target at(float x, float y, double dir, bool present = true, int missing = 0) {
+  Target t;
+  t.present = present;
+  t.missing = missing;
+  t.body = cv::RotatedRect({x, y}, {110, 53}, 90);
+  t.head = Circle{{x + 11, y}, 22, 1};
+  t.direction_deg = dir;
+  return t;
+}
+
+TEST(Kalman, SeedsVelocityFromFiveFramesAndPredictsWhileLost) {
+  Harness<KalmanPredictor> k;
+  for (int i = 0; i < 5; ++i) k.push(KalmanPredictor::kTarget, at(100.f + 4 * i, 200.f - 2 * i, 10)).tick();
+  // Seeded: velocity (4, -2) px/frame from the average change.
+  EXPECT_NEAR(k.node().state()(3), 4, 1e-9);
+  EXPECT_NEAR(k.node().state()(4), -2, 1e-9);
+  for (int i = 5; i < 20; ++i) k.push(KalmanPredictor::kTarget, at(100.f + 4 * i, 200.f - 2 * i, 10)).tick();
+  const Prediction* p = k.last(KalmanPredictor::kPrediction);
+  ASSERT_NE(p, nullptr);
+  EXPECT_NEAR(p->position.x, 100 + 4 * 20, 1.0);
+  EXPECT_FALSE(p->predicted_only);
+  // Lost for 5 frames: it keeps walking on the prediction.
+  for (int i = 20; i < 25; ++i) k.push(KalmanPredictor::kTarget, at(0, 0, 0, false, i - 19)).tick();
+  const Target* t = k.last(KalmanPredictor::kOut);
+  EXPECT_FALSE(t->present);
+  EXPECT_NEAR(t->body.center.x, 100 + 4 * 24, 2.0);
+  EXPECT_NEAR(t->body.center.y, 200 - 2 * 24, 2.0);
+  EXPECT_TRUE(k.last(KalmanPredictor::kPrediction)->predicted_only);
+}
+
+TEST(Kalman, AnglesWrapAcrossZero) {
+  Harness<KalmanPredictor> k;
+  double dir = 350;
+  for (int i = 0; i < 30; ++i, dir += 2) k.push(KalmanPredictor::kTarget, at(100, 100, wrap360(dir))).tick();
+  const double out = k.last(KalmanPredictor::kOut)->direction_deg;
+  EXPECT_GE(out, 0);
+  EXPECT_LT(out, 360);
+  EXPECT_LT(std::abs(wrap180(out - wrap360(dir - 2))), 5) << out;  // not dragged through 180
+}
+
+TEST(Kalman, StaysFiniteWhateverComesIn) {
+  Harness<KalmanPredictor> k;
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  for (int i = 0; i < 10; ++i) k.push(KalmanPredictor::kTarget, at(10.f * i, 5, 0)).tick();
+  k.push(KalmanPredictor::kTarget, at(nan, inf, nan)).tick();
+  k.push(KalmanPredictor::kTarget, at(1e30f, -1e30f, 1e300)).tick();
+  for (int i = 0; i < 10; ++i) k.push(KalmanPredictor::kTarget, at(0, 0, 0, false, i + 1)).tick();
+  EXPECT_TRUE(k.node().state().allFinite());
+  const double d = k.last(KalmanPredictor::kOut)->direction_deg;
+  EXPECT_TRUE(d >= 0 && d < 360) << d;
+}
+
+TEST(Kalman, Wrap) {
+  EXPECT_DOUBLE_EQ(wrap360(-10), 350);
+  EXPECT_DOUBLE_EQ(wrap360(725), 5);
+  EXPECT_DOUBLE_EQ(wrap180(190), -170);
+  EXPECT_DOUBLE_EQ(wrap180(-180), -180);
+}
+
+}  // namespace
+}  // namespace skygraph::predict
