@@ -116,7 +116,7 @@ int run_doc(GraphDoc doc, const RunArgs& a) {
 }
 
 namespace {
-std::string quoted(const std::string& s) {
+std::string yaml_quoted(const std::string& s) {
   std::string q = "\"";
   for (char c : s) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
   return q + "\"";
@@ -132,10 +132,10 @@ int sim_render(const std::string& scenario, const std::string& out, std::int64_t
   }
   const fs::path abs = fs::absolute(scenario);
   std::string text = "graph: sim_render\nnodes:\n";
-  text += "  camera: { type: sim.aerial_camera, params: { scenario: " + quoted(abs.string()) + ", pilot: operator, seed: " +
+  text += "  camera: { type: sim.aerial_camera, params: { scenario: " + yaml_quoted(abs.string()) + ", pilot: operator, seed: " +
           std::to_string(seed) + " } }\n";
   text += "  video: { type: io.video_writer, inputs: { frame: camera.frame }, params: { file: video.avi, codec: " +
-          quoted(codec) + " } }\n";
+          yaml_quoted(codec) + " } }\n";
   text += "  truth: { type: io.truth_csv, inputs: { truth: camera.truth } }\n";
   RunArgs a;
   a.graph = scenario;
@@ -146,6 +146,35 @@ int sim_render(const std::string& scenario, const std::string& out, std::int64_t
   } catch (const GraphError& e) {
     return report(e);
   }
+}
+
+int learn_cap(const std::vector<std::string>& images, const std::string& out) {
+  std::string list;
+  for (const auto& i : images) {
+    std::error_code ec;
+    if (!fs::is_regular_file(i, ec)) {
+      std::cerr << "error: reference image '" << i << "' does not exist\n";
+      return 2;
+    }
+    list += (list.empty() ? "" : ";") + fs::absolute(i).string();
+  }
+  const fs::path file = fs::absolute(out);
+  const std::string text = "graph: learn_cap\nnodes:\n  cap: { type: vision.cap_model, params: { images: " + yaml_quoted(list) +
+                           ", out: " + yaml_quoted(file.string()) + " } }\n";
+  RunArgs a;
+  a.graph = "learn-cap";
+  a.out = (file.parent_path() / ".skygraph-learn-cap").string();
+  a.quiet = true;
+  int code;
+  try {
+    code = run_doc(load_graph_text(text, "<learn-cap>"), a);
+  } catch (const GraphError& e) {
+    return report(e);
+  }
+  std::error_code ec;
+  fs::remove_all(a.out, ec);
+  if (code == 0) std::cout << "cap model from " << images.size() << " image(s) -> " << file.string() << "\n";
+  return code;
 }
 
 int validate(const std::string& graph, const std::vector<std::string>& sets) {

@@ -31,6 +31,8 @@ int run_doc(engine::GraphDoc doc, const RunArgs& a);
 // flown by the scripted imperfect operator.
 int sim_render(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
                const std::string& codec);
+// skygraph learn-cap IMAGES... --out cap.yaml: the study's prior learning of a cap's colour.
+int learn_cap(const std::vector<std::string>& images, const std::string& out);
 int validate(const std::string& graph, const std::vector<std::string>& sets);
 int plugins();
 int inspect(const std::string& type, bool markdown);

@@ -53,6 +53,12 @@ int main(int argc, char** argv) {
   render->add_option("--seed", sim_seed, "World seed (default: the scenario's)");
   render->add_option("--codec", codec, "FourCC: MJPG (default) or FFV1 (lossless)")->check(CLI::IsMember({"MJPG", "FFV1", "XVID", "mp4v"}));
 
+  std::vector<std::string> cap_images;
+  std::string cap_out = "cap.yaml";
+  auto* learn = app.add_subcommand("learn-cap", "Learn a cap/hat colour model from reference images (the cap filling the middle)");
+  learn->add_option("images", cap_images, "Reference images")->required();
+  learn->add_option("--out", cap_out, "Model file (default cap.yaml); use with --set heads.model=FILE");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -65,6 +71,7 @@ int main(int argc, char** argv) {
     if (*plg) return c::plugins();
     if (*ins) return c::inspect(type, markdown);
     if (*dot) return c::dot(graph, sets, out);
+    if (*learn) return c::learn_cap(cap_images, cap_out);
     if (*render) return c::sim_render(scenario, sim_out, sim_frames, sim_seed, codec);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";

@@ -113,7 +113,10 @@ void AcmClothes::process(Context& ctx) {
     head.box = cv::RotatedRect(h.center, cv::Size2f(2 * h.radius, 2 * h.radius), 0);
     cv::Mat hm = cv::Mat::zeros(hsv.size(), CV_8U);
     cv::circle(hm, h.center, std::max(2, cvRound(h.radius * 0.8)), 255, cv::FILLED);
-    describe(head, f.image, hsv, hm, 2);
+    // A saturated head is a cap: track its hue; hair is tracked by brightness.
+    const int sat = cv::countNonZero(hue_mask(hsv) & hm);
+    describe(head, f.image, hsv, sat > 0.5 * cv::countNonZero(hm) ? hm & hue_mask(hsv) : hm,
+             sat > 0.5 * cv::countNonZero(hm) ? 0 : 2);
     ctx.emit(kBody, std::move(body));
     ctx.emit(kHead, std::move(head));
     acquired_ = true;

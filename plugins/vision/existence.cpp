@@ -22,7 +22,10 @@ void Existence::process(Context& ctx) {
   };
   const double vh = head.model_value, hc = body.model_value, th = param(kThHead), tc = param(kThClothes);
   // The head window is the inner part of the head; the clothes window the torso box.
-  const double head_share = share(head.box, 0.7, [&](const cv::Vec3b& p) { return std::abs(p[2] - vh) <= th; });
+  // Hair: brightness within TH_h of the head's; a cap: its hue.
+  const double head_share = share(head.box, 0.7, [&](const cv::Vec3b& p) {
+    return head.channel == 2 ? std::abs(p[2] - vh) <= th : (p[1] >= 60 && p[2] >= 50 && hue_distance(p[0], vh) <= tc);
+  });
   const cv::RotatedRect upright(body.box.center, cv::Size2f(std::min(body.box.size.width, body.box.size.height),
                                                             std::min(body.box.size.width, body.box.size.height)), 0);
   const double body_share = share(upright, 1.0, [&](const cv::Vec3b& p) {
