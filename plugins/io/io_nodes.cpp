@@ -1,6 +1,7 @@
 #include "io_nodes.hpp"
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -141,6 +142,39 @@ void TargetsCsv::process(Context& ctx) {
   out_ << buf;
 }
 
+void OverlayVideo::process(Context& ctx) {
+  const Frame& f = ctx.get(kFrame);
+  if (f.image.empty()) return;
+  cv::Mat img = f.image.clone();  // drawing must not touch the shared frame
+  const Target* t = ctx.try_get(kTarget);
+  const cv::Scalar green(60, 220, 60), amber(0, 190, 255), white(255, 255, 255);
+  std::string text = "frame " + std::to_string(f.index);
+  if (t && t->present) {
+    cv::circle(img, t->head.center, cvRound(t->head.radius), green, 2, cv::LINE_AA);
+    cv::Point2f pts[4];
+    t->body.points(pts);
+    for (int i = 0; i < 4; ++i) cv::line(img, pts[i], pts[(i + 1) % 4], green, 2, cv::LINE_AA);
+    const double a = t->direction_deg * CV_PI / 180;
+    const cv::Point2f tip = t->body.center + cv::Point2f(float(std::cos(a)), float(-std::sin(a))) * 60.f;
+    cv::arrowedLine(img, t->body.center, tip, amber, 2, cv::LINE_AA, 0, 0.25);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "  dir %.0f", t->direction_deg);
+    text += buf;
+  } else if (t) {
+    text += "  LOST N=" + std::to_string(t->missing);
+  }
+  if (const Prediction* p = ctx.try_get(kPrediction)) cv::drawMarker(img, p->position, amber, cv::MARKER_CROSS, 16, 2);
+  if (const Command* c = ctx.try_get(kCommand); c && !c->state.empty()) text += "  " + c->state;
+  cv::putText(img, text, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+  cv::putText(img, text, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, white, 1, cv::LINE_AA);
+  if (!w_.isOpened()) {
+    const auto c = param(kCodec);
+    if (!w_.open(path_, cv::VideoWriter::fourcc(c[0], c[1], c[2], c[3]), param(kFps), img.size(), true))
+      throw Error("cannot write video '" + path_ + "' with codec " + c);
+  }
+  w_.write(img);
+}
+
 }  // namespace skygraph::io
 
-SKYGRAPH_PLUGIN(skygraph::io::VideoSource, skygraph::io::VideoWriter, skygraph::io::TruthCsv, skygraph::io::TargetsCsv)
+SKYGRAPH_PLUGIN(skygraph::io::OverlayVideo, skygraph::io::VideoSource, skygraph::io::VideoWriter, skygraph::io::TruthCsv, skygraph::io::TargetsCsv)

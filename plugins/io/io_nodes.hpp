@@ -85,4 +85,27 @@ class TargetsCsv : public Node {
   std::ofstream out_;
 };
 
+// An annotated video: head circle, body box, direction arrow, prediction, state text.
+class OverlayVideo : public Node {
+ public:
+  static constexpr Input<Frame> kFrame{"frame", "the camera frame"};
+  static constexpr OptionalInput<Target> kTarget{"target", "the target to draw"};
+  static constexpr OptionalInput<Prediction> kPrediction{"prediction", "the predictor's next position"};
+  static constexpr OptionalInput<Command> kCommand{"command", "the controller's command (state text)"};
+  static constexpr Param<std::string> kFile{"file", "overlay.avi", "output video (relative to --out)"};
+  static constexpr Param<std::string> kCodec{"codec", "MJPG", "FourCC", one_of("MJPG|FFV1|XVID|mp4v")};
+  static constexpr Param<double> kFps{"fps", 30.0, "frame rate written in the file", range(1, 240)};
+  static NodeSpec spec() {
+    return skygraph::spec("io.overlay_video", Kind::sink, "Annotated video of the target, prediction and state", kFrame,
+                          kTarget, kPrediction, kCommand, kFile, kCodec, kFps);
+  }
+  void open(const RunInfo& run) override { path_ = run.output_file(param(kFile)).string(); }
+  void process(Context& ctx) override;
+  void close() override { w_.release(); }
+
+ private:
+  cv::VideoWriter w_;
+  std::string path_;
+};
+
 }  // namespace skygraph::io

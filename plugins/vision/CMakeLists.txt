@@ -7,3 +7,11 @@ if(SKYGRAPH_BUILD_TESTS)
   target_link_libraries(vision_tests PRIVATE skygraph::sdk opencv_imgproc opencv_video opencv_imgcodecs GTest::gtest_main)
   gtest_discover_tests(vision_tests PROPERTIES TIMEOUT 60)
 endif()
+
+if(SKYGRAPH_BUILD_TESTS)
+  set(sim_dir ${PROJECT_SOURCE_DIR}/plugins/sim)
+  add_executable(vision_bench vision_bench.cpp ${vision_sources} ${sim_dir}/scenario.cpp ${sim_dir}/ground.cpp
+                 ${sim_dir}/people.cpp ${sim_dir}/drone.cpp ${sim_dir}/world.cpp)
+  target_link_libraries(vision_bench PRIVATE skygraph::sdk opencv_imgproc opencv_video opencv_imgcodecs benchmark::benchmark)
+  target_compile_definitions(vision_bench PRIVATE SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

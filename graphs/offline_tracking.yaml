@@ -1,0 +1,22 @@
+# The whole chain on a video file, no ground truth needed:
+#   skygraph run graphs/offline_tracking.yaml --set source.path=walk.avi --out DIR
+# writes DIR/targets.csv and DIR/overlay.avi. The target is picked as the study
+# does: the first head found with clothes under it (or a learned cap:
+# --set heads.model=cap.yaml). Set heads.altitude / clothes.altitude to the
+# flight height the video was taken at (metres).
+graph: offline_tracking
+nodes:
+  source:   { type: io.video, params: { path: "" } }
+  heads:    { type: vision.hough_head, inputs: { frame: source.frame, around: kalman.prediction@-1 } }
+  clothes:  { type: vision.acm_clothes, inputs: { frame: source.frame, heads: heads.heads, last: kalman.target@-1 } }
+  head:     { type: vision.meanshift, params: { part: head },
+              inputs: { frame: source.frame, init: clothes.head, recenter: kalman.target@-1 } }
+  body:     { type: vision.meanshift, params: { part: body },
+              inputs: { frame: source.frame, init: clothes.body, recenter: kalman.target@-1 } }
+  exist:    { type: vision.existence, inputs: { frame: source.frame, head: head.region, body: body.region } }
+  person:   { type: vision.particular_person, inputs: { frame: source.frame, target: exist.target, body: body.region, last: kalman.target@-1 } }
+  redetect: { type: vision.pf_redetect, inputs: { frame: source.frame, target: person.target, body: body.region, heads: heads.heads, last: kalman.target@-1 } }
+  direction: { type: vision.direction, inputs: { target: redetect.target } }
+  kalman:   { type: predict.kalman, inputs: { target: direction.target } }
+  targets:  { type: io.targets_csv, inputs: { frame: source.frame, target: kalman.target } }
+  overlay:  { type: io.overlay_video, inputs: { frame: source.frame, target: kalman.target, prediction: kalman.prediction } }

@@ -1,0 +1,142 @@
+// Per-frame cost of the study's chain on recorded frames (rendered once, before
+// timing), one core, 640x480. Two figures, as the issue asks:
+//   TrackingFrame    — a frame while tracking: Hough near the prediction, two Mean
+//                      Shift trackers, existence, particular person, direction
+//                      (the Kalman is ~10 us). Goal: <= 2 ms median.
+//   RedetectionFrame — a frame while lost: full-frame Hough + the particle filter.
+//                      Goal: <= 8 ms median.
+// Run: build/bin/vision_bench
+#include <benchmark/benchmark.h>
+
+#include <opencv2/core/utility.hpp>
+
+#include <skygraph/harness.hpp>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "../sim/world.hpp"
+#include "acm_clothes.hpp"
+#include "direction.hpp"
+#include "existence.hpp"
+#include "hough_head.hpp"
+#include "meanshift.hpp"
+#include "particular_person.hpp"
+#include "pf_redetect.hpp"
+
+namespace {
+
+using namespace skygraph;
+const std::filesystem::path kScenarios = std::filesystem::path(SKYGRAPH_SOURCE_DIR) / "graphs" / "scenarios";
+
+struct Recorded {
+  std::vector<Frame> frames;
+  std::vector<GroundTruth> truth;
+};
+
+const Recorded& recorded(const std::string& scenario) {
+  static std::map<std::string, Recorded> cache;
+  auto& r = cache[scenario];
+  if (r.frames.empty()) {
+    sim::World w(sim::load_scenario(kScenarios / scenario));
+    for (int i = 0; i < 300; ++i) {
+      if (i) w.step();
+      r.frames.push_back(Frame{w.render(), i, i / 30.0});
+      r.truth.push_back(w.truth());
+    }
+  }
+  return r;
+}
+
+Target truth_target(const GroundTruth& g) {
+  Target t;
+  for (const auto& p : g.people)
+    if (p.is_target) t.present = true, t.head = p.head, t.body = p.body, t.direction_deg = p.direction_deg;
+  return t;
+}
+
+double median_ms(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+void TrackingFrame(benchmark::State& state, const std::string& scenario) {
+  cv::setNumThreads(1);
+  const Recorded& rec = recorded(scenario);
+  std::vector<double> ms;
+  for (auto _ : state) {
+    Harness<vision::HoughHeadDetector> heads;
+    Harness<vision::AcmClothes> acm;
+    Harness<vision::MeanShiftTracker> head("{ part: head }"), body("{ part: body }");
+    Harness<vision::Existence> exist;
+    Harness<vision::ParticularPerson> person;
+    Harness<vision::Direction> direction;
+    Target last = truth_target(rec.truth[0]);
+    for (size_t i = 0; i < rec.frames.size(); ++i) {
+      const Frame& f = rec.frames[i];
+      const auto t0 = std::chrono::steady_clock::now();
+      Prediction p;
+      p.position = last.head.center;
+      heads.push(vision::HoughHeadDetector::kFrame, f).push(vision::HoughHeadDetector::kAround, p).tick();
+      if (i == 0) {
+        acm.push(vision::AcmClothes::kFrame, f).push(vision::AcmClothes::kHeads, *heads.last(vision::HoughHeadDetector::kHeads)).tick();
+        if (!acm.last(vision::AcmClothes::kBody)) {
+          state.SkipWithError("no acquisition");
+          return;
+        }
+        head.push(vision::MeanShiftTracker::kInit, *acm.last(vision::AcmClothes::kHead));
+        body.push(vision::MeanShiftTracker::kInit, *acm.last(vision::AcmClothes::kBody));
+      }
+      head.push(vision::MeanShiftTracker::kFrame, f).push(vision::MeanShiftTracker::kRecenter, last).tick();
+      body.push(vision::MeanShiftTracker::kFrame, f).push(vision::MeanShiftTracker::kRecenter, last).tick();
+      const BodyRegion& hr = *head.last(vision::MeanShiftTracker::kRegion);
+      const BodyRegion& br = *body.last(vision::MeanShiftTracker::kRegion);
+      exist.push(vision::Existence::kFrame, f).push(vision::Existence::kHead, hr).push(vision::Existence::kBody, br).tick();
+      person.push(vision::ParticularPerson::kFrame, f).push(vision::ParticularPerson::kTarget, *exist.last(vision::Existence::kTarget))
+          .push(vision::ParticularPerson::kBody, br).push(vision::ParticularPerson::kLast, last).tick();
+      direction.push(vision::Direction::kTarget, *person.last(vision::ParticularPerson::kOut)).tick();
+      const auto t1 = std::chrono::steady_clock::now();
+      if (i > 0) ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      last = *direction.last(vision::Direction::kOut);
+    }
+  }
+  state.counters["median_ms"] = median_ms(ms);
+}
+
+void RedetectionFrame(benchmark::State& state, const std::string& scenario) {
+  cv::setNumThreads(1);
+  const Recorded& rec = recorded(scenario);
+  std::vector<double> ms;
+  for (auto _ : state) {
+    Harness<vision::HoughHeadDetector> heads;
+    Harness<vision::AcmClothes> acm;
+    Harness<vision::PfRedetect> pf;
+    heads.push(vision::HoughHeadDetector::kFrame, rec.frames[0]).tick();
+    acm.push(vision::AcmClothes::kFrame, rec.frames[0]).push(vision::AcmClothes::kHeads, *heads.last(vision::HoughHeadDetector::kHeads)).tick();
+    const BodyRegion model = *acm.last(vision::AcmClothes::kBody);
+    for (size_t i = 1; i < rec.frames.size(); ++i) {
+      Target lost = truth_target(rec.truth[i]);
+      lost.present = false;
+      lost.missing = 5;
+      lost.body.center += cv::Point2f(60, 40);  // last seen elsewhere
+      const auto t0 = std::chrono::steady_clock::now();
+      heads.push(vision::HoughHeadDetector::kFrame, rec.frames[i]).tick();  // full frame: no prediction
+      pf.push(vision::PfRedetect::kFrame, rec.frames[i]).push(vision::PfRedetect::kTarget, lost)
+          .push(vision::PfRedetect::kBody, model).push(vision::PfRedetect::kHeads, *heads.last(vision::HoughHeadDetector::kHeads))
+          .push(vision::PfRedetect::kLast, lost).tick();
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+  }
+  state.counters["median_ms"] = median_ms(ms);
+}
+
+BENCHMARK_CAPTURE(TrackingFrame, simple_3m_one, std::string("simple_3m_one.yaml"))->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(TrackingFrame, cluttered_3m_several, std::string("cluttered_3m_several.yaml"))->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(TrackingFrame, outdoors_3m_one, std::string("outdoors_3m_one.yaml"))->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(RedetectionFrame, simple_3m_one, std::string("simple_3m_one.yaml"))->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(RedetectionFrame, cluttered_3m_several, std::string("cluttered_3m_several.yaml"))->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(RedetectionFrame, outdoors_3m_one, std::string("outdoors_3m_one.yaml"))->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();
