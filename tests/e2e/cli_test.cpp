@@ -195,6 +195,54 @@ TEST(Cli, SimRenderBadScenario) {
   EXPECT_EQ(skygraph("sim render /nonexistent.yaml").code, 2);
 }
 
+// The study's chain, end to end on the simulator, must keep tracking: a regression
+// guard on the numbers (full measurements: see the notes / sim_tracking over all scenarios).
+TEST(Chain, SimTrackingKeepsTheTarget) {
+  auto d = temp("simtrack");
+  auto r = skygraph("run " + (kSource / "graphs" / "sim_tracking.yaml").string() +
+                    " --set camera.scenario=scenarios/simple_3m_one.yaml --frames 150 --out " + d.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto m = read(d / "metrics.json");
+  auto value = [&](const std::string& key) {
+    const auto p = m.find("\"" + key + "\": ");
+    return p == std::string::npos ? -1.0 : std::stod(m.substr(p + key.size() + 4));
+  };
+  EXPECT_GE(value("head_sr"), 0.97) << m;
+  EXPECT_GE(value("tracking_sr"), 0.95) << m;
+  EXPECT_GE(value("direction_sr"), 0.80) << m;
+  EXPECT_EQ(lines(read(d / "targets.csv")), 151);
+  EXPECT_GT(fs::file_size(d / "overlay.avi"), 10000u);
+}
+
+TEST(Chain, OfflineTrackingOnAnUnseenVideo) {
+  auto d = temp("offline");
+  ASSERT_EQ(skygraph("sim render " + (kSource / "graphs" / "scenarios" / "cluttered_3m_several.yaml").string() +
+                     " --frames 90 --out " + (d / "video").string()).code, 0);
+  auto r = skygraph("run " + (kSource / "graphs" / "offline_tracking.yaml").string() + " --set source.path=" +
+                    (d / "video" / "video.avi").string() + " --out " + (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto csv = read(d / "out" / "targets.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "frame,present,head_x,head_y,head_r,body_cx,body_cy,body_w,body_h,body_angle_deg,direction_deg");
+  EXPECT_EQ(lines(csv), 91);
+  int present = 0;
+  std::stringstream ss(csv);
+  std::string line;
+  std::getline(ss, line);
+  while (std::getline(ss, line)) present += line.find(",1,") != std::string::npos;
+  EXPECT_GE(present, 80);
+  // No video: a clear error naming the parameter, exit 1, nothing half-written.
+  auto bad = skygraph("run " + (kSource / "graphs" / "offline_tracking.yaml").string() + " --set source.path=" +
+                      (d / "nope.avi").string() + " --out " + (d / "bad").string());
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.out.find("nope.avi' does not exist"), std::string::npos) << bad.out;
+}
+
+TEST(Cli, LearnCap) {
+  auto d = temp("learncap");
+  EXPECT_EQ(skygraph("learn-cap " + (d / "missing.png").string() + " --out " + (d / "cap.yaml").string()).code, 2);
+}
+
 TEST(Cli, HelpAndBadFlags) {
   EXPECT_EQ(skygraph("--help").code, 0);
   EXPECT_EQ(skygraph("run --help").code, 0);
