@@ -137,6 +137,7 @@ TEST(Existence, PresentThenLostWithMissingCount) {
   BodyRegion head;
   head.box = cv::RotatedRect({311, 240}, {44, 44}, 0);
   head.model_value = 24;
+  head.channel = 2;  // hair: judged by brightness
   Harness<Existence> e;
   e.push(Existence::kFrame, Frame{img}).push(Existence::kHead, head).push(Existence::kBody, body).tick();
   EXPECT_TRUE(e.last(Existence::kTarget)->present);
