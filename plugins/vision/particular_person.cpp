@@ -33,11 +33,20 @@ void ParticularPerson::process(Context& ctx) {
   std::vector<Cand> cands;
   const double min_area = 0.25 * model.box.size.area();
   for (int i = 1; i < n; ++i) {
-    if (stats.at<int>(i, cv::CC_STAT_AREA) < min_area) continue;
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area < min_area || area > 4 * model.box.size.area()) continue;  // specks, and mats: not a person
     const cv::Point2f c(float(cents.at<double>(i, 0) + win.x), float(cents.at<double>(i, 1) + win.y));
     cands.push_back({i, c, cv::norm(c - ref)});
   }
-  if (cands.empty()) return ctx.emit(kOut, t);
+  // Seen from above the body is under the head: a body window that slid off the head
+  // (onto a mat in the same colour) is put back under it.
+  auto under_head = [&](Target& x) {
+    if (cv::norm(x.head.center - x.body.center) > 0.5 * size) x.body.center = x.head.center;
+  };
+  if (cands.empty()) {
+    under_head(t);
+    return ctx.emit(kOut, t);
+  }
   std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) { return a.d < b.d; });
   Cand pick = cands[0];
   if (cands.size() > 1 && last && last->present && cands[1].d <= cands[0].d * (1 + param(kTie)) + 2) {
