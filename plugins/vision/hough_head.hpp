@@ -20,7 +20,7 @@ class HoughHeadDetector : public Node {
   static constexpr Param<double> kCanny{"canny", 90.0, "Canny high threshold for the edge image", range(1, 500)};
   static constexpr Param<double> kVotes{"votes", 14.0, "accumulator threshold", range(1, 500)};
   static constexpr Param<double> kMinScore{"min_score", 0.6, "drop candidates less similar than this", range(0, 1)};
-  static constexpr Param<double> kSearch{"search", 2.5, "search region half-size in head radii x 4 around a prediction", range(0.5, 20)};
+  static constexpr Param<double> kSearch{"search", 1.5, "search region half-size in head radii x 4 around a prediction", range(0.5, 20)};
   static constexpr Param<std::string> kModel{"model", "black", "head model: black hair, or a cap YAML from skygraph learn-cap"};
   static constexpr Param<int> kMax{"max", 8, "at most this many candidates", range(1, 100)};
   static NodeSpec spec() {

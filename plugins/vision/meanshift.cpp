@@ -46,12 +46,13 @@ void MeanShiftTracker::process(Context& ctx) {
   const cv::Point2f c(window_.x + window_.width / 2, window_.y + window_.height / 2);
   if (model_.channel == 0) {
     // The clothes: the torso's rotated rectangle within the window.
-    cv::Mat mask;
-    cv::threshold(bp(w), mask, 60, 255, cv::THRESH_BINARY);
-    cv::Mat full = cv::Mat::zeros(bp.size(), CV_8U);
-    mask.copyTo(full(w));
+    // Only the window can hold the torso: fit it there (plus a margin), not over the search area.
+    const cv::Rect fitwin = clip(cv::Rect(w.x - 4, w.y - 4, w.width + 8, w.height + 8), bp.size());
+    cv::Mat mask = cv::Mat::zeros(fitwin.size(), CV_8U);
+    cv::threshold(bp(w), mask(w - fitwin.tl()), 60, 255, cv::THRESH_BINARY);
     const double torso = std::min(model_.box.size.width, model_.box.size.height);
-    cv::RotatedRect box = torso_box(full, torso);
+    cv::RotatedRect box = torso_box(mask, torso);
+    box.center += cv::Point2f(float(fitwin.x), float(fitwin.y));
     if (box.size.area() > 0.2 * model_.box.size.area()) {
       box.center += cv::Point2f(float(search.x), float(search.y));
       out.box = with_model_size(box, model_.box);

@@ -19,9 +19,12 @@ void ParticularPerson::process(Context& ctx) {
   const float size = std::max(model.box.size.width, model.box.size.height);
   const cv::Rect win = around(ref, size * float(param(kWindow)) / 2, size * float(param(kWindow)) / 2, f.image.size());
   if (win.area() == 0) return ctx.emit(kOut, t);
-  cv::Mat hsv, mask;
-  cv::cvtColor(f.image(win), hsv, cv::COLOR_BGR2HSV);
-  const double torso = std::min(model.box.size.width, model.box.size.height);
+  cv::Mat hsv, mask, small;
+  const int sc = param(kScale);
+  const float fs = float(sc);
+  cv::resize(f.image(win), small, cv::Size(), 1.0 / sc, 1.0 / sc, cv::INTER_AREA);
+  cv::cvtColor(small, hsv, cv::COLOR_BGR2HSV);
+  const double torso = std::min(model.box.size.width, model.box.size.height) / sc;
   // Clothes plus dark (head-like) pixels: seen from above the head sits in the middle of
   // the shirt and would split it into two shoulder lobes.
   cv::Mat dark;
@@ -31,11 +34,11 @@ void ParticularPerson::process(Context& ctx) {
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
   struct Cand { int label; cv::Point2f c; double d; };
   std::vector<Cand> cands;
-  const double min_area = 0.25 * model.box.size.area();
+  const double min_area = 0.25 * model.box.size.area() / (sc * sc);
   for (int i = 1; i < n; ++i) {
     const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-    if (area < min_area || area > 4 * model.box.size.area()) continue;  // specks, and mats: not a person
-    const cv::Point2f c(float(cents.at<double>(i, 0) + win.x), float(cents.at<double>(i, 1) + win.y));
+    if (area < min_area || area > 4 * min_area / 0.25) continue;  // specks, and mats: not a person
+    const cv::Point2f c(float(cents.at<double>(i, 0)) * fs + float(win.x), float(cents.at<double>(i, 1)) * fs + float(win.y));
     cands.push_back({i, c, cv::norm(c - ref)});
   }
   // Seen from above the body is under the head: a body window that slid off the head
@@ -69,7 +72,7 @@ void ParticularPerson::process(Context& ctx) {
   const cv::Mat comp = (labels == pick.label);
   cv::RotatedRect box = shoulder_box(comp, torso);
   if (box.size.area() > 0) {
-    box.center += cv::Point2f(float(win.x), float(win.y));
+    box.center = box.center * fs + cv::Point2f(float(win.x), float(win.y));
     // The head tracker is usually right when the body tracker lags; move the head with
     // the correction only if it would not sit on the corrected body.
     if (cv::norm(t.head.center - box.center) > 0.5 * std::max(model.box.size.width, model.box.size.height))

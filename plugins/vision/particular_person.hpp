@@ -18,11 +18,12 @@ class ParticularPerson : public Node {
   static constexpr Param<double> kThClothes{"th_clothes", 7.0, "hue band for clothes pixels", range(1, 90)};
   static constexpr Param<double> kWindow{"window", 2.5, "search window, in body sizes", range(1, 10)};
   static constexpr Param<double> kMaxJump{"max_jump", 30.0, "largest move between frames (px) that is still the same person", range(1, 1000)};
+  static constexpr Param<int> kScale{"scale", 1, "label at 1/scale resolution (2: faster, less exact axis)", range(1, 4)};
   static constexpr Param<double> kTie{"tie", 0.3, "components within this relative distance count as near ties", range(0, 2)};
   static NodeSpec spec() {
     return skygraph::spec("vision.particular_person", Kind::utility,
                           "Nearest same-clothes component, direction breaks ties, no jumps", kFrame, kTarget, kBody, kLast,
-                          kOut, kThClothes, kWindow, kMaxJump, kTie);
+                          kOut, kThClothes, kWindow, kMaxJump, kScale, kTie);
   }
   void process(Context& ctx) override;
 };
