@@ -65,10 +65,10 @@ cv::Mat hue_band(const cv::Mat& hsv, double hue, double tol) {
 cv::Mat open_disc(const cv::Mat& mask, double radius) {
   if (radius < 1) return mask.clone();
   cv::Mat d, core, rest, out;
-  cv::distanceTransform(mask, d, cv::DIST_L2, cv::DIST_MASK_5);  // erosion: inside by >= radius
+  cv::distanceTransform(mask, d, cv::DIST_L2, cv::DIST_MASK_3);  // erosion: inside by >= radius
   core = d >= radius;
   cv::Mat inv = ~core;
-  cv::distanceTransform(inv, rest, cv::DIST_L2, cv::DIST_MASK_5);  // dilation of the core by radius
+  cv::distanceTransform(inv, rest, cv::DIST_L2, cv::DIST_MASK_3);  // dilation of the core by radius
   out = rest < radius;
   return out & mask;
 }
