@@ -94,8 +94,15 @@ void AcmClothes::process(Context& ctx) {
   cv::cvtColor(f.image, hsv, cv::COLOR_BGR2HSV);
   SnakeParams sp;
   sp.alpha = param(kAlpha), sp.beta = param(kBeta), sp.gamma = param(kGamma);
-  for (const Circle& h : heads.items) {
-    // The first head (best first) with clothes under it is the target, as in the study.
+  std::vector<Circle> order = heads.items;  // best first, as the detector sorts them
+  if (param(kPick) == "center") {
+    const cv::Point2f c(f.image.cols / 2.f, f.image.rows / 2.f);
+    std::stable_sort(order.begin(), order.end(), [&](const Circle& a, const Circle& b) {
+      return cv::norm(a.center - c) < cv::norm(b.center - c);
+    });
+  }
+  for (const Circle& h : order) {
+    // The first head (in that order) with clothes under it is the target, as in the study.
     const double hue = clothes_hue_around(hsv, h, h.radius + 0.07 * ppm, param(kMinClothes), param(kHueTol));
     if (hue < 0) continue;
     ClothesFit fit = fit_clothes(f.image, hsv, h, hue, param(kHueTol), param(kStart) * ppm, 0.24 * ppm, param(kPoints), sp);
