@@ -28,3 +28,6 @@ target_compile_definitions(engine_bench PRIVATE SKYGRAPH_BUILD_PLUGIN_DIR="${SKY
 add_dependencies(engine_bench skygraph_util)
 # A smoke run keeps the benchmark building and working; the figures come from a full run.
 add_test(NAME engine_bench_smoke COMMAND engine_bench --benchmark_filter=SyncChain --benchmark_min_time=0.01)
+
+add_test(NAME real_footage_vtest COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/real_footage.sh $<TARGET_FILE:skygraph> ${PROJECT_SOURCE_DIR})
+set_tests_properties(real_footage_vtest PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
