@@ -6,7 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <chrono>
 #include <iostream>
+
+#include <unistd.h>
 
 namespace skygraph::io {
 
@@ -40,6 +43,33 @@ void VideoSource::open(const RunInfo& run) {
     }
   }
   if (param(kFps) > 0) fps_ = param(kFps);
+  total_ = !images_.empty() ? std::int64_t(images_.size()) : std::int64_t(std::max(0.0, cap_.get(cv::CAP_PROP_FRAME_COUNT)));
+  if (param(kFrames) > 0) total_ = total_ > 0 ? std::min<std::int64_t>(total_, param(kFrames)) : param(kFrames);
+  bar_ = param(kProgress) && total_ > 0 && ::isatty(STDERR_FILENO);
+}
+
+namespace {
+double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+}  // namespace
+
+void VideoSource::draw(bool final) {
+  const double t = now_s();
+  if (t0_ == 0) t0_ = t;
+  if (!final && t - last_draw_ < 0.25) return;
+  last_draw_ = t;
+  const double rate = n_ > 0 && t > t0_ ? double(n_) / (t - t0_) : 0;
+  const double eta = rate > 0 ? double(total_ - n_) / rate : 0;
+  const int width = 30, done = total_ > 0 ? int(width * std::min<std::int64_t>(n_, total_) / total_) : 0;
+  std::fprintf(stderr, "\r[%s%s] %lld/%lld frames  %.1f fps  ETA %.0f s ", std::string(size_t(done), '#').c_str(),
+               std::string(size_t(width - done), '.').c_str(), static_cast<long long>(n_), static_cast<long long>(total_),
+               rate, eta);
+  if (final) std::fprintf(stderr, "\n");
+  std::fflush(stderr);
+}
+
+void VideoSource::close() {
+  if (bar_ && n_ > 0) draw(true);
+  bar_ = false;
 }
 
 void VideoSource::process(Context& ctx) {
@@ -61,6 +91,7 @@ void VideoSource::process(Context& ctx) {
   }
   ctx.emit(kFrame, Frame{img, n_, double(n_) / fps_});
   ++n_;
+  if (bar_) draw(false);
 }
 
 void VideoWriter::open(const RunInfo& run) { path_ = run.output_file(param(kFile)).string(); }

@@ -16,18 +16,24 @@ class VideoSource : public Node {
   static constexpr Param<std::string> kPath{"path", "", "video file, image folder, or camera index"};
   static constexpr Param<int> kFrames{"frames", 0, "stop after this many frames (0: to the end)", at_least(0)};
   static constexpr Param<double> kFps{"fps", 0.0, "timestamps at this rate (0: the file's rate, else 30)", at_least(0)};
+  static constexpr Param<bool> kProgress{"progress", true, "progress bar on the terminal (frames, fps, ETA; never when stderr is not a TTY)"};
   static NodeSpec spec() {
-    return skygraph::spec("io.video", Kind::source, "Video file, image folder or camera", kFrame, kPath, kFrames, kFps);
+    return skygraph::spec("io.video", Kind::source, "Video file, image folder or camera", kFrame, kPath, kFrames, kFps,
+                          kProgress);
   }
   void open(const RunInfo& run) override;
   void process(Context& ctx) override;
+  void close() override;
 
  private:
   cv::VideoCapture cap_;
   std::vector<std::string> images_;
   std::string path_;
   double fps_ = 30;
-  std::int64_t n_ = 0, bad_ = 0;
+  std::int64_t n_ = 0, bad_ = 0, total_ = 0;
+  bool bar_ = false;
+  double t0_ = 0, last_draw_ = 0;
+  void draw(bool final);
 };
 
 // Writes frames to a video file (MJPG AVI by default; FFV1 for lossless).
