@@ -19,4 +19,5 @@ nodes:
   direction: { type: vision.direction, inputs: { target: redetect.target } }
   kalman:   { type: predict.kalman, inputs: { target: direction.target } }
   targets:  { type: io.targets_csv, inputs: { frame: source.frame, target: kalman.target } }
+  tracks:   { type: io.mot_csv, inputs: { frame: source.frame, target: kalman.target } }
   overlay:  { type: io.overlay_video, inputs: { frame: source.frame, target: kalman.target, prediction: kalman.prediction } }

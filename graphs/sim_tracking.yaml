@@ -15,6 +15,7 @@ nodes:
   direction: { type: vision.direction, inputs: { target: redetect.target } }
   kalman:   { type: predict.kalman, inputs: { target: direction.target } }
   targets:  { type: io.targets_csv, inputs: { frame: camera.frame, target: kalman.target } }
+  tracks:   { type: io.mot_csv, inputs: { frame: camera.frame, target: kalman.target } }
   score:    { type: eval.truth, inputs: { target: kalman.target, truth: camera.truth } }
   truth:    { type: io.truth_csv, inputs: { truth: camera.truth } }
   overlay:  { type: io.overlay_video, inputs: { frame: camera.frame, target: kalman.target, prediction: kalman.prediction } }

@@ -173,6 +173,23 @@ void TargetsCsv::process(Context& ctx) {
   out_ << buf;
 }
 
+void MotCsv::open(const RunInfo& run) {
+  const auto p = run.output_file(param(kFile));
+  out_.open(p);
+  if (!out_) throw Error("cannot write " + p.string());
+}
+
+void MotCsv::process(Context& ctx) {
+  const Frame& f = ctx.get(kFrame);
+  const Target* t = ctx.try_get(kTarget);
+  if (!t || !t->present) return;  // MOT lists only the tracks that exist in a frame
+  const cv::Rect2f b = t->body.boundingRect2f();
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%lld,1,%.2f,%.2f,%.2f,%.2f,1,-1,-1,-1\n", static_cast<long long>(f.index + 1), b.x, b.y,
+                b.width, b.height);
+  out_ << buf;
+}
+
 void OverlayVideo::process(Context& ctx) {
   const Frame& f = ctx.get(kFrame);
   if (f.image.empty()) return;
@@ -208,4 +225,4 @@ void OverlayVideo::process(Context& ctx) {
 
 }  // namespace skygraph::io
 
-SKYGRAPH_PLUGIN(skygraph::io::OverlayVideo, skygraph::io::VideoSource, skygraph::io::VideoWriter, skygraph::io::TruthCsv, skygraph::io::TargetsCsv)
+SKYGRAPH_PLUGIN(skygraph::io::MotCsv, skygraph::io::OverlayVideo, skygraph::io::VideoSource, skygraph::io::VideoWriter, skygraph::io::TruthCsv, skygraph::io::TargetsCsv)

@@ -91,6 +91,24 @@ class TargetsCsv : public Node {
   std::ofstream out_;
 };
 
+// MOTChallenge rows (frame,id,bb_left,bb_top,bb_width,bb_height,conf,x,y,z; frames
+// 1-based) for the tracked person(s): the body box, axis-aligned.
+class MotCsv : public Node {
+ public:
+  static constexpr Input<Frame> kFrame{"frame", "frame numbering"};
+  static constexpr OptionalInput<Target> kTarget{"target", "the tracked target (id 1)"};
+  static constexpr Param<std::string> kFile{"file", "tracks.txt", "output (relative to --out)"};
+  static NodeSpec spec() {
+    return skygraph::spec("io.mot_csv", Kind::sink, "Tracks as MOTChallenge rows", kFrame, kTarget, kFile);
+  }
+  void open(const RunInfo& run) override;
+  void process(Context& ctx) override;
+  void close() override { out_.close(); }
+
+ private:
+  std::ofstream out_;
+};
+
 // An annotated video: head circle, body box, direction arrow, prediction, state text.
 class OverlayVideo : public Node {
  public:

@@ -107,5 +107,37 @@ TEST(TruthCsv, DesignColumns) {
   EXPECT_EQ(row, "4,0.0000,0.0000,0.0000,3.0000,0.00");
 }
 
+TEST(TargetsAndMotCsv, DesignColumnsAndMotRows) {
+  const auto d = temp("targets");
+  RunInfo run;
+  run.out_dir = d;
+  {
+    Harness<TargetsCsv> tc("", run);
+    Harness<MotCsv> mot("", run);
+    Target t;
+    t.present = true;
+    t.head = Circle{{110, 50}, 20, 1};
+    t.body = cv::RotatedRect({100, 60}, {50, 90}, 0);  // long side vertical: shoulder line at 90 deg
+    t.direction_deg = 0;
+    tc.push(TargetsCsv::kFrame, Frame{cv::Mat(), 0}).push(TargetsCsv::kTarget, t).tick();
+    tc.push(TargetsCsv::kFrame, Frame{cv::Mat(), 1}).tick();  // no target: an empty row
+    mot.push(MotCsv::kFrame, Frame{cv::Mat(), 0}).push(MotCsv::kTarget, t).tick();
+    mot.push(MotCsv::kFrame, Frame{cv::Mat(), 1}).tick();
+  }
+  std::ifstream in(d / "targets.csv");
+  std::string header, r0, r1;
+  std::getline(in, header);
+  std::getline(in, r0);
+  std::getline(in, r1);
+  EXPECT_EQ(header, "frame,present,head_x,head_y,head_r,body_cx,body_cy,body_w,body_h,body_angle_deg,direction_deg");
+  EXPECT_EQ(r0, "0,1,110.00,50.00,20.00,100.00,60.00,90.00,50.00,90.00,0.00");
+  EXPECT_EQ(r1, "1,0,,,,,,,,,");
+  std::ifstream m(d / "tracks.txt");
+  std::string row, none;
+  std::getline(m, row);
+  EXPECT_EQ(row, "1,1,75.00,15.00,50.00,90.00,1,-1,-1,-1");
+  EXPECT_FALSE(std::getline(m, none));
+}
+
 }  // namespace
 }  // namespace skygraph::io
