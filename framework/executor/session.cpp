@@ -32,11 +32,11 @@ std::string format_stats(const RunResult& r) {
   std::ostringstream os;
   os << std::fixed << std::setprecision(1);
   os << "ticks " << r.ticks << " in " << std::setprecision(3) << r.wall_s << " s\n" << std::setprecision(1);
-  os << std::left << std::setw(18) << "node" << std::setw(24) << "type" << std::setw(10) << "thread" << std::right
+  os << std::left << std::setw(18) << "node" << std::setw(27) << "type" << std::setw(10) << "thread" << std::right
      << std::setw(8) << "calls" << std::setw(8) << "skipped" << std::setw(11) << "mean us" << std::setw(11) << "p50 us"
      << std::setw(11) << "p95 us" << std::setw(10) << "rate Hz" << "\n";
   for (const auto& s : r.stats)
-    os << std::left << std::setw(18) << s.name << std::setw(24) << s.type << std::setw(10) << s.thread << std::right
+    os << std::left << std::setw(18) << s.name << std::setw(27) << s.type << std::setw(10) << s.thread << std::right
        << std::setw(8) << s.calls << std::setw(8) << s.skipped << std::setw(11) << s.mean_us() << std::setw(11)
        << s.percentile_us(0.5) << std::setw(11) << s.percentile_us(0.95) << std::setw(10) << s.rate_hz() << "\n";
   return os.str();
