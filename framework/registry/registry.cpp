@@ -95,29 +95,25 @@ bool Registry::load(const fs::path& library) {
       skipped_.push_back({path, std::string("a node spec threw: ") + e.what()});
       continue;
     }
-    auto it = types_.find(spec.type);
-    if (it != types_.end()) {
-      skipped_.push_back({path, "registers type '" + spec.type + "', already registered by " +
-                                    it->second.library.string() + "; this one is skipped"});
-      continue;
-    }
-    std::string type = spec.type;
-    types_.emplace(type, NodeType{std::move(spec), m->factories[i], path, lib});
+    insert(std::move(spec), m->factories[i], path, lib);
   }
   return true;
 }
 
-bool Registry::add(const NodeFactory& f, const std::string& origin) {
-  NodeSpec spec = f.spec();
+bool Registry::insert(NodeSpec spec, const NodeFactory& f, const fs::path& origin,
+                      std::shared_ptr<boost::dll::shared_library> lib) {
   auto it = types_.find(spec.type);
   if (it != types_.end()) {
-    skipped_.push_back({origin, "registers type '" + spec.type + "', already registered by " + it->second.library.string()});
+    skipped_.push_back({origin, "registers type '" + spec.type + "', already registered by " +
+                                    it->second.library.string() + "; this one is skipped"});
     return false;
   }
   std::string type = spec.type;
-  types_.emplace(type, NodeType{std::move(spec), f, origin, nullptr});
+  types_.emplace(type, NodeType{std::move(spec), f, origin, std::move(lib)});
   return true;
 }
+
+bool Registry::add(const NodeFactory& f, const std::string& origin) { return insert(f.spec(), f, origin, nullptr); }
 
 const NodeType* Registry::find(std::string_view type) const {
   auto it = types_.find(std::string(type));

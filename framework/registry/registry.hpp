@@ -89,6 +89,8 @@ class Registry {
   NodeHandle create(const NodeType& t) const;
 
  private:
+  // The one place a type is registered: refuses a name already taken.
+  bool insert(NodeSpec spec, const NodeFactory& f, const fs::path& origin, std::shared_ptr<boost::dll::shared_library> lib);
   std::map<std::string, NodeType> types_;
   std::vector<SkippedLibrary> skipped_;
   std::vector<fs::path> loaded_, dirs_;

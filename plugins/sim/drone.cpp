@@ -77,7 +77,6 @@ void DroneModel::step(double dt) {
   cv::Point2d target = fwd * vf + right * vr;
   if (std::hypot(target.x, target.y) > lim_.max_speed) target *= lim_.max_speed / std::hypot(target.x, target.y);
   const double k = 1 - std::exp(-dt / lim_.tau), kz = 1 - std::exp(-dt / lim_.tau_z), ky = 1 - std::exp(-dt / lim_.tau_yaw);
-  const cv::Point2d v_old = pose_.v;
   pose_.v += (target - pose_.v) * k;  // first-order lag
   pose_.vz += (vz - pose_.vz) * kz;
   pose_.yaw_rate += (wr - pose_.yaw_rate) * ky;
@@ -87,7 +86,6 @@ void DroneModel::step(double dt) {
   pose_.yaw_deg = std::fmod(std::fmod(pose_.yaw_deg + pose_.yaw_rate * dt, 360) + 360, 360);
   // The stick sets the tilt, and the tilt holds the commanded speed against drag:
   // full speed (5 m/s) at the AR.Drone's 12 deg. The camera leans with it, plus shake.
-  accel_ = (pose_.v - v_old) / dt;
   const double drag = 9.81 * std::tan(lim_.max_tilt_deg * kDeg) / lim_.max_speed;
   const double kt = 1 - std::exp(-dt / lim_.tau_tilt);
   tilt_.y += (-std::atan2(drag * vf, 9.81) / kDeg - tilt_.y) * kt;

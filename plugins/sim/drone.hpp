@@ -58,7 +58,7 @@ class DroneModel {
   cv::RNG rng_;
   Command cmd_;
   bool landing_ = false;
-  cv::Point2d gust_, shake_, shake_rate_, accel_, tilt_;
+  cv::Point2d gust_, shake_, shake_rate_, tilt_;
   double battery_ = 100;
 };
 

@@ -48,7 +48,7 @@ cv::RotatedRect torso_box(const cv::Mat& clothes, double torso_px) {
   return box.size.area() > 0 ? box : moment_box(clothes);
 }
 
-ClothesFit fit_clothes(const cv::Mat& bgr, const cv::Mat& hsv, const Circle& head, double hue, double tol,
+ClothesFit fit_clothes(const cv::Mat& hsv, const Circle& head, double hue, double tol,
                        double start_px, double torso_px, int points, const SnakeParams& sp) {
   ClothesFit fit;
   fit.hue = hue;
@@ -105,14 +105,13 @@ void AcmClothes::process(Context& ctx) {
     // The first head (in that order) with clothes under it is the target, as in the study.
     const double hue = clothes_hue_around(hsv, h, h.radius + 0.07 * ppm, param(kMinClothes), param(kHueTol));
     if (hue < 0) continue;
-    ClothesFit fit = fit_clothes(f.image, hsv, h, hue, param(kHueTol), param(kStart) * ppm, 0.24 * ppm, param(kPoints), sp);
+    ClothesFit fit = fit_clothes(hsv, h, hue, param(kHueTol), param(kStart) * ppm, 0.24 * ppm, param(kPoints), sp);
     if (fit.torso.size.area() < 0.25 * (0.44 * 0.24) * ppm * ppm) continue;  // too little clothes: not a person
     BodyRegion body;
     // Centre and shoulder axis from the clothes; the size from the camera model, as
     // the study starts from the body's known thickness (sleeves make measured sizes noisy).
-    const float bw = float(param(kBodyWidth) * ppm), bd = float(param(kBodyDepth) * ppm);
-    const bool wide = fit.torso.size.width >= fit.torso.size.height;
-    body.box = cv::RotatedRect(fit.torso.center, cv::Size2f(bw, bd), fit.torso.angle + (wide ? 0.f : 90.f));
+    const cv::Size2f size(float(param(kBodyWidth) * ppm), float(param(kBodyDepth) * ppm));
+    body.box = with_model_size(fit.torso, cv::RotatedRect({}, size, 0));
     body.contour = fit.contour;
     describe(body, f.image, hsv, fit.mask, 0);
     body.model_value = hue;

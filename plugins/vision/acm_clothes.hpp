@@ -51,7 +51,7 @@ struct ClothesFit {
 };
 // Dominant clothes hue on a ring around the head, or <0 when there are no clothes there.
 double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px, double min_share, double tol);
-ClothesFit fit_clothes(const cv::Mat& bgr, const cv::Mat& hsv, const Circle& head, double hue, double hue_tol,
+ClothesFit fit_clothes(const cv::Mat& hsv, const Circle& head, double hue, double hue_tol,
                        double start_radius_px, double torso_px, int points, const SnakeParams& sp);
 // Torso only: clothes pixels opened with a disc that removes arms.
 cv::RotatedRect torso_box(const cv::Mat& clothes_mask, double torso_px);

@@ -9,13 +9,23 @@
 
 namespace skygraph::vision {
 
-CapModel learn_cap_model(const std::vector<std::filesystem::path>& images) {
+cv::Mat read_reference(const std::filesystem::path& file) {
+  cv::Mat img = cv::imread(file.string(), cv::IMREAD_COLOR);
+  if (img.empty()) throw Error(file.string() + ": not an image (or unreadable)");
+  return img;
+}
+
+CapModel learn_cap_model(const std::vector<std::filesystem::path>& files) {
+  std::vector<cv::Mat> images;
+  for (const auto& p : files) images.push_back(read_reference(p));
+  return learn_cap_model(images);
+}
+
+CapModel learn_cap_model(const std::vector<cv::Mat>& images) {
   if (images.empty()) throw Error("learn-cap: no reference images given");
   std::vector<cv::Mat> hsvs, masks;
   int saturated = 0, total = 0;
-  for (const auto& p : images) {
-    const cv::Mat img = cv::imread(p.string(), cv::IMREAD_COLOR);
-    if (img.empty()) throw Error(p.string() + ": not an image (or unreadable)");
+  for (const cv::Mat& img : images) {
     cv::Mat hsv;
     cv::cvtColor(img, hsv, cv::COLOR_BGR2HSV);
     // The cap fills the middle of a reference image: learn from a central disc.

@@ -18,7 +18,10 @@ struct CapModel {
 
 // Learns from images in which the cap is the dominant saturated (or, failing
 // that, the darkest/brightest) round region near the image centre.
-CapModel learn_cap_model(const std::vector<std::filesystem::path>& images);
+// A reference image, or skygraph::Error naming the file.
+cv::Mat read_reference(const std::filesystem::path& file);
+CapModel learn_cap_model(const std::vector<cv::Mat>& images);
+CapModel learn_cap_model(const std::vector<std::filesystem::path>& images);  // reads them first
 void save_cap_model(const CapModel& m, const std::filesystem::path& file);
 // Throws skygraph::Error naming the file for anything that is not a cap model.
 CapModel load_cap_model(const std::filesystem::path& file);

@@ -1,6 +1,5 @@
 #include "cap_model_node.hpp"
 
-#include <opencv2/imgcodecs.hpp>
 
 #include <sstream>
 
@@ -14,24 +13,20 @@ void CapModelNode::open(const RunInfo& run) {
   for (const auto& f : files_)
     if (!std::filesystem::is_regular_file(f)) throw Error("reference image '" + f.string() + "' does not exist");
   out_ = run.output_file(param(kOut));
-  tmp_ = std::filesystem::temp_directory_path() / ("skygraph_cap_" + std::to_string(::getpid()));
 }
 
 void CapModelNode::process(Context& ctx) {
   const Frame* f = ctx.try_get(kFrame);
   if (!f) return ctx.end_of_stream();  // run alone (learn-cap): nothing to stream
-  std::filesystem::create_directories(tmp_);
-  const auto p = tmp_ / ("frame" + std::to_string(frames_++) + ".png");
-  cv::imwrite(p.string(), f->image);
-  files_.push_back(p);
+  frames_.push_back(f->image);  // shared by reference, not copied
 }
 
 void CapModelNode::close() {
   if (done_) return;
   done_ = true;
-  const CapModel m = learn_cap_model(files_);
-  save_cap_model(m, out_);
-  std::filesystem::remove_all(tmp_);
+  std::vector<cv::Mat> images = frames_;
+  for (const auto& f : files_) images.push_back(read_reference(f));
+  save_cap_model(learn_cap_model(images), out_);
 }
 
 }  // namespace skygraph::vision

@@ -23,8 +23,8 @@ class CapModelNode : public Node {
 
  private:
   std::vector<std::filesystem::path> files_;
-  std::filesystem::path tmp_, out_;
-  int frames_ = 0;
+  std::vector<cv::Mat> frames_;
+  std::filesystem::path out_;
   bool done_ = false;
 };
 
