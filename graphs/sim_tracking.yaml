@@ -12,7 +12,7 @@ nodes:
   exist:    { type: vision.existence, inputs: { frame: camera.frame, head: head.region, body: body.region } }
   person:   { type: vision.particular_person, inputs: { frame: camera.frame, target: exist.target, body: body.region, last: kalman.target@-1 } }
   redetect: { type: vision.pf_redetect, inputs: { frame: camera.frame, target: person.target, body: body.region, heads: heads.heads, last: kalman.target@-1 } }
-  direction: { type: vision.direction, inputs: { target: redetect.target } }
+  direction: { type: vision.direction, inputs: { target: redetect.target, frame: camera.frame, state: camera.state } }
   kalman:   { type: predict.kalman, inputs: { target: direction.target } }
   targets:  { type: io.targets_csv, inputs: { frame: camera.frame, target: kalman.target } }
   tracks:   { type: io.mot_csv, inputs: { frame: camera.frame, target: kalman.target } }

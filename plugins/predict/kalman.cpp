@@ -52,7 +52,7 @@ void KalmanPredictor::process(Context& ctx) {
   Eigen::Matrix<double, 6, 6> F = Eigen::Matrix<double, 6, 6>::Identity();
   F.block<3, 3>(0, 3) = Eigen::Matrix3d::Identity();
   Eigen::Matrix<double, 6, 6> Q = Eigen::Matrix<double, 6, 6>::Zero();
-  Q.diagonal() << param(kQPos), param(kQPos), param(kQAng), param(kQVel), param(kQVel), param(kQAng) / 4;
+  Q.diagonal() << param(kQPos), param(kQPos), param(kQAng), param(kQVel), param(kQVel), param(kQTurn);
   const bool extrapolate = in.missing <= param(kMaxPredict);
   if (!extrapolate) x_.tail<3>().setZero();  // lost too long: hold the last estimate
   x_ = F * x_;
@@ -65,6 +65,19 @@ void KalmanPredictor::process(Context& ctx) {
     Eigen::Vector3d z(in.body.center.x, in.body.center.y, in.direction_deg);
     Eigen::Vector3d y = z - H * x_;
     y.z() = wrap180(y.z());
+    if (std::abs(y.z()) > param(kGateAng)) {
+      if (++outliers_ >= param(kGateFrames)) {  // persistent: the target really turned
+        x_(2) = z.z(), x_(5) = 0;
+        P_.row(2).setZero(), P_.col(2).setZero(), P_.row(5).setZero(), P_.col(5).setZero();
+        P_(2, 2) = param(kRAng), P_(5, 5) = 25;
+        outliers_ = 0;
+      } else {
+        R(2, 2) = 1e12;  // a glitch: keep the direction, still use the position
+      }
+      y.z() = wrap180(z.z() - x_(2));
+    } else {
+      outliers_ = 0;
+    }
     const Eigen::Matrix3d S = H * P_ * H.transpose() + R;
     const Eigen::Matrix<double, 6, 3> K = P_ * H.transpose() * S.inverse();
     x_ += K * y;

@@ -19,14 +19,24 @@ class KalmanPredictor : public Node {
   static constexpr Output<Prediction> kPrediction{"prediction", "next position, direction and velocity"};
   static constexpr Param<double> kQPos{"q_pos", 1.0, "process noise, position (px^2)", range(0, 1e6)};
   static constexpr Param<double> kQVel{"q_vel", 0.3, "process noise, velocity (px^2/frame^2)", range(0, 1e6)};
-  static constexpr Param<double> kQAng{"q_angle", 4.0, "process noise, direction (deg^2)", range(0, 1e6)};
+  static constexpr Param<double> kQAng{"q_angle", 0.1, "process noise, direction (deg^2)", range(0, 1e6)};
+  static constexpr Param<double> kQTurn{"q_turn", 0.1, "process noise, turn rate (deg^2/frame^2)", range(0, 1e6)};
   static constexpr Param<double> kRPos{"r_pos", 4.0, "measurement noise, position (px^2)", range(1e-6, 1e6)};
-  static constexpr Param<double> kRAng{"r_angle", 60.0, "measurement noise, direction (deg^2)", range(1e-6, 1e6)};
+  // The shoulder line swings with the arms (about ±10° over a stride): a heavy angle
+  // filter averages that out; the gate below keeps it from lagging real turns.
+  static constexpr Param<double> kRAng{"r_angle", 900.0, "measurement noise, direction (deg^2)", range(1e-6, 1e6)};
+  static constexpr Param<double> kGateAng{"gate_angle", 45.0,
+                                          "direction innovations beyond this are outliers (deg); 180 = off",
+                                          range(1, 180)};
+  static constexpr Param<int> kGateFrames{"gate_frames", 4,
+                                          "this many outliers in a row are a real turn: restart the direction",
+                                          range(1, 1000)};
   static constexpr Param<int> kSeedFrames{"seed_frames", 5, "observations averaged to seed the velocity", range(2, 100)};
   static constexpr Param<int> kMaxPredict{"max_predict", 15, "stop extrapolating after this many lost frames", at_least(0)};
   static NodeSpec spec() {
     return skygraph::spec("predict.kalman", Kind::predictor, "6-state constant-velocity Kalman filter", kTarget, kOut,
-                          kPrediction, kQPos, kQVel, kQAng, kRPos, kRAng, kSeedFrames, kMaxPredict);
+                          kPrediction, kQPos, kQVel, kQAng, kQTurn, kRPos, kRAng, kGateAng, kGateFrames, kSeedFrames,
+                          kMaxPredict);
   }
   void process(Context& ctx) override;
 
@@ -38,6 +48,7 @@ class KalmanPredictor : public Node {
   Vec6 x_ = Vec6::Zero();
   Eigen::Matrix<double, 6, 6> P_ = Eigen::Matrix<double, 6, 6>::Identity() * 100;
   bool ready_ = false;
+  int outliers_ = 0;  // direction innovations beyond the gate, in a row
   std::deque<Eigen::Vector3d> history_;
   Target last_;
 };

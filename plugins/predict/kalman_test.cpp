@@ -50,6 +50,23 @@ TEST(Kalman, AnglesWrapAcrossZero) {
   EXPECT_LT(std::abs(wrap180(out - wrap360(dir - 2))), 5) << out;  // not dragged through 180
 }
 
+TEST(Kalman, OneWildDirectionIsIgnoredAPersistentOneIsATurn) {
+  Harness<KalmanPredictor> k;  // defaults: gate 45 deg, 4 frames
+  int i = 0;
+  for (; i < 20; ++i) k.push(KalmanPredictor::kTarget, at(100.f + 3 * i, 100, 90)).tick();
+  k.push(KalmanPredictor::kTarget, at(100.f + 3 * i++, 100, 270)).tick();  // the head test flipped once
+  EXPECT_LT(std::abs(wrap180(k.last(KalmanPredictor::kOut)->direction_deg - 90)), 2);
+  for (int n = 0; n < 4; ++n) k.push(KalmanPredictor::kTarget, at(100.f + 3 * i++, 100, 180)).tick();
+  // Four in a row beyond the gate: the target really turned, adopted at once rather than
+  // crawling there through the heavy angle filter.
+  EXPECT_LT(std::abs(wrap180(k.last(KalmanPredictor::kOut)->direction_deg - 180)), 2);
+  // Below the gate the filter averages: a 20 deg step moves it only part of the way.
+  for (int n = 0; n < 3; ++n) k.push(KalmanPredictor::kTarget, at(100.f + 3 * i++, 100, 200)).tick();
+  const double d = k.last(KalmanPredictor::kOut)->direction_deg;
+  EXPECT_GT(d, 180.5);
+  EXPECT_LT(d, 199);
+}
+
 TEST(Kalman, StaysFiniteWhateverComesIn) {
   Harness<KalmanPredictor> k;
   const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();

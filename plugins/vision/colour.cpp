@@ -113,6 +113,10 @@ void describe(BodyRegion& r, const cv::Mat& bgr, const cv::Mat& hsv, const cv::M
 
 double px_per_m(double altitude_m, int image_width) { return image_width / (2.91 / 3.0 * std::max(altitude_m, 0.3)); }
 
+double px_per_m_y(double altitude_m, int image_height) {
+  return image_height / (2.1 / 3.0 * std::max(altitude_m, 0.3));
+}
+
 double head_radius_px(double radius_m, double altitude_m, int image_width) {
   return radius_m * px_per_m(altitude_m, image_width);
 }

@@ -48,5 +48,6 @@ void describe(BodyRegion& r, const cv::Mat& bgr, const cv::Mat& hsv, const cv::M
 // 2.91 m across 640 px at 3 m); width scales it to other image widths.
 double head_radius_px(double radius_m, double altitude_m, int image_width);
 double px_per_m(double altitude_m, int image_width);
+double px_per_m_y(double altitude_m, int image_height);  // the study's view is 2.91 x 2.1 m at 3 m: not square
 
 }  // namespace skygraph::vision

@@ -1,6 +1,9 @@
 #include "direction.hpp"
 
+#include <algorithm>
 #include <cmath>
+
+#include "colour.hpp"
 
 namespace skygraph::vision {
 
@@ -26,10 +29,60 @@ double walking_direction(const cv::RotatedRect& b, cv::Point2f head, double min_
   return to_deg(side > 0 ? normal : -normal);
 }
 
+namespace {
+double angle_diff(double a, double b) {
+  const double d = std::fmod(std::abs(a - b), 360);
+  return std::min(d, 360 - d);
+}
+}  // namespace
+
+double fuse_directions(double shape, double motion, double w) {
+  if (motion < 0 || w <= 0) return shape;
+  if (shape < 0) return motion;
+  if (angle_diff(shape, motion) > 90) shape = std::fmod(shape + 180, 360);  // the head test chose the wrong side
+  const double a = shape * CV_PI / 180, b = motion * CV_PI / 180;
+  const double x = (1 - w) * std::cos(a) + w * std::cos(b), y = (1 - w) * std::sin(a) + w * std::sin(b);
+  return std::fmod(std::atan2(y, x) * 180 / CV_PI + 360, 360);
+}
+
+double Direction::motion_direction(Context& ctx, const Target& t) {
+  const Frame* f = ctx.try_get(kFrame);
+  const DroneState* s = ctx.try_get(kState);
+  if (!f || f->image.empty() || (!s && !param(kStaticCamera))) return -1;
+  const double alt = s ? s->altitude_m : 3.0;
+  const double sx = px_per_m(alt, f->image.cols), sy = px_per_m_y(alt, f->image.rows);
+  if (s) {
+    // A ground point moves against the drone: forward flight pushes it down the image,
+    // flight to the right pushes it left; nose-down tilt looks backwards, right roll looks
+    // left. Add that back to get the target's own motion.
+    const cv::Point2d tilt(std::tan(s->roll_deg * CV_PI / 180), std::tan(s->pitch_deg * CV_PI / 180));
+    if (last_time_ >= 0) {
+      const double dt = std::clamp(f->time_s - last_time_, 0.0, 0.5);
+      const cv::Point2d dtilt = (tilt - last_tilt_) * alt;
+      ego_ += cv::Point2d(sx * (s->vy_mps * dt - dtilt.x), -sy * (s->vx_mps * dt + dtilt.y));
+    }
+    last_tilt_ = tilt;
+  }
+  last_time_ = f->time_s;
+  if (!t.present) {
+    ground_.clear();
+    return -1;
+  }
+  ground_.emplace_back(f->time_s, cv::Point2d(t.body.center) + ego_);
+  while (int(ground_.size()) > param(kMotionFrames)) ground_.pop_front();
+  if (int(ground_.size()) < param(kMotionFrames)) return -1;
+  const cv::Point2d d = ground_.back().second - ground_.front().second;
+  const double span = ground_.back().first - ground_.front().first;
+  if (span <= 0 || std::hypot(d.x / sx, d.y / sy) < param(kMinSpeed) * span) return -1;
+  return std::fmod(std::atan2(-d.y, d.x) * 180 / CV_PI + 360, 360);
+}
+
 void Direction::process(Context& ctx) {
   Target t = ctx.get(kTarget);
+  const double motion = motion_direction(ctx, t);
   if (t.present) {
-    const double d = walking_direction(t.body, t.head.center, param(kMinOffset), param(kMinElongation), last_);
+    const double shape = walking_direction(t.body, t.head.center, param(kMinOffset), param(kMinElongation), last_);
+    const double d = fuse_directions(shape, motion, param(kMotionWeight));
     if (d >= 0) last_ = d;
   }
   t.direction_deg = last_ >= 0 ? last_ : 0;

@@ -2,29 +2,58 @@
 
 #include <skygraph/skygraph.hpp>
 
+#include <deque>
+
 namespace skygraph::vision {
 
 // The study's direction (eq. 25-29): the clothes' rotated rectangle gives the
 // shoulder line y = kx + b; the head lies on one side of it, which picks the
 // walking direction out of the two normals. Position is the body centre.
+//
+// Beyond the study: the shoulder line swings with the arms and the head-side test
+// flips on noisy masks, while people walk where they face. With the drone's state
+// connected (its velocity undoes the camera's own motion) the ground motion of the
+// body over the last few frames picks the side and is blended with the shape.
 class Direction : public Node {
  public:
   static constexpr Input<Target> kTarget{"target", "head and body of the target"};
+  static constexpr OptionalInput<Frame> kFrame{"frame", "image (its size and time scale the drone's motion)"};
+  static constexpr OptionalInput<DroneState> kState{"state", "drone velocity and altitude: enables the motion cue"};
   static constexpr Output<Target> kOut{"target", "with direction_deg (0 = +x, 90 = up, CCW)"};
   static constexpr Param<double> kMinOffset{"min_offset", 1.5, "head-to-shoulder-line distance (px) below which the side is ambiguous", range(0, 100)};
   static constexpr Param<double> kMinElongation{"min_elongation", 1.15, "shoulder / depth ratio below which the axis is ambiguous", range(1, 10)};
+  static constexpr Param<double> kMotionWeight{"motion_weight", 0.0,
+                                               "weight of the motion direction against the shoulder line (0: study only)",
+                                               range(0, 1)};
+  static constexpr Param<int> kMotionFrames{"motion_frames", 6, "frames over which the ground motion is measured",
+                                            range(2, 60)};
+  static constexpr Param<double> kMinSpeed{"min_speed", 0.3,
+                                           "ground speed (m/s) below which the target counts as standing", range(0, 10)};
+  static constexpr Param<bool> kStaticCamera{"static_camera", false,
+                                             "no state connected: trust image motion as ground motion"};
   static NodeSpec spec() {
     return skygraph::spec("vision.direction", Kind::utility, "Walking direction from head vs shoulder line", kTarget,
-                          kOut, kMinOffset, kMinElongation);
+                          kFrame, kState, kOut, kMinOffset, kMinElongation, kMotionWeight, kMotionFrames, kMinSpeed,
+                          kStaticCamera);
   }
   void process(Context& ctx) override;
 
  private:
+  double motion_direction(Context& ctx, const Target& t);
   double last_ = -1;
+  // Body centre minus the camera's accumulated ego-motion, per frame (pixels).
+  std::deque<std::pair<double, cv::Point2d>> ground_;  // (time, point)
+  cv::Point2d ego_{0, 0};
+  double last_time_ = -1;
+  cv::Point2d last_tilt_{0, 0};  // tan(roll), tan(pitch)
 };
 
 // direction_deg for a shoulder box and a head centre; <0 when ambiguous.
 double walking_direction(const cv::RotatedRect& body, cv::Point2f head, double min_offset, double min_elongation,
                          double previous);
+
+// The shoulder-line direction `shape` (or <0) and the motion direction `motion` (or <0)
+// into one: motion picks the side of the shoulder line, then they are averaged.
+double fuse_directions(double shape, double motion, double motion_weight);
 
 }  // namespace skygraph::vision

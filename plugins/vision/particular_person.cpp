@@ -70,7 +70,7 @@ void ParticularPerson::process(Context& ctx) {
     return ctx.emit(kOut, t);
   }
   const cv::Mat comp = (labels == pick.label);
-  cv::RotatedRect box = shoulder_box(comp, torso);
+  cv::RotatedRect box = shoulder_box(open_disc(comp, torso * param(kAxisOpen)), torso);
   if (box.size.area() > 0) {
     box.center = box.center * fs + cv::Point2f(float(win.x), float(win.y));
     // The head tracker is usually right when the body tracker lags; move the head with

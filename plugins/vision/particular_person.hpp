@@ -19,11 +19,16 @@ class ParticularPerson : public Node {
   static constexpr Param<double> kWindow{"window", 2.5, "search window, in body sizes", range(1, 10)};
   static constexpr Param<double> kMaxJump{"max_jump", 30.0, "largest move between frames (px) that is still the same person", range(1, 1000)};
   static constexpr Param<int> kScale{"scale", 1, "label at 1/scale resolution (2: faster, less exact axis)", range(1, 4)};
+  // Sleeves are about half the chest depth wide: opening by more than that leaves the
+  // torso, whose long axis is the shoulder line even while the arms swing.
+  static constexpr Param<double> kAxisOpen{"axis_open", 0.0,
+                                           "shoulder axis from the component opened by this x chest depth (0: as labelled)",
+                                           range(0, 0.5)};
   static constexpr Param<double> kTie{"tie", 0.3, "components within this relative distance count as near ties", range(0, 2)};
   static NodeSpec spec() {
     return skygraph::spec("vision.particular_person", Kind::utility,
                           "Nearest same-clothes component, direction breaks ties, no jumps", kFrame, kTarget, kBody, kLast,
-                          kOut, kThClothes, kWindow, kMaxJump, kScale, kTie);
+                          kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTie);
   }
   void process(Context& ctx) override;
 };

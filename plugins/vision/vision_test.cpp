@@ -215,6 +215,40 @@ TEST(Direction, PerpendicularToTheShouldersTowardsTheHead) {
   EXPECT_LT(walking_direction(cv::RotatedRect({0, 0}, {50, 50}, 0), {10, 0}, 1.5, 1.15, -1), 0);
 }
 
+TEST(Direction, MotionPicksTheSideAndUndoesTheDronesOwnMotion) {
+  // The head test says 270 (wrong side); the motion says 90.
+  EXPECT_NEAR(fuse_directions(270, 90, 0.3), 90, 1e-9);
+  EXPECT_NEAR(fuse_directions(80, 100, 0.5), 90, 1e-9);
+  EXPECT_NEAR(fuse_directions(350, 10, 0.5), 0, 1e-9);  // across 0
+  EXPECT_EQ(fuse_directions(-1, 42, 0.3), 42);
+  EXPECT_EQ(fuse_directions(42, -1, 0.3), 42);
+  EXPECT_EQ(fuse_directions(270, 90, 0), 270);  // the study alone
+
+  // A person walking up the ground (+y world = up the image at yaw 0 = forward) at 1 m/s
+  // while the drone flies forward at 1 m/s: in the image the person stands still and the
+  // shoulder box has no usable axis. Only the drone's velocity tells the motion.
+  Harness<Direction> h("motion_weight: 1");
+  DroneState s;
+  s.altitude_m = 3, s.vx_mps = 1, s.flying = true;
+  Target t;
+  t.present = true;
+  t.body = cv::RotatedRect({320, 240}, {60, 60}, 0);  // square: the shape is ambiguous
+  t.head = Circle{{320, 240}, 20, 1};
+  for (int i = 0; i < 10; ++i) {
+    Frame f{cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(0)), i, i / 30.0};
+    h.push(Direction::kTarget, t).push(Direction::kFrame, f).push(Direction::kState, s).tick();
+  }
+  EXPECT_NEAR(h.last(Direction::kOut)->direction_deg, 90, 1);
+  // Hovering, the same still image means a person standing: no direction from motion.
+  Harness<Direction> still("motion_weight: 1");
+  s.vx_mps = 0;
+  for (int i = 0; i < 10; ++i) {
+    Frame f{cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(0)), i, i / 30.0};
+    still.push(Direction::kTarget, t).push(Direction::kFrame, f).push(Direction::kState, s).tick();
+  }
+  EXPECT_EQ(still.last(Direction::kOut)->direction_deg, 0);  // never measured
+}
+
 TEST(CapModel, LearnsSavesAndLoadsAndRefusesOtherFiles) {
   const auto d = std::filesystem::temp_directory_path() / ("skygraph_cap_" + std::to_string(::getpid()));
   std::filesystem::create_directories(d);
