@@ -20,7 +20,7 @@ elseif(SKYGRAPH_SANITIZE STREQUAL "thread")
 endif()
 add_compile_options(-Wall -Wextra)
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video tracking)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS filesystem)

@@ -33,6 +33,17 @@ int sim_render(const std::string& scenario, const std::string& out, std::int64_t
                const std::string& codec);
 // skygraph learn-cap IMAGES... --out cap.yaml: the study's prior learning of a cap's colour.
 int learn_cap(const std::vector<std::string>& images, const std::string& out);
+// skygraph compare GRAPH... --scenarios DIR_OR_LIST: every graph over every sequence,
+// one table (stdout, OUT/compare.md, OUT/compare.csv, OUT/sequences.csv).
+struct CompareArgs {
+  std::vector<std::string> graphs;
+  std::string scenarios;
+  std::string out;  // "" → out/compare
+  int jobs = 1;
+  std::int64_t frames = -1;
+  std::vector<std::string> sets;  // applied to every graph
+};
+int compare(const CompareArgs& a);
 int validate(const std::string& graph, const std::vector<std::string>& sets);
 int plugins();
 int inspect(const std::string& type, bool markdown);

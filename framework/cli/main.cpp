@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include <iostream>
+#include <thread>
 
 #include "cli/commands.hpp"
 
@@ -59,6 +60,17 @@ int main(int argc, char** argv) {
   learn->add_option("images", cap_images, "Reference images")->required();
   learn->add_option("--out", cap_out, "Model file (default cap.yaml); use with --set heads.model=FILE");
 
+  c::CompareArgs ca;
+  ca.jobs = int(std::max(1u, std::thread::hardware_concurrency()));
+  auto* cmp = app.add_subcommand("compare", "Run every graph over every scenario/recording and print one table");
+  cmp->add_option("graphs", ca.graphs, "Graphs or variants (graphs/variants/*.yaml)")->required();
+  cmp->add_option("--scenarios", ca.scenarios, "Folder of scenario YAMLs / recordings (video + truth.csv), or a comma list")
+      ->required();
+  cmp->add_option("--out", ca.out, "Output folder (default out/compare)");
+  cmp->add_option("--jobs", ca.jobs, "Runs in parallel (default: cores)")->check(CLI::Range(1, 256));
+  cmp->add_option("--frames", ca.frames, "Stop each run after N frames");
+  cmp->add_option("--set", ca.sets, "Override applied to every graph, as for run");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -68,6 +80,7 @@ int main(int argc, char** argv) {
   try {
     if (*run) return c::run(ra);
     if (*val) return c::validate(graph, sets);
+    if (*cmp) return c::compare(ca);
     if (*plg) return c::plugins();
     if (*ins) return c::inspect(type, markdown);
     if (*dot) return c::dot(graph, sets, out);

@@ -47,6 +47,9 @@ struct RunResult {
   std::vector<NodeStats> stats;  // per node, graph order
   std::vector<std::string> thread_names;
   std::vector<TraceEvent> trace;
+  // sync: per tick, the time spent in the nodes that are neither sources nor sinks
+  // (the method's cost per frame, without rendering, decoding or writing).
+  std::vector<std::int64_t> tick_work_ns;
   bool ok() const { return error.empty(); }
 };
 

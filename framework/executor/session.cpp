@@ -60,8 +60,14 @@ std::string json_str(const std::string& s) {
 void write_stats_json(const RunResult& r, const std::filesystem::path& file) {
   std::ofstream o(file);
   if (!o) throw Error("cannot write " + file.string());
-  o << "{\n  \"ticks\": " << r.ticks << ",\n  \"wall_s\": " << r.wall_s << ",\n  \"ok\": " << (r.ok() ? "true" : "false")
-    << ",\n  \"nodes\": [\n";
+  o << "{\n  \"ticks\": " << r.ticks << ",\n  \"wall_s\": " << r.wall_s << ",\n  \"ok\": " << (r.ok() ? "true" : "false");
+  if (!r.tick_work_ns.empty()) {
+    NodeStats w;  // reuse its percentiles
+    w.durations_ns = r.tick_work_ns;
+    o << ",\n  \"frame_work_p50_ms\": " << w.percentile_us(0.5) / 1e3 << ",\n  \"frame_work_p95_ms\": "
+      << w.percentile_us(0.95) / 1e3;
+  }
+  o << ",\n  \"nodes\": [\n";
   for (size_t i = 0; i < r.stats.size(); ++i) {
     const auto& s = r.stats[i];
     o << "    {\"name\": " << json_str(s.name) << ", \"type\": " << json_str(s.type) << ", \"thread\": " << json_str(s.thread)

@@ -23,6 +23,7 @@ RunResult run_sync(Graph& g, const RunOptions& opt) {
         break;
       }
       bool stop = false, abort_tick = false;
+      std::int64_t work_ns = 0;
       for (int i : g.order) {
         auto& node = g.nodes[i];
         auto& pin = in[i];
@@ -30,8 +31,12 @@ RunResult run_sync(Graph& g, const RunOptions& opt) {
           const Binding& b = node.inputs[k];
           if (b.connected()) pin[k] = (b.delay ? prev : cur)[b.node][b.port];
         }
+        auto& st = s.result().stats[i];
+        const size_t timed = st.durations_ns.size();
         auto r = s.call(i, pin.data(), cur[i].data(), tick, 0);
         for (auto& p : pin) p.reset();
+        if (st.durations_ns.size() > timed && node.spec.kind != Kind::source && node.spec.kind != Kind::sink)
+          work_ns += st.durations_ns.back();
         if (r == detail::Outcome::failed) return s.finish();
         if (r == detail::Outcome::ended_empty) {
           abort_tick = true;  // a source with nothing left: this tick does not happen
@@ -41,6 +46,7 @@ RunResult run_sync(Graph& g, const RunOptions& opt) {
       }
       if (abort_tick) break;
       s.result().ticks = tick + 1;
+      s.result().tick_work_ns.push_back(work_ns);
       std::swap(cur, prev);
       for (auto& v : cur)
         for (auto& p : v) p.reset();

@@ -1,4 +1,5 @@
 #include "io_nodes.hpp"
+#include "recording.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -225,4 +226,4 @@ void OverlayVideo::process(Context& ctx) {
 
 }  // namespace skygraph::io
 
-SKYGRAPH_PLUGIN(skygraph::io::MotCsv, skygraph::io::OverlayVideo, skygraph::io::VideoSource, skygraph::io::VideoWriter, skygraph::io::TruthCsv, skygraph::io::TargetsCsv)
+SKYGRAPH_PLUGIN(skygraph::io::RecordingSource, skygraph::io::MotCsv, skygraph::io::OverlayVideo, skygraph::io::VideoSource, skygraph::io::VideoWriter, skygraph::io::TruthCsv, skygraph::io::TargetsCsv)

@@ -108,4 +108,3 @@ void KalmanPredictor::process(Context& ctx) {
 
 }  // namespace skygraph::predict
 
-SKYGRAPH_PLUGIN(skygraph::predict::KalmanPredictor)

@@ -43,7 +43,11 @@ void HoughHeadDetector::process(Context& ctx) {
   cv::cvtColor(f.image(roi), grey, cv::COLOR_BGR2GRAY);
   cv::GaussianBlur(grey, grey, cv::Size(5, 5), 1.2);
   std::vector<cv::Vec3f> found;
-  cv::HoughCircles(grey, found, cv::HOUGH_GRADIENT, 1, rmin * 1.5, param(kCanny), param(kVotes), rmin, rmax);
+  if (param(kMethod) == "gradient_alt")
+    cv::HoughCircles(grey, found, cv::HOUGH_GRADIENT_ALT, 1.5, rmin * 1.5, param(kCanny) * 3, param(kPerfectness), rmin,
+                     rmax);
+  else
+    cv::HoughCircles(grey, found, cv::HOUGH_GRADIENT, 1, rmin * 1.5, param(kCanny), param(kVotes), rmin, rmax);
 
   cv::Mat hsv;
   cv::cvtColor(f.image(roi), hsv, cv::COLOR_BGR2HSV);

@@ -22,11 +22,15 @@ class HoughHeadDetector : public Node {
   static constexpr Param<double> kMinScore{"min_score", 0.6, "drop candidates less similar than this", range(0, 1)};
   static constexpr Param<double> kSearch{"search", 1.5, "search region half-size in head radii x 4 around a prediction", range(0.5, 20)};
   static constexpr Param<std::string> kModel{"model", "black", "head model: black hair, or a cap YAML from skygraph learn-cap"};
+  // HOUGH_GRADIENT_ALT (OpenCV 4.3+), a second detector to compare with: sub-pixel
+  // edges, and a circle-perfectness threshold in place of the accumulator count.
+  static constexpr Param<std::string> kMethod{"method", "gradient", "Hough variant", one_of("gradient|gradient_alt")};
+  static constexpr Param<double> kPerfectness{"perfectness", 0.7, "gradient_alt: how round a circle must be", range(0.01, 1)};
   static constexpr Param<int> kMax{"max", 8, "at most this many candidates", range(1, 100)};
   static NodeSpec spec() {
     return skygraph::spec("vision.hough_head", Kind::detector, "Hough-circle heads scored against a head colour model",
                           kFrame, kState, kAround, kHeads, kHeadRadius, kMargin, kAltitude, kCanny, kVotes, kMinScore,
-                          kSearch, kModel, kMax);
+                          kSearch, kModel, kMethod, kPerfectness, kMax);
   }
   void open(const RunInfo& run) override;
   void process(Context& ctx) override;

@@ -62,13 +62,16 @@ TEST(Snake, ConvergesOntoAKnownEllipse) {
 TEST(HoughHead, FindsTheDarkHeadAndIgnoresABrightCircle) {
   cv::Mat img = person({300, 240}, 0);
   cv::circle(img, cv::Point(500, 100), 22, cv::Scalar(230, 230, 230), cv::FILLED, cv::LINE_AA);  // a white ball
-  Harness<HoughHeadDetector> h("{ altitude: 3.0 }");
-  h.push(HoughHeadDetector::kFrame, Frame{img}).tick();
-  const Circles* c = h.last(HoughHeadDetector::kHeads);
-  ASSERT_NE(c, nullptr);
-  ASSERT_FALSE(c->items.empty());
-  EXPECT_LT(cv::norm(c->items[0].center - cv::Point2f(311, 240)), 3);
-  for (const auto& x : c->items) EXPECT_GT(cv::norm(x.center - cv::Point2f(500, 100)), 10) << "the white ball scored as a head";
+  for (const char* method : {"gradient", "gradient_alt"}) {
+    Harness<HoughHeadDetector> h(std::string("{ altitude: 3.0, method: ") + method + " }");
+    h.push(HoughHeadDetector::kFrame, Frame{img}).tick();
+    const Circles* c = h.last(HoughHeadDetector::kHeads);
+    ASSERT_NE(c, nullptr);
+    ASSERT_FALSE(c->items.empty()) << method;
+    EXPECT_LT(cv::norm(c->items[0].center - cv::Point2f(311, 240)), 3) << method;
+    for (const auto& x : c->items)
+      EXPECT_GT(cv::norm(x.center - cv::Point2f(500, 100)), 10) << method << ": the white ball scored as a head";
+  }
 }
 
 TEST(HoughHead, RadiusRangeFollowsAltitude) {

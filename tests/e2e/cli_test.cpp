@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -34,10 +35,21 @@ Result sh(const std::string& cmd) {
 
 Result skygraph(const std::string& args) { return sh(kBin + " " + args); }
 
+// Scratch folders, removed when the suite ends unless SKYGRAPH_KEEP_TEST_OUTPUT is set.
+struct Scratch {
+  std::vector<fs::path> dirs;
+  ~Scratch() {
+    if (std::getenv("SKYGRAPH_KEEP_TEST_OUTPUT")) return;
+    std::error_code ec;
+    for (const auto& d : dirs) fs::remove_all(d, ec);
+  }
+} scratch;
+
 fs::path temp(const std::string& name) {
   auto d = fs::temp_directory_path() / ("skygraph_cli_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
+  scratch.dirs.push_back(d);
   return d;
 }
 
@@ -236,6 +248,100 @@ TEST(Chain, OfflineTrackingOnAnUnseenVideo) {
                       (d / "nope.avi").string() + " --out " + (d / "bad").string());
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.out.find("nope.avi' does not exist"), std::string::npos) << bad.out;
+}
+
+// One rendered clip for every swap below.
+const fs::path& clip() {
+  static const fs::path d = [] {
+    auto p = temp("clip");
+    EXPECT_EQ(skygraph("sim render " + (kSource / "graphs" / "scenarios" / "simple_3m_one.yaml").string() +
+                       " --frames 60 --out " + p.string()).code, 0);
+    return p;
+  }();
+  return d;
+}
+
+struct Swap {
+  std::string sets;  // --set arguments
+  std::string name;
+};
+void PrintTo(const Swap& s, std::ostream* os) { *os << s.sets; }
+class DropIn : public ::testing::TestWithParam<Swap> {};
+
+TEST_P(DropIn, RunsInTheOfflineGraphWithNoOtherChange) {
+  auto d = temp("dropin_" + GetParam().name);
+  auto r = skygraph("run " + (kSource / "graphs" / "offline_tracking.yaml").string() + " --set source.path=" +
+                    (clip() / "video.avi").string() + " " + GetParam().sets + " --out " + d.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto csv = read(d / "targets.csv");
+  EXPECT_EQ(lines(csv), 61);
+  int present = 0;
+  std::stringstream ss(csv);
+  std::string line;
+  std::getline(ss, line);
+  while (std::getline(ss, line)) present += line.find(",1,") != std::string::npos;
+  EXPECT_GE(present, 45) << GetParam().name << " lost the one person on a plain sheet";
+}
+
+std::vector<Swap> swaps() {
+  std::vector<Swap> v;
+  for (std::string t : {"vision.meanshift", "trackers.template_match", "trackers.camshift", "trackers.kcf",
+                        "trackers.csrt", "trackers.mil", "trackers.mosse"}) {
+    std::string n = t.substr(t.find('.') + 1);
+    v.push_back({"--set head.type=" + t + " --set body.type=" + t, n});
+  }
+  for (const char* m : {"sad", "ncc"})
+    v.push_back({"--set head.type=trackers.template_match --set body.type=trackers.template_match --set body.method=" +
+                     std::string(m) + " --set head.method=" + m,
+                 std::string("template_") + m});
+  for (std::string t : {"predict.kalman", "predict.constant_velocity", "predict.none"})
+    v.push_back({"--set kalman.type=" + t, t.substr(t.find('.') + 1)});
+  v.push_back({"--set heads.method=gradient_alt", "hough_alt"});
+  return v;
+}
+INSTANTIATE_TEST_SUITE_P(Methods, DropIn, ::testing::ValuesIn(swaps()),
+                         [](const auto& info) { return info.param.name; });
+
+TEST(Compare, TwoVariantsTwoScenariosOneTable) {
+  auto d = temp("compare");
+  // A known-worse variant: a Hough vote threshold no head reaches, so the target is never acquired.
+  std::ofstream(d / "deaf.yaml") << "extends: " << (kSource / "graphs" / "sim_tracking.yaml").string()
+                                  << "\nnodes:\n  heads: { params: { votes: 500 } }\n";
+  const std::string sc = (kSource / "graphs" / "scenarios").string();
+  auto r = skygraph("compare " + (kSource / "graphs" / "sim_tracking.yaml").string() + " " + (d / "deaf.yaml").string() +
+                    " --scenarios " + sc + "/simple_3m_one.yaml," + sc + "/cluttered_3m_one.yaml --frames 60 --jobs 2 --out " +
+                    (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("| graph | tracking simple | tracking cluttered | direction | head |"), std::string::npos) << r.out;
+  std::map<std::string, double> track;
+  std::stringstream ss(read(d / "out" / "compare.csv"));
+  std::string line;
+  std::getline(ss, line);
+  EXPECT_EQ(line, "graph,tracking_simple,tracking_cluttered,direction,head,ms_p50,ms_p95,failed");
+  while (std::getline(ss, line)) track[line.substr(0, line.find(','))] = std::stod(line.substr(line.find(',') + 1));
+  ASSERT_EQ(track.size(), 2u) << read(d / "out" / "compare.csv");
+  EXPECT_GE(track["sim_tracking"], 95);
+  EXPECT_LT(track["deaf"], track["sim_tracking"] - 20);
+  EXPECT_EQ(lines(read(d / "out" / "sequences.csv")), 5);  // header + 2 graphs x 2 sequences
+  EXPECT_TRUE(fs::exists(d / "out" / "compare.md"));
+  // A missing scenario or a graph with nothing to score: exit 2 before anything runs, naming it.
+  auto bad = skygraph("compare " + (kSource / "graphs" / "sim_tracking.yaml").string() + " --scenarios " +
+                      (d / "nope.yaml").string() + " --out " + (d / "bad").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("nope.yaml"), std::string::npos) << bad.out;
+  auto noeval = skygraph("compare " + demo + " --scenarios " + sc + "/simple_3m_one.yaml --out " + (d / "bad").string());
+  EXPECT_EQ(noeval.code, 2);
+  EXPECT_NE(noeval.out.find("demo.yaml: no sim.aerial_camera or io.recording"), std::string::npos) << noeval.out;
+}
+
+TEST(Compare, ScoresARecordingLikeTheSimulator) {
+  auto d = temp("compare_rec");
+  auto r = skygraph("compare " + (kSource / "graphs" / "sim_tracking.yaml").string() + " --scenarios " + clip().string() +
+                    " --jobs 1 --out " + d.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("| sim_tracking |"), std::string::npos) << r.out;
+  const auto seq = read(d / "sequences.csv");
+  EXPECT_NE(seq.find("sim_tracking,skygraph_cli_clip_"), std::string::npos) << seq;
 }
 
 TEST(Cli, LearnCap) {

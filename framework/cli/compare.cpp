@@ -1,0 +1,270 @@
+// skygraph compare: every graph over every sequence, one table. Each run is a child
+// `skygraph run` process: runs cannot share state (the simulator's named worlds, a
+// plugin's globals), a crash costs one cell, and --jobs parallelism is plain processes.
+#include <spawn.h>
+#include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <atomic>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "cli/commands.hpp"
+
+extern char** environ;
+
+namespace skygraph::cli {
+
+namespace fs = std::filesystem;
+using engine::GraphDoc;
+using engine::GraphError;
+using engine::apply_set;
+using engine::load_graph_file;
+
+namespace {
+
+struct Sequence {
+  std::string name, ground;  // ground: simple | cluttered | outdoors | other
+  fs::path path;
+  bool recording = false;  // a folder with video + truth.csv, else a simulator scenario
+};
+
+struct Cell {
+  int exit = -1;
+  double frames = 0, head = 0, track = 0, dir = 0, ms50 = 0, ms95 = 0;
+};
+
+std::string ground_of_name(const std::string& n) {
+  for (const char* g : {"simple", "cluttered", "outdoors"})
+    if (n.find(g) != std::string::npos) return g;
+  return "other";
+}
+
+Sequence scenario_seq(const fs::path& p) {
+  Sequence s{p.stem().string(), "other", fs::absolute(p), false};
+  try {
+    const YAML::Node y = YAML::LoadFile(p.string());
+    if (y["scenario"]) s.name = y["scenario"].as<std::string>();
+    if (y["ground"]) s.ground = y["ground"].as<std::string>();
+  } catch (const YAML::Exception& e) {
+    throw Error(p.string() + ":" + std::to_string(e.mark.line + 1) + ": not a scenario: " + e.msg);
+  }
+  return s;
+}
+
+bool is_recording(const fs::path& d) {
+  return fs::is_directory(d) && fs::exists(d / "truth.csv") &&
+         (fs::exists(d / "video.avi") || fs::exists(d / "video.mp4") || fs::exists(d / "video.mkv"));
+}
+
+std::vector<Sequence> sequences(const std::string& arg) {
+  std::vector<fs::path> items;
+  if (fs::is_directory(arg) && !is_recording(arg)) {
+    for (const auto& e : fs::directory_iterator(arg))
+      if (e.path().extension() == ".yaml" || is_recording(e.path())) items.push_back(e.path());
+    std::sort(items.begin(), items.end());
+    if (items.empty()) throw Error("--scenarios " + arg + ": no scenario .yaml files or recordings (video + truth.csv) in it");
+  } else {
+    std::stringstream ss(arg);
+    for (std::string x; std::getline(ss, x, ',');)
+      if (!x.empty()) items.emplace_back(x);
+  }
+  std::vector<Sequence> out;
+  for (const auto& p : items) {
+    if (is_recording(p)) {
+      out.push_back({p.filename().string(), ground_of_name(p.filename().string()), fs::absolute(p), true});
+    } else if (fs::is_regular_file(p)) {
+      out.push_back(scenario_seq(p));
+    } else {
+      throw Error("--scenarios: '" + p.string() + "' is neither a scenario file nor a folder with video + truth.csv");
+    }
+  }
+  return out;
+}
+
+// The node that the sequences feed: the simulator camera or a recording.
+std::string source_node(const GraphDoc& doc) {
+  for (const auto& n : doc.nodes)
+    if (n.type == "sim.aerial_camera" || n.type == "io.recording") return n.name;
+  return {};
+}
+
+int spawn_run(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return 127;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+Cell read_cell(const fs::path& dir, int exit) {
+  Cell c;
+  c.exit = exit;
+  if (exit != 0) return c;
+  try {
+    const YAML::Node m = YAML::LoadFile((dir / "metrics.json").string());
+    c.frames = m["frames"].as<double>();
+    c.head = m["head_sr"].as<double>() * 100, c.track = m["tracking_sr"].as<double>() * 100;
+    c.dir = m["direction_sr"].as<double>() * 100;
+    const YAML::Node s = YAML::LoadFile((dir / "stats.json").string());
+    if (s["frame_work_p50_ms"]) c.ms50 = s["frame_work_p50_ms"].as<double>(), c.ms95 = s["frame_work_p95_ms"].as<double>();
+  } catch (const std::exception& e) {
+    std::cerr << "warning: " << dir.string() << ": unreadable results (" << e.what() << ")\n";
+    c.exit = 1;
+  }
+  return c;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
+}
+
+}  // namespace
+
+int compare(const CompareArgs& a) {
+  std::vector<Sequence> seqs;
+  std::vector<GraphDoc> docs;
+  std::vector<std::string> names, sources;
+  try {
+    seqs = sequences(a.scenarios);
+    for (const auto& g : a.graphs) {
+      GraphDoc doc = load_graph_file(g);
+      for (const auto& s : a.sets) apply_set(doc, s);
+      const std::string src = source_node(doc);
+      if (src.empty()) throw Error(g + ": no sim.aerial_camera or io.recording node for the sequences to feed");
+      if (std::none_of(doc.nodes.begin(), doc.nodes.end(), [](const auto& n) { return n.type == "eval.truth"; }))
+        throw Error(g + ": no eval.truth node: nothing would score the runs");
+      std::string name = fs::path(g).stem().string();
+      while (std::find(names.begin(), names.end(), name) != names.end()) name += "'";
+      names.push_back(name), sources.push_back(src), docs.push_back(std::move(doc));
+    }
+  } catch (const GraphError& e) {
+    for (const auto& d : e.diagnostics) std::cerr << d.str() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+  const fs::path out = a.out.empty() ? fs::path("out/compare") : fs::path(a.out);
+  std::error_code ec;
+  fs::create_directories(out / "runs", ec);
+  if (ec || access(out.c_str(), W_OK) != 0) {
+    std::cerr << "error: --out " << out.string() << ": cannot write there\n";
+    return 2;
+  }
+  // Identical inputs for every graph: the same scenario file and seed, the same frames.
+  struct Job { size_t g, s; };
+  std::vector<Job> jobs;
+  for (size_t g = 0; g < docs.size(); ++g)
+    for (size_t s = 0; s < seqs.size(); ++s) jobs.push_back({g, s});
+  std::vector<Cell> cells(jobs.size());
+  std::atomic<size_t> next{0}, done{0};
+  const int n_threads = std::max(1, std::min<int>(a.jobs, int(jobs.size())));
+  auto worker = [&] {
+    for (size_t j; (j = next++) < jobs.size();) {
+      const auto [g, s] = jobs[j];
+      const fs::path dir = fs::absolute(out / "runs" / names[g] / seqs[s].name);
+      fs::create_directories(dir, ec);
+      std::ofstream(dir / "graph.yaml") << engine::to_yaml(docs[g]);  // the graph exactly as compared
+      std::vector<std::string> args = {"skygraph", "run", (dir / "graph.yaml").string(), "--out", dir.string(), "-q"};
+      const std::string& src = sources[g];
+      if (seqs[s].recording) {
+        args.insert(args.end(), {"--set", src + ".type=io.recording", "--set", src + ".path=" + seqs[s].path.string()});
+      } else {
+        args.insert(args.end(), {"--set", src + ".type=sim.aerial_camera", "--set", src + ".scenario=" + seqs[s].path.string()});
+      }
+      if (a.frames > 0) args.insert(args.end(), {"--frames", std::to_string(a.frames)});
+      cells[j] = read_cell(dir, spawn_run(args, dir / "log.txt"));
+      const size_t d = ++done;
+      if (cells[j].exit != 0)
+        std::cerr << "compare: " << names[g] << " on " << seqs[s].name << " failed (exit " << cells[j].exit << "), see "
+                  << (dir / "log.txt").string() << "\n";
+      if (::isatty(STDERR_FILENO)) std::cerr << "\r" << d << "/" << jobs.size() << " runs" << std::flush;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 0; i < n_threads; ++i) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (::isatty(STDERR_FILENO)) std::cerr << "\n";
+
+  // Per graph: tracking SR per ground (frame-weighted), direction and head SR, the
+  // method's ms/frame (sources and sinks excluded) as the median over sequences.
+  const std::vector<std::string> grounds = {"simple", "cluttered", "outdoors", "other"};
+  std::vector<std::string> cols;
+  for (const auto& gr : grounds)
+    if (std::any_of(seqs.begin(), seqs.end(), [&](const Sequence& s) { return s.ground == gr; })) cols.push_back(gr);
+  std::ostringstream md, csv, detail;
+  md << "| graph |";
+  csv << "graph";
+  for (const auto& c : cols) md << " tracking " << c << " |", csv << ",tracking_" << c;
+  md << " direction | head | ms/frame p50 | ms/frame p95 | failed |\n|---|";
+  csv << ",direction,head,ms_p50,ms_p95,failed\n";
+  for (size_t i = 0; i < cols.size() + 5; ++i) md << "---|";
+  md << "\n";
+  detail << "graph,sequence,ground,exit,frames,head_sr,tracking_sr,direction_sr,ms_p50,ms_p95\n";
+  int failed_total = 0;
+  md << std::fixed << std::setprecision(1);
+  csv << std::fixed << std::setprecision(2);
+  detail << std::fixed << std::setprecision(3);
+  for (size_t g = 0; g < docs.size(); ++g) {
+    std::map<std::string, std::pair<double, double>> track;  // ground -> (sum sr*frames, frames)
+    double dir = 0, head = 0, frames = 0;
+    std::vector<double> m50, m95;
+    int failed = 0;
+    for (size_t j = 0; j < jobs.size(); ++j) {
+      if (jobs[j].g != g) continue;
+      const Cell& c = cells[j];
+      const Sequence& s = seqs[jobs[j].s];
+      detail << names[g] << "," << s.name << "," << s.ground << "," << c.exit << "," << c.frames << "," << c.head / 100
+             << "," << c.track / 100 << "," << c.dir / 100 << "," << c.ms50 << "," << c.ms95 << "\n";
+      if (c.exit != 0) {
+        ++failed;
+        continue;
+      }
+      track[s.ground].first += c.track * c.frames, track[s.ground].second += c.frames;
+      dir += c.dir * c.frames, head += c.head * c.frames, frames += c.frames;
+      m50.push_back(c.ms50), m95.push_back(c.ms95);
+    }
+    failed_total += failed;
+    md << "| " << names[g] << " |";
+    csv << names[g];
+    for (const auto& col : cols) {
+      const auto& t = track[col];
+      md << " " << (t.second > 0 ? t.first / t.second : 0) << " |";
+      csv << "," << (t.second > 0 ? t.first / t.second : 0);
+    }
+    const double f = std::max(frames, 1.0);
+    md << " " << dir / f << " | " << head / f << " | " << std::setprecision(2) << median(m50) << " | " << median(m95)
+       << std::setprecision(1) << " | " << failed << " |\n";
+    csv << "," << dir / f << "," << head / f << "," << median(m50) << "," << median(m95) << "," << failed << "\n";
+  }
+  std::ofstream(out / "compare.md") << md.str();
+  std::ofstream(out / "compare.csv") << csv.str();
+  std::ofstream(out / "sequences.csv") << detail.str();
+  std::cout << md.str() << "(" << jobs.size() << " runs of " << seqs.size() << " sequences; SR in %, frame-weighted; "
+            << "ms/frame: the method's nodes only, median over sequences; per sequence: " << (out / "sequences.csv").string()
+            << ")\n";
+  return failed_total ? 1 : 0;
+}
+
+}  // namespace skygraph::cli

@@ -1,0 +1,39 @@
+#pragma once
+
+#include <skygraph/skygraph.hpp>
+
+#include <opencv2/videoio.hpp>
+
+#include <map>
+
+namespace skygraph::io {
+
+// A recorded sequence played back like the simulator's camera: DIR/video.avi (or
+// .mp4), DIR/truth.csv (the design's columns) and, if present, DIR/drone_truth.csv
+// (altitude, heading). `skygraph sim render` writes exactly this; so can a labelled
+// real flight. Same ports as sim.aerial_camera, so `--set camera.type=io.recording`
+// scores any graph on it.
+class RecordingSource : public Node {
+ public:
+  static constexpr Output<Frame> kFrame{"frame", "decoded BGR frame"};
+  static constexpr Output<DroneState> kState{"state", "altitude and heading from drone_truth.csv (else `altitude`)"};
+  static constexpr Output<GroundTruth> kTruth{"truth", "the rows of truth.csv for this frame"};
+  static constexpr Param<std::string> kPath{"path", "", "folder with video.avi|video.mp4 and truth.csv"};
+  static constexpr Param<double> kAltitude{"altitude", 3.0, "altitude (m) when there is no drone_truth.csv", range(0.3, 30)};
+  static constexpr Param<double> kFps{"fps", 30.0, "frame rate for timestamps when the file has none", range(1, 1000)};
+  static NodeSpec spec() {
+    return skygraph::spec("io.recording", Kind::source, "Recorded video with its truth.csv, played like the simulator",
+                          kFrame, kState, kTruth, kPath, kAltitude, kFps);
+  }
+  void open(const RunInfo& run) override;
+  void process(Context& ctx) override;
+
+ private:
+  cv::VideoCapture cap_;
+  std::map<std::int64_t, GroundTruth> truth_;
+  std::map<std::int64_t, DroneState> drone_;
+  double fps_ = 30;
+  std::int64_t n_ = 0;
+};
+
+}  // namespace skygraph::io

@@ -1,0 +1,52 @@
+#include "box_tracker.hpp"
+
+#include <algorithm>
+
+namespace skygraph::trackers {
+
+namespace {
+cv::Rect centred(cv::Point2f c, cv::Size s, cv::Size img) {
+  const int w = std::min(s.width, img.width - 2), h = std::min(s.height, img.height - 2);
+  const int x = std::clamp(cvRound(c.x - w / 2.f), 0, img.width - w - 1);
+  const int y = std::clamp(cvRound(c.y - h / 2.f), 0, img.height - h - 1);
+  return {x, y, std::max(w, 1), std::max(h, 1)};
+}
+cv::Point2f centre(const cv::Rect& r) { return {r.x + r.width / 2.f, r.y + r.height / 2.f}; }
+}  // namespace
+
+cv::RotatedRect BoxTracker::report(const cv::Rect& box) const {
+  return cv::RotatedRect(centre(box), model_.box.size, model_.box.angle);
+}
+
+void BoxTracker::process(Context& ctx) {
+  const Frame& f = ctx.get(kFrame);
+  const cv::Size size = f.image.size();
+  if (size.width < 4 || size.height < 4) return;
+  if (const BodyRegion* init = ctx.try_get(kInit)) {
+    model_ = *init;
+    box_ = centred(init->box.center, init->box.boundingRect().size(), size);
+    start(f.image, box_);
+    started_ = true;
+  }
+  if (!started_) return;
+  bool moved = false;
+  if (const Target* t = ctx.try_get(kRecenter); t && t->missing <= param(kRecenterMax)) {
+    // The chain's final answer (a redetection, a corrected body) outranks this tracker:
+    // meanshift just moves its window; a learning tracker has to restart there.
+    const cv::Point2f c = param(kPart) == "head" ? t->head.center : t->body.center;
+    if (cv::norm(c - centre(box_)) > param(kRestart) * std::max(box_.width, box_.height)) {
+      box_ = centred(c, box_.size(), size);
+      start(f.image, box_);
+      moved = true;
+    }
+  }
+  cv::Rect next = box_;
+  if (!moved && step(f.image, next)) box_ = centred(centre(next), next.size(), size);
+  // Report even when lost: vision.existence decides, and redetection needs the chance.
+  BodyRegion out = model_;
+  out.contour.clear();
+  out.box = report(box_);
+  ctx.emit(kRegion, std::move(out));
+}
+
+}  // namespace skygraph::trackers
