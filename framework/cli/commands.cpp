@@ -220,9 +220,16 @@ std::string inspect_text(const NodeSpec& spec, const std::string& library) {
   ports("Outputs", spec.outputs, false);
   os << "\nParameters:\n";
   if (spec.params.empty()) os << "  (none)\n";
+  // Columns as wide as their longest entry, so long names never run into the next column.
+  size_t wn = 16, wd = 10, wl = 20;
   for (const auto& p : spec.params) {
-    os << "  " << std::left << std::setw(16) << p.name << std::setw(8) << to_string(p.type) << "default "
-       << std::setw(10) << to_string(p.default_value) << std::setw(20) << p.describe_limits() << p.doc << "\n";
+    wn = std::max(wn, p.name.size() + 2);
+    wd = std::max(wd, to_string(p.default_value).size() + 2);
+    wl = std::max(wl, p.describe_limits().size() + 2);
+  }
+  for (const auto& p : spec.params) {
+    os << "  " << std::left << std::setw(int(wn)) << p.name << std::setw(8) << to_string(p.type) << "default "
+       << std::setw(int(wd)) << to_string(p.default_value) << std::setw(int(wl)) << p.describe_limits() << p.doc << "\n";
   }
   return os.str();
 }
