@@ -1,0 +1,15 @@
+# The AR.Drone 2.0 protocol (AT, navdata, PaVE, H.264), shared by ardrone.link and sim.ardrone.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavcodec libavutil)
+
+add_library(skygraph_ardrone_protocol STATIC at.cpp navdata.cpp pave.cpp h264.cpp)
+set_target_properties(skygraph_ardrone_protocol PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(skygraph_ardrone_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(skygraph_ardrone_protocol PUBLIC opencv_core opencv_imgproc PkgConfig::LIBAV)
+
+if(SKYGRAPH_BUILD_TESTS)
+  add_executable(ardrone_tests protocol_test.cpp)
+  target_link_libraries(ardrone_tests PRIVATE skygraph_ardrone_protocol GTest::gtest_main)
+  target_compile_definitions(ardrone_tests PRIVATE SKYGRAPH_VECTORS_DIR="${PROJECT_SOURCE_DIR}/../shared/ardrone/vectors")
+  gtest_discover_tests(ardrone_tests PROPERTIES TIMEOUT 60)
+endif()
