@@ -1,0 +1,142 @@
+#include <gtest/gtest.h>
+
+#include <skygraph/harness.hpp>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "follow.hpp"
+
+namespace skygraph::control {
+namespace {
+
+using F = FollowController;
+
+Target at(float x, float y, double dir, int missing = 0) {
+  Target t;
+  t.present = missing == 0, t.missing = missing;
+  t.body = cv::RotatedRect({x, y}, {110, 53}, 0);
+  t.head = Circle{{x, y - 11}, 22, 1};
+  t.direction_deg = dir;
+  return t;
+}
+
+DroneState flying(double alt = 3.0) {
+  DroneState s;
+  s.flying = true, s.altitude_m = alt, s.battery_pct = 80;
+  return s;
+}
+
+const Command& step(Harness<F>& h, const Target& t, const DroneState& s, const Prediction* p = nullptr) {
+  h.push(F::kTarget, t).push(F::kState, s);
+  if (p) h.push(F::kPrediction, *p);
+  h.tick();
+  return *h.last(F::kCommand);
+}
+
+TEST(Follow, TakesOffThenHoldsCentresAndRotates) {
+  Harness<F> h;
+  DroneState ground;
+  EXPECT_EQ(step(h, at(320, 240, 90), ground).action, Command::Action::takeoff);
+  EXPECT_EQ(step(h, at(320, 240, 90), flying()).state, "hover");
+  // Target to the right and behind (below the centre): roll right, pitch back.
+  Command c;
+  for (int i = 0; i < 10; ++i) c = step(h, at(520, 400, 90), flying());
+  EXPECT_EQ(c.state, "center");
+  EXPECT_GT(c.roll, 0.05);  // 0.9 m off: a little above the minimum lateral speed
+  EXPECT_GT(c.pitch, 0);    // 0.73 m: the smallest stick that moves it
+  // Walking left (180 deg, counter-clockwise of forward): yaw counter-clockwise (negative).
+  for (int i = 0; i < 10; ++i) c = step(h, at(320, 240, 180), flying());
+  EXPECT_EQ(c.state, "rotate");
+  EXPECT_LT(c.yaw, -0.02);
+  // Small errors stay inside Th_p / Th_theta: hover.
+  for (int i = 0; i < 20; ++i) c = step(h, at(330, 235, 100), flying());
+  EXPECT_EQ(c.state, "hover");
+  EXPECT_EQ(c.action, Command::Action::hover);
+}
+
+TEST(Follow, ChasesThePredictionThenRisesSearchesAndLands) {
+  Harness<F> h("{ th_n: 5, search_frames: 3, max_rises: 2, rise_step: 0.5 }");
+  step(h, at(320, 240, 90), flying());
+  Prediction p;
+  p.position = {100, 240};  // the target went off to the left
+  p.predicted_only = true;
+  Command c;
+  for (int m = 1; m < 5; ++m) {
+    c = step(h, at(0, 0, 90, m), flying(), &p);
+    EXPECT_EQ(c.state, "chase");
+  }
+  EXPECT_LT(c.roll, 0);  // towards the prediction
+  // N >= th_n: look around at this height first (search_frames), ...
+  EXPECT_EQ(step(h, at(0, 0, 90, 5), flying(), &p).state, "search");
+  EXPECT_EQ(step(h, at(0, 0, 90, 6), flying(), &p).state, "search");
+  // ... then climb a step, look again, and so on.
+  double alt = 3.0;
+  int n = 8;
+  std::vector<std::string> seen;
+  for (int i = 0; i < 200 && c.action != Command::Action::land; ++i) {
+    c = step(h, at(0, 0, 90, n++), flying(alt));
+    if (seen.empty() || seen.back() != c.state) seen.push_back(c.state);
+    if (c.state == "rise") {
+      EXPECT_GT(c.gaz, 0);
+      alt += 0.05;  // the drone climbs
+    }
+  }
+  EXPECT_EQ(c.action, Command::Action::land);
+  EXPECT_LE(alt, 3.0 + 2 * 0.5 + 0.1);  // never more than max_rises steps up
+  EXPECT_EQ(seen, (std::vector<std::string>{"rise", "search", "rise", "search", "land"}));
+  // Once landing it stays landing; on the ground it does not take off again.
+  EXPECT_EQ(step(h, at(320, 240, 90), flying(alt)).action, Command::Action::land);
+  EXPECT_EQ(step(h, at(320, 240, 90), DroneState{}).state, "landed");
+}
+
+TEST(Follow, LandsOnLowBattery) {
+  Harness<F> h;
+  DroneState s = flying();
+  s.battery_pct = 9;
+  EXPECT_EQ(step(h, at(320, 240, 90), s).action, Command::Action::land);
+}
+
+TEST(Follow, StickCurveInvertsTheMeasuredMinimumSpeeds) {
+  EXPECT_EQ(F::stick(0.2, 0.735, 5, 0.02), 0);  // below half the minimum: hold
+  EXPECT_NEAR(F::stick(0.735, 0.735, 5, 0.02), 0.02, 1e-12);
+  EXPECT_NEAR(F::stick(-5, 0.735, 5, 0.02), -1, 1e-12);
+  EXPECT_NEAR(F::stick(100, 0.735, 5, 0.02), 1, 1e-12);
+  EXPECT_EQ(F::stick(std::nan(""), 0.735, 5, 0.02), 0);
+}
+
+// Property: whatever comes in (NaN, inf, huge, negative), the sticks are finite, inside
+// [-1, 1], and move by at most max_step per tick.
+TEST(Follow, AnyInputGivesBoundedRateLimitedSticks) {
+  Harness<F> h("{ max_step: 0.1 }");
+  std::mt19937 rng(123);
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<float> odd = {nan, inf, -inf, 1e30f, -1e30f, 0.f, 320.f, -5.f};
+  auto pick = [&](float lo, float hi) {
+    return rng() % 4 == 0 ? odd[rng() % odd.size()] : std::uniform_real_distribution<float>(lo, hi)(rng);
+  };
+  Command prev;
+  for (int i = 0; i < 3000; ++i) {
+    Target t = at(pick(-200, 900), pick(-200, 700), pick(-720, 720), int(rng() % 3 == 0 ? rng() % 100 : 0));
+    DroneState s = flying(pick(-1, 12));
+    s.flying = rng() % 50 != 0;
+    s.battery_pct = pick(0, 100);
+    Prediction p;
+    p.position = {pick(-500, 1000), pick(-500, 1000)};
+    p.velocity = {pick(-50, 50), pick(-50, 50)};
+    const Command& c = step(h, t, s, rng() % 2 ? &p : nullptr);
+    for (float v : {c.roll, c.pitch, c.gaz, c.yaw}) {
+      ASSERT_TRUE(std::isfinite(v)) << i;
+      ASSERT_LE(std::abs(v), 1.f) << i;
+    }
+    if (c.action == Command::Action::none && prev.action == Command::Action::none) {
+      ASSERT_LE(std::abs(c.roll - prev.roll), 0.1f + 1e-6f) << i;
+      ASSERT_LE(std::abs(c.yaw - prev.yaw), 0.1f + 1e-6f) << i;
+    }
+    prev = c;
+  }
+}
+
+}  // namespace
+}  // namespace skygraph::control
