@@ -36,7 +36,7 @@ class FollowController : public Node {
   static constexpr Param<double> kTopVz{"top_vz", 1.0, "climb rate at full stick (m/s)", range(0.05, 5)};
   static constexpr Param<double> kTopYaw{"top_yaw", 100, "yaw rate at full stick (deg/s)", range(1, 720)};
   static constexpr Param<double> kDeadZone{"dead_zone", 0.02, "sticks below this do nothing", range(0, 0.5)};
-  static constexpr Param<double> kResponse{"response", 1.0, "close a position error in about this long (s)", range(0.05, 20)};
+  static constexpr Param<double> kResponse{"response", 0.5, "close a position error in about this long (s)", range(0.05, 20)};
   static constexpr Param<double> kYawResponse{"yaw_response", 1.5, "close a direction error in about this long (s)", range(0.05, 20)};
   static constexpr Param<double> kFeedForward{"feed_forward", 1.0, "fraction of the target's own velocity added", range(0, 2)};
   static constexpr Param<double> kAltitude{"altitude", 3.0, "working altitude (m), held while following", range(0.3, 20)};

@@ -13,6 +13,9 @@ namespace skygraph::eval {
 //     boxes of the rotated rectangles), which also means the right person;
 //   direction success: wrapped |theta - theta_true| < tolerance on frames where the target
 //     moves, measured on the right person (head success).
+// Closed-loop episode (design): success when the run ends with the drone in the air and
+// the target in view and tracked over most of the last episode_tail frames (kept in view
+// to the goal, or lost, re-found after rising and followed to the goal).
 // Writes metrics.json and a Markdown table in the shape of the study's at close.
 class TruthEval : public Node {
  public:
@@ -23,9 +26,10 @@ class TruthEval : public Node {
   static constexpr Param<std::string> kLabel{"label", "", "row label (e.g. the scenario)"};
   static constexpr Param<double> kTolerance{"direction_tolerance", 10.0, "direction success tolerance (deg)", range(0, 180)};
   static constexpr Param<double> kIou{"iou", 0.5, "body IoU for tracking success", range(0, 1)};
+  static constexpr Param<int> kEpisodeTail{"episode_tail", 30, "closed loop: the last frames that must show the target tracked", range(1, 100000)};
   static NodeSpec spec() {
     return skygraph::spec("eval.truth", Kind::sink, "Success rates against ground truth (the design's protocol)", kTarget,
-                          kTruth, kFile, kTable, kLabel, kTolerance, kIou);
+                          kTruth, kFile, kTable, kLabel, kTolerance, kIou, kEpisodeTail);
   }
   void open(const RunInfo& run) override;
   void process(Context& ctx) override;
@@ -38,6 +42,11 @@ class TruthEval : public Node {
 
  private:
   Counts c_;
+  // Closed-loop episode: per frame, was the target in view and tracked, and was the drone up.
+  struct Tick {
+    bool visible, tracked, airborne;
+  };
+  std::vector<Tick> ticks_;
   RunInfo run_;
   bool open_ = false;
 };

@@ -148,6 +148,28 @@ void TruthCsv::close() {
   drone_.close();
 }
 
+void FlightCsv::open(const RunInfo& run) {
+  const auto p = run.output_file(param(kFile));
+  out_.open(p);
+  if (!out_) throw Error("cannot write " + p.string());
+  out_ << "frame,time_s,state,action,roll,pitch,gaz,yaw,flying,altitude_m,yaw_deg,vx_mps,vy_mps,battery_pct\n";
+}
+
+void FlightCsv::process(Context& ctx) {
+  const Command& c = ctx.get(kCommand);
+  const Frame* f = ctx.try_get(kFrame);
+  static const char* actions[] = {"none", "takeoff", "land", "hover", "emergency"};
+  char buf[320];
+  DroneState s;
+  if (const DroneState* st = ctx.try_get(kState)) s = *st;
+  std::snprintf(buf, sizeof buf, "%lld,%.4f,%s,%s,%.4f,%.4f,%.4f,%.4f,%d,%.3f,%.2f,%.3f,%.3f,%.1f\n",
+                static_cast<long long>(f ? f->index : n_), f ? f->time_s : 0.0, c.state.empty() ? "-" : c.state.c_str(),
+                actions[int(c.action)], c.roll, c.pitch, c.gaz, c.yaw, int(s.flying), s.altitude_m, s.yaw_deg, s.vx_mps,
+                s.vy_mps, s.battery_pct);
+  out_ << buf;
+  ++n_;
+}
+
 void TargetsCsv::open(const RunInfo& run) {
   const auto p = run.output_file(param(kFile));
   out_.open(p);
@@ -226,4 +248,4 @@ void OverlayVideo::process(Context& ctx) {
 
 }  // namespace skygraph::io
 
-SKYGRAPH_PLUGIN(skygraph::io::RecordingSource, skygraph::io::MotCsv, skygraph::io::OverlayVideo, skygraph::io::VideoSource, skygraph::io::VideoWriter, skygraph::io::TruthCsv, skygraph::io::TargetsCsv)
+SKYGRAPH_PLUGIN(skygraph::io::RecordingSource, skygraph::io::FlightCsv, skygraph::io::MotCsv, skygraph::io::OverlayVideo, skygraph::io::VideoSource, skygraph::io::VideoWriter, skygraph::io::TruthCsv, skygraph::io::TargetsCsv)

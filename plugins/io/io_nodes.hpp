@@ -91,6 +91,27 @@ class TargetsCsv : public Node {
   std::ofstream out_;
 };
 
+// The controller's state and sticks with what the drone reported (its estimated path),
+// one row per command: flight.csv.
+class FlightCsv : public Node {
+ public:
+  static constexpr Input<Command> kCommand{"command", "the controller's output"};
+  static constexpr OptionalInput<DroneState> kState{"state", "what the drone reported at that tick"};
+  static constexpr OptionalInput<Frame> kFrame{"frame", "frame number and time"};
+  static constexpr Param<std::string> kFile{"file", "flight.csv", "output CSV (relative to --out)"};
+  static NodeSpec spec() {
+    return skygraph::spec("io.flight_csv", Kind::sink, "Controller states, commands and navdata to flight.csv",
+                          kCommand, kState, kFrame, kFile);
+  }
+  void open(const RunInfo& run) override;
+  void process(Context& ctx) override;
+  void close() override { out_.close(); }
+
+ private:
+  std::ofstream out_;
+  std::int64_t n_ = 0;
+};
+
 // MOTChallenge rows (frame,id,bb_left,bb_top,bb_width,bb_height,conf,x,y,z; frames
 // 1-based) for the tracked person(s): the body box, axis-aligned.
 class MotCsv : public Node {

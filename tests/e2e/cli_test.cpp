@@ -344,6 +344,33 @@ TEST(Compare, ScoresARecordingLikeTheSimulator) {
   EXPECT_NE(seq.find("sim_tracking,skygraph_cli_clip_"), std::string::npos) << seq;
 }
 
+TEST(Chain, ClosedLoopEpisodeOnTheSheet) {
+  auto d = temp("follow");
+  auto r = skygraph("run " + (kSource / "graphs" / "sim_follow.yaml").string() +
+                    " --set camera.scenario=scenarios/course_sheet_10m.yaml --out " + d.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto m = read(d / "metrics.json");
+  EXPECT_NE(m.find("\"episode_success\": true"), std::string::npos) << m;
+  // flight.csv: the controller worked (it translated) and every stick stayed in [-1, 1].
+  std::stringstream ss(read(d / "flight.csv"));
+  std::string line;
+  std::getline(ss, line);
+  EXPECT_EQ(line, "frame,time_s,state,action,roll,pitch,gaz,yaw,flying,altitude_m,yaw_deg,vx_mps,vy_mps,battery_pct");
+  std::map<std::string, int> states;
+  int rows = 0;
+  while (std::getline(ss, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    ASSERT_EQ(f.size(), 14u) << line;
+    ++states[f[2]], ++rows;
+    for (int k = 4; k < 8; ++k) EXPECT_LE(std::abs(std::stod(f[k])), 1.0) << line;
+  }
+  EXPECT_GT(rows, 300);
+  EXPECT_GT(states["center"], 10);
+  EXPECT_TRUE(fs::exists(d / "drone_truth.csv"));
+}
+
 TEST(Cli, LearnCap) {
   auto d = temp("learncap");
   EXPECT_EQ(skygraph("learn-cap " + (d / "missing.png").string() + " --out " + (d / "cap.yaml").string()).code, 2);
