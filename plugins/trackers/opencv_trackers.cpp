@@ -6,8 +6,6 @@
 namespace skygraph::trackers {
 
 void OpenCvTracker::start(const cv::Mat& bgr, const cv::Rect& box) {
-  // MIL samples from OpenCV's global RNG: seed it, or results depend on what ran before.
-  cv::theRNG().state = seed_;
   tracker_ = make();
   tracker_->init(bgr, box);
 }

@@ -9,9 +9,6 @@
 namespace skygraph::trackers {
 
 class OpenCvTracker : public BoxTracker {
- public:
-  void open(const RunInfo& run) override { seed_ = run.seed ? run.seed : 0x2545F4914F6CDD1Dull; }
-
  protected:
   virtual cv::Ptr<cv::Tracker> make() const = 0;
   void start(const cv::Mat& bgr, const cv::Rect& box) override;
@@ -19,7 +16,6 @@ class OpenCvTracker : public BoxTracker {
 
  private:
   cv::Ptr<cv::Tracker> tracker_;
-  std::uint64_t seed_ = 0x2545F4914F6CDD1Dull;
 };
 
 // Kernelized Correlation Filter (Henriques 2015), opencv_contrib tracking.

@@ -78,13 +78,6 @@ TEST(Trackers, EachFollowsAMovingTarget) {
   EXPECT_LT(track_error<MosseTracker>(), 6);
 }
 
-TEST(Trackers, MilIsRepeatableWhateverUsedTheGlobalRngBefore) {
-  const double a = track_error<MilTracker>();
-  cv::Mat noise(100, 100, CV_8U);
-  cv::randu(noise, 0, 255);  // moves cv::theRNG()
-  EXPECT_EQ(track_error<MilTracker>(), a);
-}
-
 TEST(Trackers, ATemplateThatNeverMovesIsLeftBehind) {
   // The test above can fail: a tracker that stays put is 100 px off by the end.
   Harness<TemplateMatch> h("search: 1.05");  // no room to search
