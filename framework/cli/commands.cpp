@@ -148,6 +148,31 @@ int sim_render(const std::string& scenario, const std::string& out, std::int64_t
   }
 }
 
+int sim_serve(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
+              const std::string& host) {
+  std::error_code ec;
+  if (!fs::is_regular_file(scenario, ec)) {
+    std::cerr << "error: cannot open scenario file '" << scenario << "'\n";
+    return 2;
+  }
+  const fs::path abs = fs::absolute(scenario);
+  std::string text = "graph: sim_serve\nnodes:\n";
+  text += "  drone: { type: sim.ardrone, params: { scenario: " + yaml_quoted(abs.string()) + ", host: " + yaml_quoted(host) +
+          ", seed: " + std::to_string(seed) + " } }\n";
+  text += "  truth: { type: io.truth_csv, inputs: { truth: drone.truth } }\n";
+  RunArgs a;
+  a.graph = scenario;
+  a.out = out.empty() ? (fs::path("out") / ("serve_" + abs.stem().string())).string() : out;
+  a.frames = frames;
+  std::cerr << "simulated AR.Drone 2.0 on " << host << " (AT 5556/udp, navdata 5554/udp, video 5555/tcp), scenario "
+            << abs.stem().string() << "; Ctrl-C stops\n";
+  try {
+    return run_doc(load_graph_text(text, "<sim serve " + scenario + ">"), a);
+  } catch (const GraphError& e) {
+    return report(e);
+  }
+}
+
 int learn_cap(const std::vector<std::string>& images, const std::string& out) {
   std::string list;
   for (const auto& i : images) {

@@ -31,6 +31,10 @@ int run_doc(engine::GraphDoc doc, const RunArgs& a);
 // flown by the scripted imperfect operator.
 int sim_render(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
                const std::string& codec);
+// skygraph sim serve SCENARIO: the simulated AR.Drone on the real ports of `host`, in real
+// time, until the scenario ends or Ctrl-C; the truth goes to OUT/truth.csv.
+int sim_serve(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
+              const std::string& host);
 // skygraph learn-cap IMAGES... --out cap.yaml: the study's prior learning of a cap's colour.
 int learn_cap(const std::vector<std::string>& images, const std::string& out);
 // skygraph compare GRAPH... --scenarios DIR_OR_LIST: every graph over every sequence,

@@ -54,6 +54,14 @@ int main(int argc, char** argv) {
   render->add_option("--seed", sim_seed, "World seed (default: the scenario's)");
   render->add_option("--codec", codec, "FourCC: MJPG (default) or FFV1 (lossless)")->check(CLI::IsMember({"MJPG", "FFV1", "XVID", "mp4v"}));
 
+  std::string serve_host = "127.0.0.1";
+  auto* serve = sim->add_subcommand("serve", "Run the simulated AR.Drone 2.0 on its real ports (a client flies it)");
+  serve->add_option("scenario", scenario, "Scenario YAML (graphs/scenarios/...)")->required();
+  serve->add_option("--out", sim_out, "Output folder for truth.csv (default out/serve_<scenario>)");
+  serve->add_option("--frames", sim_frames, "Frames (default: the scenario's length)");
+  serve->add_option("--seed", sim_seed, "World seed (default: the scenario's)");
+  serve->add_option("--host", serve_host, "Address to listen on (default 127.0.0.1)");
+
   std::vector<std::string> cap_images;
   std::string cap_out = "cap.yaml";
   auto* learn = app.add_subcommand("learn-cap", "Learn a cap/hat colour model from reference images (the cap filling the middle)");
@@ -86,6 +94,7 @@ int main(int argc, char** argv) {
     if (*dot) return c::dot(graph, sets, out);
     if (*learn) return c::learn_cap(cap_images, cap_out);
     if (*render) return c::sim_render(scenario, sim_out, sim_frames, sim_seed, codec);
+    if (*serve) return c::sim_serve(scenario, sim_out, sim_frames, sim_seed, serve_host);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

@@ -207,6 +207,108 @@ TEST(Pave, ResyncsAfterGarbageAndRoundTrips) {
   EXPECT_EQ(g->payload, payload);
 }
 
+// The real drone captures node-ar-drone ships (test/fixtures/), read with the values its own
+// tests expect. .ci/dev installs the package into /var/cache/skygraph/npm.
+std::filesystem::path node_fixtures() {
+  const char* env = std::getenv("SKYGRAPH_AR_DRONE_DIR");
+  const std::filesystem::path d =
+      std::filesystem::path(env ? env : "/var/cache/skygraph/npm/node_modules/ar-drone") / "test" / "fixtures";
+  return std::filesystem::exists(d / "navdata.bin") ? d : std::filesystem::path();
+}
+
+TEST(RealDrone, NavdataCaptureParsesAsNodeArDroneExpects) {
+  const auto d = node_fixtures();
+  if (d.empty()) GTEST_SKIP() << "ar-drone@0.3.3 fixtures not installed (.ci/dev installs them)";
+  const auto b = bytes(d / "navdata.bin");
+  std::string why;
+  const auto n = parse_navdata(b, &why);
+  ASSERT_TRUE(n) << why;
+  EXPECT_EQ(n->seq, 300711u);
+  EXPECT_EQ(n->vision, 1u);
+  EXPECT_FALSE(n->state & state::kFly);
+  EXPECT_TRUE(n->state & state::kCommandAck);
+  EXPECT_TRUE(n->state & state::kComWatchdog);
+  EXPECT_FALSE(n->state & state::kNavdataDemo);
+  EXPECT_FALSE(n->state & state::kEmergency);
+  ASSERT_TRUE(n->demo);
+  EXPECT_EQ(n->demo->ctrl, CtrlState::kLanded);
+  EXPECT_EQ(n->demo->ctrl_minor, 0);  // FLYING_OK
+  EXPECT_EQ(n->demo->battery_pct, 50u);
+  EXPECT_NEAR(n->demo->theta_mdeg / 1000, 2.974, 1e-3);
+  EXPECT_NEAR(n->demo->phi_mdeg / 1000, 0.55, 1e-3);
+  EXPECT_NEAR(n->demo->psi_mdeg / 1000, 1.933, 1e-3);
+  EXPECT_EQ(n->demo->altitude_mm, 0);
+  EXPECT_FLOAT_EQ(n->demo->vx_mmps, 0.0585307739675045f);
+  EXPECT_FLOAT_EQ(n->demo->vy_mmps, -0.8817979097366333f);
+  // Full mode: every option up to the checksum, in the capture's order.
+  ASSERT_EQ(n->tags.size(), 28u);
+  EXPECT_EQ(n->tags.front(), 0);
+  EXPECT_EQ(n->tags.back(), 27);
+}
+
+TEST(RealDrone, PaveCapturesParseAndDecode) {
+  const auto d = node_fixtures();
+  if (d.empty()) GTEST_SKIP() << "ar-drone@0.3.3 fixtures not installed (.ci/dev installs them)";
+  struct Want {
+    const char* file;
+    size_t frames;
+    std::uint16_t header;
+    std::uint32_t payload, number, timestamp, position;
+    std::uint8_t type;
+    std::uint16_t stream;
+    size_t decodable;
+  };
+  for (const Want w : {Want{"pave.bin", 20, 64, 2632, 17368, 1792570814u, 72366960u, 3, 5, 17},
+                       Want{"pave-68.bin", 5, 68, 10180, 245401, 8015353u, 1009151980u, 1, 1, 5}}) {
+    PaveParser p;
+    p.feed(bytes(d / w.file));
+    std::vector<PaveFrame> frames;
+    while (auto f = p.next()) frames.push_back(*f);
+    ASSERT_EQ(frames.size(), w.frames) << w.file;
+    const auto& h = frames[0].header;
+    EXPECT_EQ(h.header_size, w.header) << w.file;
+    EXPECT_EQ(h.payload_size, w.payload);
+    EXPECT_EQ(frames[0].payload.size(), w.payload);
+    EXPECT_EQ(h.encoded_width, 640);
+    EXPECT_EQ(h.encoded_height, 368);
+    EXPECT_EQ(h.display_height, 360);
+    EXPECT_EQ(h.frame_number, w.number);
+    EXPECT_EQ(h.timestamp_ms, w.timestamp);
+    EXPECT_EQ(h.frame_type, w.type);
+    EXPECT_EQ(h.stream_byte_position, w.position);
+    EXPECT_EQ(h.stream_id, w.stream);
+    Decoder dec;
+    size_t pictures = 0;
+    for (const auto& f : frames) {
+      const cv::Mat img = dec.decode(f.payload);
+      if (!img.empty()) {
+        EXPECT_EQ(img.size(), cv::Size(640, 360));
+        ++pictures;
+      }
+    }
+    // pave.bin starts mid-GOP: its first 3 P frames come before any SPS/PPS.
+    EXPECT_EQ(pictures, w.decodable) << w.file;
+  }
+}
+
+// What node-ar-drone's own video stream received from sim.ardrone (tests/e2e/node_ardrone.sh
+// points SKYGRAPH_NODE_VIDEO at it): our framing, parsed and decoded.
+TEST(NodeArDrone, TheVideoItReceivedDecodes) {
+  const char* f = std::getenv("SKYGRAPH_NODE_VIDEO");
+  if (!f) GTEST_SKIP() << "run by tests/e2e/node_ardrone.sh";
+  PaveParser p;
+  p.feed(bytes(f));
+  Decoder dec;
+  int frames = 0, pictures = 0;
+  while (auto fr = p.next()) {
+    ++frames;
+    pictures += !dec.decode(fr->payload).empty();
+  }
+  EXPECT_GE(frames, 10);
+  EXPECT_EQ(pictures, frames);
+  EXPECT_EQ(p.resyncs(), 0u);
+}
+
 TEST(H264, OurPcmStreamDecodesWithLibavcodec) {
   cv::Mat img(480, 640, CV_8UC3);
   cv::randu(img, 0, 255);

@@ -1,14 +1,14 @@
-set(sim_sources scenario.cpp ground.cpp people.cpp drone.cpp world.cpp nodes.cpp)
-skygraph_add_plugin(skygraph_sim ${sim_sources} LIBRARIES opencv_imgproc)
+set(sim_sources scenario.cpp ground.cpp people.cpp drone.cpp world.cpp nodes.cpp ardrone_server.cpp)
+skygraph_add_plugin(skygraph_sim ${sim_sources} LIBRARIES opencv_imgproc skygraph_ardrone_protocol)
 
 if(SKYGRAPH_BUILD_TESTS)
-  add_executable(sim_tests sim_test.cpp ${sim_sources})
-  target_link_libraries(sim_tests PRIVATE skygraph::sdk opencv_imgproc opencv_imgcodecs GTest::gtest_main)
+  add_executable(sim_tests sim_test.cpp ardrone_server_test.cpp ${sim_sources})
+  target_link_libraries(sim_tests PRIVATE skygraph::sdk opencv_imgproc opencv_imgcodecs skygraph_ardrone_protocol GTest::gtest_main)
   target_compile_definitions(sim_tests PRIVATE SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                SKYGRAPH_TEST_OUT="${CMAKE_BINARY_DIR}/test-output")
   gtest_discover_tests(sim_tests PROPERTIES TIMEOUT 120)
 
   add_executable(sim_bench sim_bench.cpp ${sim_sources})
-  target_link_libraries(sim_bench PRIVATE skygraph::sdk opencv_imgproc benchmark::benchmark)
+  target_link_libraries(sim_bench PRIVATE skygraph::sdk opencv_imgproc skygraph_ardrone_protocol benchmark::benchmark)
   target_compile_definitions(sim_bench PRIVATE SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -56,6 +56,29 @@ void SimDrone::close() {
   slot_->external = false;
 }
 
+void SimArdrone::open(const RunInfo& run) {
+  if (param(kScenario).empty()) throw Error("param 'scenario' is required (a file in graphs/scenarios/)");
+  world_ = std::make_shared<World>(load_scenario(run.input_file(param(kScenario))), std::uint64_t(param(kSeed)));
+  world_->set_pilot(Pilot::external);
+  frames_ = param(kFrames) > 0 ? param(kFrames) : world_->scenario().frames;
+  ArdroneServerOptions o;
+  o.host = param(kHost), o.at_port = param(kAtPort), o.navdata_port = param(kNavdataPort), o.video_port = param(kVideoPort);
+  o.idr_interval = param(kIdrInterval), o.start_landed = param(kStartLanded);
+  server_ = std::make_unique<ArdroneServer>(world_, o);
+  t0_ = std::chrono::steady_clock::now();
+}
+
+void SimArdrone::process(Context& ctx) {
+  if (ctx.tick() >= frames_) return ctx.end_of_stream();
+  if (param(kRealtime))
+    std::this_thread::sleep_until(t0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                            std::chrono::duration<double>(double(ctx.tick()) / world_->scenario().fps)));
+  world_->command(server_->command());
+  if (ctx.tick() > 0) world_->step();
+  if (server_->has_video_clients()) server_->frame(world_->render(), world_->frame(), world_->time_s());
+  ctx.emit(kTruth, world_->truth());
+}
+
 }  // namespace skygraph::sim
 
-SKYGRAPH_PLUGIN(skygraph::sim::AerialCamera, skygraph::sim::SimDrone)
+SKYGRAPH_PLUGIN(skygraph::sim::AerialCamera, skygraph::sim::SimDrone, skygraph::sim::SimArdrone)

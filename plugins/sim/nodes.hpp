@@ -2,6 +2,9 @@
 
 #include <skygraph/skygraph.hpp>
 
+#include <chrono>
+
+#include "ardrone_server.hpp"
 #include "world.hpp"
 
 namespace skygraph::sim {
@@ -51,6 +54,38 @@ class SimDrone : public Node {
 
  private:
   std::shared_ptr<WorldSlot> slot_;
+};
+
+// The simulated AR.Drone on the real protocol: the scenario's world behind AT / navdata /
+// video sockets (ArdroneServer), stepped in real time. A client (ardrone.link, or
+// node-ar-drone) flies it; this node reports the ground truth for scoring.
+class SimArdrone : public Node {
+ public:
+  static constexpr Output<GroundTruth> kTruth{"truth", "every person and the drone's true pose, per simulated frame"};
+  static constexpr Param<std::string> kScenario{"scenario", "", "scenario YAML (graphs/scenarios/...)"};
+  static constexpr Param<int> kSeed{"seed", 0, "world seed (0: the scenario's)", at_least(0)};
+  static constexpr Param<int> kFrames{"frames", 0, "frames to simulate (0: the scenario's length)", at_least(0)};
+  static constexpr Param<std::string> kHost{"host", "127.0.0.1", "address to listen on"};
+  static constexpr Param<int> kAtPort{"at_port", 5556, "AT commands (UDP)", range(1, 65535)};
+  static constexpr Param<int> kNavdataPort{"navdata_port", 5554, "navdata (UDP)", range(1, 65535)};
+  static constexpr Param<int> kVideoPort{"video_port", 5555, "video (TCP, PaVE + H.264)", range(1, 65535)};
+  static constexpr Param<int> kIdrInterval{"idr_interval", 1, "a full picture every n frames, repeats between", range(1, 300)};
+  static constexpr Param<bool> kRealtime{"realtime", true, "pace the world to the wall clock (false: as fast as it goes)"};
+  static constexpr Param<bool> kStartLanded{"start_landed", true, "on the floor at start (false: hovering at the scenario's altitude)"};
+  static NodeSpec spec() {
+    return skygraph::spec("sim.ardrone", Kind::source, "Simulated AR.Drone 2.0 on the real protocol (loopback)", kTruth,
+                          kScenario, kSeed, kFrames, kHost, kAtPort, kNavdataPort, kVideoPort, kIdrInterval, kRealtime,
+                          kStartLanded);
+  }
+  void open(const RunInfo& run) override;
+  void process(Context& ctx) override;
+  void close() override { server_.reset(); }
+
+ private:
+  std::shared_ptr<World> world_;
+  std::unique_ptr<ArdroneServer> server_;
+  int frames_ = 0;
+  std::chrono::steady_clock::time_point t0_;
 };
 
 }  // namespace skygraph::sim

@@ -1,0 +1,154 @@
+// The simulated AR.Drone against our own protocol code as the client, on loopback.
+#include <gtest/gtest.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "ardrone_server.hpp"
+#include "at.hpp"
+#include "h264.hpp"
+#include "navdata.hpp"
+#include "pave.hpp"
+
+namespace skygraph::sim {
+namespace {
+
+namespace ad = skygraph::ardrone;
+const std::filesystem::path kSource = SKYGRAPH_SOURCE_DIR;
+
+struct Client {
+  int at = ::socket(AF_INET, SOCK_DGRAM, 0), nav = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in at_addr{}, nav_addr{};
+  ad::AtEncoder enc;
+  Client(int at_port, int nav_port) {
+    for (auto [a, p] : {std::pair{&at_addr, at_port}, std::pair{&nav_addr, nav_port}}) {
+      a->sin_family = AF_INET, a->sin_port = htons(std::uint16_t(p));
+      inet_pton(AF_INET, "127.0.0.1", &a->sin_addr);
+    }
+  }
+  ~Client() { ::close(at), ::close(nav); }
+  void send(const std::string& d) { ::sendto(at, d.data(), d.size(), 0, reinterpret_cast<sockaddr*>(&at_addr), sizeof at_addr); }
+  void wake() {
+    const std::uint8_t one = 1;
+    ::sendto(nav, &one, 1, 0, reinterpret_cast<sockaddr*>(&nav_addr), sizeof nav_addr);
+  }
+  std::optional<ad::Navdata> navdata(int timeout_ms = 1000) {
+    pollfd p{nav, POLLIN, 0};
+    if (::poll(&p, 1, timeout_ms) <= 0) return std::nullopt;
+    std::uint8_t b[4096];
+    const ssize_t n = ::recv(nav, b, sizeof b, 0);
+    return n > 0 ? ad::parse_navdata(std::span(b, size_t(n))) : std::nullopt;
+  }
+  std::optional<ad::Navdata> latest() {  // drain to the newest packet
+    auto n = navdata();
+    while (auto m = navdata(0)) n = m;
+    return n;
+  }
+};
+
+TEST(SimArdrone, BootstrapAckTakeoffVideoLandAndEmergency) {
+  const int base = 20000 + int(::getpid() % 20000);
+  auto world = std::make_shared<World>(load_scenario(kSource / "graphs/scenarios/simple_3m_one.yaml"));
+  world->set_pilot(Pilot::external);
+  ArdroneServerOptions o;
+  o.at_port = base, o.navdata_port = base + 1, o.video_port = base + 2;
+  ArdroneServer srv(world, o);
+  Client c(base, base + 1);
+  c.wake();
+  auto n = c.navdata();
+  ASSERT_TRUE(n) << "no navdata after the wake";
+  EXPECT_TRUE(n->state & ad::state::kNavdataBootstrap);
+  EXPECT_FALSE(n->demo);
+  c.send(c.enc.config("general:navdata_demo", "TRUE"));
+  n = c.latest();
+  for (int i = 0; i < 10 && n && !(n->state & ad::state::kCommandAck); ++i) n = c.latest();
+  ASSERT_TRUE(n);
+  EXPECT_TRUE(n->state & ad::state::kCommandAck);
+  EXPECT_FALSE(n->state & ad::state::kNavdataBootstrap);
+  ASSERT_TRUE(n->demo);
+  EXPECT_EQ(n->demo->ctrl, ad::CtrlState::kLanded);
+  c.send(c.enc.ctrl(5));
+  for (int i = 0; i < 10 && n && (n->state & ad::state::kCommandAck); ++i) n = c.latest();
+  EXPECT_FALSE(n->state & ad::state::kCommandAck) << "CTRL 5 must clear the ACK";
+  // Take off: REF bit 9 held, the world stepping; HOVERING about a metre up.
+  auto fly = [&](std::uint32_t ref, int steps) {
+    for (int i = 0; i < steps; ++i) {
+      c.send(c.enc.ref(ref) + c.enc.hover());
+      ::usleep(2000);
+      world->command(srv.command());
+      world->step();
+    }
+  };
+  fly(ad::kRefTakeoff, 120);
+  n = c.latest();
+  ASSERT_TRUE(n && n->demo);
+  EXPECT_TRUE(n->state & ad::state::kFly);
+  EXPECT_EQ(n->demo->ctrl, ad::CtrlState::kHovering);
+  EXPECT_GE(n->demo->altitude_mm, 900);
+  // Video: connect, stream three pictures, decode them.
+  const int v = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in va = c.at_addr;
+  va.sin_port = htons(std::uint16_t(base + 2));
+  ASSERT_EQ(::connect(v, reinterpret_cast<sockaddr*>(&va), sizeof va), 0);
+  for (int i = 0; i < 50 && !srv.has_video_clients(); ++i) ::usleep(10000);
+  ASSERT_TRUE(srv.has_video_clients());
+  for (int i = 0; i < 3; ++i) srv.frame(world->render(), world->frame(), world->time_s());
+  ad::PaveParser parser;
+  ad::Decoder dec;
+  int pictures = 0;
+  std::vector<std::uint8_t> buf(1 << 16);
+  for (int tries = 0; tries < 200 && pictures < 3; ++tries) {
+    pollfd p{v, POLLIN, 0};
+    if (::poll(&p, 1, 100) <= 0) continue;
+    const ssize_t got = ::recv(v, buf.data(), buf.size(), 0);
+    if (got <= 0) break;
+    parser.feed(std::span(buf.data(), size_t(got)));
+    while (auto f = parser.next()) {
+      EXPECT_EQ(f->header.frame_type, 1);
+      const cv::Mat img = dec.decode(f->payload);
+      ASSERT_FALSE(img.empty());
+      EXPECT_EQ(img.size(), cv::Size(640, 360));
+      ++pictures;
+    }
+  }
+  ::close(v);
+  EXPECT_EQ(pictures, 3);
+  // Land: bit 9 cleared, down to LANDED and FLY off.
+  fly(0, 200);
+  n = c.latest();
+  ASSERT_TRUE(n && n->demo);
+  EXPECT_FALSE(n->state & ad::state::kFly);
+  EXPECT_EQ(n->demo->ctrl, ad::CtrlState::kLanded);
+  // Emergency is an edge: holding bit 8 toggles once, not at every packet.
+  fly(ad::kRefTakeoff, 120);
+  n = c.latest();
+  ASSERT_TRUE(n && n->demo);
+  EXPECT_EQ(n->demo->ctrl, ad::CtrlState::kHovering) << "takes off again after landing";
+  fly(ad::kRefTakeoff | ad::kRefEmergency, 20);
+  n = c.latest();
+  ASSERT_TRUE(n);
+  EXPECT_TRUE(n->state & ad::state::kEmergency);
+  EXPECT_FALSE(n->state & ad::state::kFly);
+}
+
+TEST(SimArdrone, APortInUseIsAClearError) {
+  const int base = 40000 + int(::getpid() % 20000);
+  auto world = std::make_shared<World>(load_scenario(kSource / "graphs/scenarios/simple_3m_one.yaml"));
+  ArdroneServerOptions o;
+  o.at_port = base, o.navdata_port = base + 1, o.video_port = base + 2;
+  ArdroneServer first(world, o);
+  try {
+    ArdroneServer second(world, o);
+    FAIL() << "bound twice";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot bind AT port 127.0.0.1:" + std::to_string(base)), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace skygraph::sim
