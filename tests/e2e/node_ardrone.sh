@@ -1,0 +1,18 @@
+#!/bin/bash
+# The real third-party client: node-ar-drone 0.3.3 flies `skygraph sim serve` on loopback,
+# then our parser and decoder read the video it received. Exit 77 (skip) when node or the
+# package is missing (.ci/dev installs both).
+#   tests/e2e/node_ardrone.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+build=$1; src=$2
+pkg=${SKYGRAPH_AR_DRONE_DIR:-/var/cache/skygraph/npm/node_modules/ar-drone}
+command -v node >/dev/null || { echo "node not installed: skipped"; exit 77; }
+[ -f "$pkg/package.json" ] || { echo "ar-drone not installed in $pkg: skipped"; exit 77; }
+work=$(mktemp -d)
+trap 'kill $server 2>/dev/null || true; wait $server 2>/dev/null || true; rm -rf "$work"' EXIT
+"$build/bin/skygraph" sim serve "$src/graphs/scenarios/simple_3m_one.yaml" --out "$work/serve" > "$work/serve.log" 2>&1 &
+server=$!
+for _ in $(seq 50); do grep -q "simulated AR.Drone" "$work/serve.log" && break; sleep 0.1; done
+sleep 0.3  # bound before the client starts: node sends its one navdata_demo CONFIG ~30 ms in
+NODE_PATH=$(dirname "$pkg") node "$src/tests/e2e/node_ardrone.js" "$work/video.pave"
+SKYGRAPH_NODE_VIDEO="$work/video.pave" "$build/bin/ardrone_tests" --gtest_filter='NodeArDrone.*'
