@@ -15,7 +15,7 @@ add_executable(cli_tests e2e/cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(cli_tests PRIVATE SKYGRAPH_BIN="$<TARGET_FILE:skygraph>"
   SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SKYGRAPH_TEST_PLUGIN_DIR="${test_plugin_dir}")
-add_dependencies(cli_tests skygraph skygraph_util skygraph_sim skygraph_io skygraph_vision skygraph_trackers skygraph_predict skygraph_eval skygraph_control test_faulty test_wrong_abi test_no_entry test_duplicate)
+add_dependencies(cli_tests skygraph skygraph_util skygraph_sim skygraph_io skygraph_vision skygraph_trackers skygraph_predict skygraph_eval skygraph_control skygraph_ardrone test_faulty test_wrong_abi test_no_entry test_duplicate)
 gtest_discover_tests(cli_tests PROPERTIES TIMEOUT 60)
 
 add_test(NAME install_and_out_of_tree_plugin

@@ -7,6 +7,8 @@ set_target_properties(skygraph_ardrone_protocol PROPERTIES POSITION_INDEPENDENT_
 target_include_directories(skygraph_ardrone_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(skygraph_ardrone_protocol PUBLIC opencv_core opencv_imgproc PkgConfig::LIBAV)
 
+skygraph_add_plugin(skygraph_ardrone link.cpp LIBRARIES skygraph_ardrone_protocol)
+
 if(SKYGRAPH_BUILD_TESTS)
   add_executable(ardrone_tests protocol_test.cpp)
   target_link_libraries(ardrone_tests PRIVATE skygraph_ardrone_protocol GTest::gtest_main)

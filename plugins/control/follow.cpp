@@ -21,21 +21,21 @@ double FollowController::stick(double v, double vmin, double vmax, double dz) {
   return std::copysign(std::min(c, 1.0), v);
 }
 
-Command FollowController::decide(const Target& t, const Prediction* p, const DroneState* s, cv::Size img) {
+Command FollowController::decide(const Target* tp, const Prediction* p, const DroneState* s, cv::Size img) {
   Command c;
   const bool flying = s ? s->flying : true;
   const double alt = s && std::isfinite(s->altitude_m) && s->altitude_m > 0.1 ? s->altitude_m : param(kAltitude);
   if (!flying) {
+    // Level-triggered like the drone's REF: ask until it flies; after a landing, stay down.
     if (landing_ || took_off_ || !param(kTakeoff)) {
       c.state = "landed";
       return c;
     }
-    took_off_ = true;
     c.action = Command::Action::takeoff;
     c.state = "takeoff";
     return c;
   }
-  took_off_ = true;
+  if (s) took_off_ = true;  // seen flying (without a state input the drone is taken to be flying)
   if (landing_ || (s && s->battery_pct < param(kMinBattery))) {
     landing_ = true;
     c.action = Command::Action::land;
@@ -56,6 +56,13 @@ Command FollowController::decide(const Target& t, const Prediction* p, const Dro
   auto hold_altitude = [&](double want) {
     c.gaz = float(stick((want - alt) / param(kResponse), param(kVertical) / 100, param(kTopVz), dz));
   };
+  if (!tp) {
+    c.state = "acquire";
+    hold_altitude(param(kAltitude));
+    if (c.gaz == 0) c.action = Command::Action::hover;
+    return c;
+  }
+  const Target& t = *tp;
   const bool seen = t.present && t.missing == 0 && finite(t.body.center);
   const cv::Point2f vel = p && finite(p->velocity) ? p->velocity : cv::Point2f(0, 0);
   if (seen) {
@@ -109,7 +116,8 @@ Command FollowController::decide(const Target& t, const Prediction* p, const Dro
 void FollowController::process(Context& ctx) {
   const Frame* f = ctx.try_get(kFrame);
   const cv::Size img = f && !f->image.empty() ? f->image.size() : cv::Size(param(kWidth), param(kHeight));
-  Command c = decide(ctx.get(kTarget), ctx.try_get(kPrediction), ctx.try_get(kState), img);
+  if (const Target* t = ctx.try_get(kTarget)) target_ = *t;
+  Command c = decide(target_ ? &*target_ : nullptr, ctx.try_get(kPrediction), ctx.try_get(kState), img);
   // Sticks move by at most max_step per tick, always inside [-1, 1], never NaN.
   const float step = float(param(kMaxStep));
   auto limit = [&](float want, float was) {

@@ -2,10 +2,13 @@
 
 #include <skygraph/skygraph.hpp>
 
+#include <optional>
+
 namespace skygraph::control {
 
 // The study's flying-robot control (design step 9). Each tick, in this order:
 //   not flying yet    -> take off (once)                                  "takeoff"
+//   no target yet     -> climb to `altitude` and look                     "acquire"
 //   battery low       -> land                                             "land"
 //   target seen       -> rotate while |direction - forward| >= th_angle  "rotate"
 //                        translate while |P - centre| >= th_pos          "center"
@@ -20,7 +23,10 @@ namespace skygraph::control {
 // by at most max_step per tick; NaN or infinite inputs give hover.
 class FollowController : public Node {
  public:
-  static constexpr Input<Target> kTarget{"target", "the smoothed target (predict.kalman), N = missing"};
+  // Optional: before the chain has found anyone there is no target yet (climb to `altitude`
+  // and look: "acquire"); a tick without a new one reuses the last (a realtime queue can
+  // be empty for a tick).
+  static constexpr OptionalInput<Target> kTarget{"target", "the smoothed target (predict.kalman), N = missing"};
   static constexpr OptionalInput<Prediction> kPrediction{"prediction", "where the target is expected (chase, feed-forward)"};
   static constexpr OptionalInput<DroneState> kState{"state", "altitude, flying, battery"};
   static constexpr OptionalInput<Frame> kFrame{"frame", "its size gives the image centre"};
@@ -64,8 +70,9 @@ class FollowController : public Node {
   static double stick(double speed, double min_speed, double max_speed, double dead_zone);
 
  private:
-  Command decide(const Target& t, const Prediction* p, const DroneState* s, cv::Size image);
+  Command decide(const Target* t, const Prediction* p, const DroneState* s, cv::Size image);
   Command last_;
+  std::optional<Target> target_;
   bool took_off_ = false, landing_ = false;
   int rises_ = 0, waited_ = 0;
   double search_alt_ = 0;

@@ -71,7 +71,10 @@ ArdroneServer::ArdroneServer(std::shared_ptr<World> world, ArdroneServerOptions 
       if (fd >= 0) ::close(fd);
     throw;
   }
-  if (opt_.start_landed) world_->command(Command{Command::Action::emergency});  // motors off, on the floor
+  if (opt_.start_landed) {  // motors off, on the floor: applied by one step before anyone can see navdata
+    world_->command(Command{Command::Action::emergency});
+    world_->step();
+  }
   state_ = world_->drone_state();
   at_thread_ = std::thread([this] { at_loop(); });
   nav_thread_ = std::thread([this] { navdata_loop(); });

@@ -69,7 +69,10 @@ void SimArdrone::open(const RunInfo& run) {
 }
 
 void SimArdrone::process(Context& ctx) {
-  if (ctx.tick() >= frames_) return ctx.end_of_stream();
+  if (ctx.tick() >= frames_) {
+    server_.reset();  // the scenario is over: the drone powers off (a connected link sees it go)
+    return ctx.end_of_stream();
+  }
   if (param(kRealtime))
     std::this_thread::sleep_until(t0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                             std::chrono::duration<double>(double(ctx.tick()) / world_->scenario().fps)));

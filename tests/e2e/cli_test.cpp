@@ -371,6 +371,26 @@ TEST(Chain, ClosedLoopEpisodeOnTheSheet) {
   EXPECT_TRUE(fs::exists(d / "drone_truth.csv"));
 }
 
+// The standard graph over the real protocol on loopback: sim.ardrone <-> ardrone.link in the
+// realtime executor (ports moved off the real ones so it can run beside other tests).
+TEST(Chain, ArdroneGraphFliesTheSimulatedDroneOverTheProtocol) {
+  auto d = temp("ardrone");
+  const int base = 30000 + int(::getpid() % 10000) * 3;
+  std::string ports;
+  for (const char* n : {"simdrone", "drone"})
+    ports += " --set " + std::string(n) + ".at_port=" + std::to_string(base) + " --set " + n + ".navdata_port=" +
+             std::to_string(base + 1) + " --set " + n + ".video_port=" + std::to_string(base + 2);
+  auto r = skygraph("run " + (kSource / "graphs" / "ardrone_tracking.yaml").string() + ports +
+                    " --set simdrone.frames=120 --stats --out " + d.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("closed the video stream and stopped sending navdata: ending"), std::string::npos) << r.out;
+  // Pictures came through the link (decoded H.264), the controller ran on its own thread.
+  EXPECT_GT(lines(read(d / "targets.csv")), 30);
+  EXPECT_GT(lines(read(d / "flight.csv")), 30);
+  EXPECT_GT(lines(read(d / "drone_truth.csv")), 100);
+  EXPECT_NE(r.out.find("ardrone.link"), std::string::npos);
+}
+
 TEST(Cli, LearnCap) {
   auto d = temp("learncap");
   EXPECT_EQ(skygraph("learn-cap " + (d / "missing.png").string() + " --out " + (d / "cap.yaml").string()).code, 2);

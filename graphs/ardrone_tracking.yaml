@@ -1,0 +1,42 @@
+# The standard graph: the AR.Drone 2.0 link -> the study's vision chain -> Kalman ->
+# the follow controller -> the link, in the realtime executor with an image thread and a
+# control thread as in the study. With no drone attached it flies the simulated AR.Drone,
+# which this graph starts on loopback (thread `sim`):
+#   skygraph run graphs/ardrone_tracking.yaml --stats
+# A real drone (join its Wi-Fi first):
+#   skygraph run graphs/ardrone_tracking.yaml --set drone.host=192.168.1.1
+# (the simulator then idles on 127.0.0.1: nobody connects to it).
+# Writes targets.csv, tracks.txt, flight.csv (controller states, commands, navdata = the
+# estimated path), truth.csv + drone_truth.csv (the simulated drone's true path), overlay.avi.
+graph: ardrone_tracking
+executor: realtime
+threads: { sim: {}, image: {}, control: { rate_hz: 30 } }
+nodes:
+  # Already hovering over the walker when the link connects (the link keeps a flying drone flying);
+  # start_landed: true makes it take off first, while the walker walks away.
+  simdrone: { type: sim.ardrone, params: { scenario: scenarios/course_turn.yaml, start_landed: false }, thread: sim }
+  truth:    { type: io.truth_csv, inputs: { truth: simdrone.truth }, thread: sim }
+
+  drone:    { type: ardrone.link, params: { host: 127.0.0.1 }, thread: image }
+  heads:    { type: vision.hough_head, inputs: { frame: drone.frame, state: drone.state, around: kalman.prediction@-1 }, thread: image }
+  clothes:  { type: vision.acm_clothes, inputs: { frame: drone.frame, heads: heads.heads, last: kalman.target@-1, state: drone.state }, thread: image }
+  head:     { type: vision.meanshift, params: { part: head }, inputs: { frame: drone.frame, init: clothes.head, recenter: kalman.target@-1 }, thread: image }
+  body:     { type: vision.meanshift, params: { part: body }, inputs: { frame: drone.frame, init: clothes.body, recenter: kalman.target@-1 }, thread: image }
+  exist:    { type: vision.existence, inputs: { frame: drone.frame, head: head.region, body: body.region }, thread: image }
+  person:   { type: vision.particular_person, inputs: { frame: drone.frame, target: exist.target, body: body.region, last: kalman.target@-1 }, thread: image }
+  redetect: { type: vision.pf_redetect, inputs: { frame: drone.frame, target: person.target, body: body.region, heads: heads.heads, last: kalman.target@-1 }, thread: image }
+  direction: { type: vision.direction, inputs: { target: redetect.target, frame: drone.frame, state: drone.state }, thread: image }
+  kalman:   { type: predict.kalman, inputs: { target: direction.target }, thread: image }
+  targets:  { type: io.targets_csv, inputs: { frame: drone.frame, target: kalman.target }, thread: image }
+  tracks:   { type: io.mot_csv, inputs: { frame: drone.frame, target: kalman.target }, thread: image }
+  overlay:  { type: io.overlay_video, inputs: { frame: drone.frame, target: kalman.target, prediction: kalman.prediction }, thread: image }
+
+  follow:
+    type: control.follow
+    thread: control
+    inputs:
+      target: { from: kalman.target, policy: latest, capacity: 1 }
+      prediction: { from: kalman.prediction, policy: latest, capacity: 1 }
+      state: { from: drone.state, policy: latest, capacity: 1 }
+  fly:      { type: ardrone.command, inputs: { command: follow.command }, thread: control }
+  flight:   { type: io.flight_csv, inputs: { command: follow.command, state: { from: drone.state, policy: latest, capacity: 1 } }, thread: control }
