@@ -164,8 +164,7 @@ int sim_serve(const std::string& scenario, const std::string& out, std::int64_t 
   a.graph = scenario;
   a.out = out.empty() ? (fs::path("out") / ("serve_" + abs.stem().string())).string() : out;
   a.frames = frames;
-  std::cerr << "simulated AR.Drone 2.0 on " << host << " (AT 5556/udp, navdata 5554/udp, video 5555/tcp), scenario "
-            << abs.stem().string() << "; Ctrl-C stops\n";
+  std::cerr << "simulated AR.Drone 2.0, scenario " << abs.stem().string() << "; Ctrl-C stops\n";
   try {
     return run_doc(load_graph_text(text, "<sim serve " + scenario + ">"), a);
   } catch (const GraphError& e) {

@@ -1,5 +1,7 @@
 #include "nodes.hpp"
 
+#include <iostream>
+
 namespace skygraph::sim {
 
 void AerialCamera::open(const RunInfo& run) {
@@ -65,6 +67,10 @@ void SimArdrone::open(const RunInfo& run) {
   o.host = param(kHost), o.at_port = param(kAtPort), o.navdata_port = param(kNavdataPort), o.video_port = param(kVideoPort);
   o.idr_interval = param(kIdrInterval), o.start_landed = param(kStartLanded);
   server_ = std::make_unique<ArdroneServer>(world_, o);
+  // Clients must find the ports bound before they start (node-ar-drone sends its one
+  // navdata_demo CONFIG 30 ms after connecting and never again): say when they are.
+  std::cerr << "sim.ardrone: listening on " << o.host << " (AT " << o.at_port << "/udp, navdata " << o.navdata_port
+            << "/udp, video " << o.video_port << "/tcp)" << std::endl;
   t0_ = std::chrono::steady_clock::now();
 }
 

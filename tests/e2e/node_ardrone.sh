@@ -12,7 +12,12 @@ work=$(mktemp -d)
 trap 'kill $server 2>/dev/null || true; wait $server 2>/dev/null || true; rm -rf "$work"' EXIT
 "$build/bin/skygraph" sim serve "$src/graphs/scenarios/simple_3m_one.yaml" --out "$work/serve" > "$work/serve.log" 2>&1 &
 server=$!
-for _ in $(seq 50); do grep -q "simulated AR.Drone" "$work/serve.log" && break; sleep 0.1; done
-sleep 0.3  # bound before the client starts: node sends its one navdata_demo CONFIG ~30 ms in
+# Bound before the client starts: node sends its one navdata_demo CONFIG ~30 ms in, never again.
+for _ in $(seq 600); do
+  grep -q "sim.ardrone: listening" "$work/serve.log" && break
+  kill -0 $server 2>/dev/null || { cat "$work/serve.log"; exit 1; }
+  sleep 0.1
+done
+grep -q "sim.ardrone: listening" "$work/serve.log" || { echo "sim.ardrone did not come up in 60 s"; cat "$work/serve.log"; exit 1; }
 NODE_PATH=$(dirname "$pkg") node "$src/tests/e2e/node_ardrone.js" "$work/video.pave"
 SKYGRAPH_NODE_VIDEO="$work/video.pave" "$build/bin/ardrone_tests" --gtest_filter='NodeArDrone.*'
