@@ -2,7 +2,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavcodec libavutil)
 
-add_library(skygraph_ardrone_protocol STATIC at.cpp navdata.cpp pave.cpp h264.cpp)
+add_library(skygraph_ardrone_protocol STATIC at.cpp navdata.cpp pave.cpp h264.cpp net.cpp)
 set_target_properties(skygraph_ardrone_protocol PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(skygraph_ardrone_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(skygraph_ardrone_protocol PUBLIC opencv_core opencv_imgproc PkgConfig::LIBAV)

@@ -24,6 +24,7 @@
 #include "at.hpp"
 #include "h264.hpp"
 #include "navdata.hpp"
+#include "net.hpp"
 #include "pave.hpp"
 
 namespace skygraph::ardrone {
@@ -33,15 +34,9 @@ using Clock = std::chrono::steady_clock;
 namespace {
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 sockaddr_in address(const std::string& host, int port) {
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(std::uint16_t(port));
-  if (inet_pton(AF_INET, host.c_str(), &a.sin_addr) != 1) throw Error("ardrone.link: host '" + host + "' is not an IPv4 address");
-  return a;
-}
-bool readable(int fd, int ms) {
-  pollfd p{fd, POLLIN, 0};
-  return ::poll(&p, 1, ms) > 0 && (p.revents & POLLIN);
+  const auto a = ipv4(host, port);
+  if (!a) throw Error("ardrone.link: host '" + host + "' is not an IPv4 address");
+  return *a;
 }
 }  // namespace
 

@@ -17,6 +17,7 @@
 #include "at.hpp"
 #include "h264.hpp"
 #include "navdata.hpp"
+#include "net.hpp"
 #include "pave.hpp"
 
 namespace skygraph::sim {
@@ -32,11 +33,9 @@ struct ArdroneServer::Encoder {
 
 namespace {
 sockaddr_in address(const std::string& host, int port) {
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(std::uint16_t(port));
-  if (inet_pton(AF_INET, host.c_str(), &a.sin_addr) != 1) throw Error("sim.ardrone: host '" + host + "' is not an IPv4 address");
-  return a;
+  const auto a = ad::ipv4(host, port);
+  if (!a) throw Error("sim.ardrone: host '" + host + "' is not an IPv4 address");
+  return *a;
 }
 int bound(int type, const std::string& host, int port, const char* what) {
   const int fd = ::socket(AF_INET, type | SOCK_CLOEXEC, 0);
@@ -53,10 +52,6 @@ int bound(int type, const std::string& host, int port, const char* what) {
   }
   if (type == SOCK_STREAM && ::listen(fd, 4) != 0) throw Error("sim.ardrone: listen on " + std::to_string(port) + " failed");
   return fd;
-}
-bool readable(int fd, int timeout_ms) {
-  pollfd p{fd, POLLIN, 0};
-  return ::poll(&p, 1, timeout_ms) > 0 && (p.revents & POLLIN);
 }
 }  // namespace
 
@@ -93,7 +88,7 @@ ArdroneServer::~ArdroneServer() {
 void ArdroneServer::at_loop() {
   char buf[2048];
   while (!stop_) {
-    if (!readable(at_fd_, 50)) continue;
+    if (!ad::readable(at_fd_, 50)) continue;
     const ssize_t n = ::recv(at_fd_, buf, sizeof buf, 0);
     if (n <= 0) continue;
     if (n > 1024) continue;  // the drone rejects whole datagrams over 1024 bytes
@@ -207,7 +202,7 @@ void ArdroneServer::navdata_loop() {
   const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / opt_.navdata_hz));
   while (!stop_) {
     const int wait = int(std::max<long>(0, std::chrono::duration_cast<std::chrono::milliseconds>(next - Clock::now()).count()));
-    if (readable(nav_fd_, std::min(wait, 50))) {
+    if (ad::readable(nav_fd_, std::min(wait, 50))) {
       // Any datagram wakes the stream, to its source address and port (not 5554).
       char b[64];
       sockaddr_in from{};
@@ -227,7 +222,7 @@ void ArdroneServer::navdata_loop() {
 
 void ArdroneServer::video_loop() {
   while (!stop_) {
-    if (!readable(video_fd_, 100)) continue;
+    if (!ad::readable(video_fd_, 100)) continue;
     const int c = ::accept4(video_fd_, nullptr, nullptr, SOCK_CLOEXEC);
     if (c < 0) continue;
     const int one = 1;
