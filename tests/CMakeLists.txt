@@ -24,7 +24,10 @@ set_tests_properties(install_and_out_of_tree_plugin PROPERTIES TIMEOUT 300)
 
 add_test(NAME node_ardrone_peer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/node_ardrone.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 # The real AR.Drone ports (node-ar-drone cannot be told others): one at a time.
-set_tests_properties(node_ardrone_peer PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+set_tests_properties(node_ardrone_peer PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+add_executable(pave_check e2e/pave_check.cpp)
+target_link_libraries(pave_check PRIVATE skygraph_ardrone_protocol)
+add_dependencies(cli_tests pave_check)
 
 add_executable(engine_bench bench/engine_bench.cpp)
 target_link_libraries(engine_bench PRIVATE skygraph_engine benchmark::benchmark)

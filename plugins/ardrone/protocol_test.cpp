@@ -208,17 +208,17 @@ TEST(Pave, ResyncsAfterGarbageAndRoundTrips) {
 }
 
 // The real drone captures node-ar-drone ships (test/fixtures/), read with the values its own
-// tests expect. .ci/dev installs the package into /var/cache/skygraph/npm.
+// tests expect. The set-up step (.ci/dev) installs the package into /var/cache/skygraph/npm;
+// without it these tests fail and say so.
 std::filesystem::path node_fixtures() {
   const char* env = std::getenv("SKYGRAPH_AR_DRONE_DIR");
-  const std::filesystem::path d =
-      std::filesystem::path(env ? env : "/var/cache/skygraph/npm/node_modules/ar-drone") / "test" / "fixtures";
-  return std::filesystem::exists(d / "navdata.bin") ? d : std::filesystem::path();
+  return std::filesystem::path(env ? env : "/var/cache/skygraph/npm/node_modules/ar-drone") / "test" / "fixtures";
 }
 
 TEST(RealDrone, NavdataCaptureParsesAsNodeArDroneExpects) {
   const auto d = node_fixtures();
-  if (d.empty()) GTEST_SKIP() << "ar-drone@0.3.3 fixtures not installed (.ci/dev installs them)";
+  ASSERT_TRUE(std::filesystem::exists(d / "navdata.bin"))
+      << d << ": ar-drone@0.3.3 is not installed (run .ci/dev build, or set SKYGRAPH_AR_DRONE_DIR)";
   const auto b = bytes(d / "navdata.bin");
   std::string why;
   const auto n = parse_navdata(b, &why);
@@ -248,7 +248,8 @@ TEST(RealDrone, NavdataCaptureParsesAsNodeArDroneExpects) {
 
 TEST(RealDrone, PaveCapturesParseAndDecode) {
   const auto d = node_fixtures();
-  if (d.empty()) GTEST_SKIP() << "ar-drone@0.3.3 fixtures not installed (.ci/dev installs them)";
+  ASSERT_TRUE(std::filesystem::exists(d / "navdata.bin"))
+      << d << ": ar-drone@0.3.3 is not installed (run .ci/dev build, or set SKYGRAPH_AR_DRONE_DIR)";
   struct Want {
     const char* file;
     size_t frames;
@@ -289,24 +290,6 @@ TEST(RealDrone, PaveCapturesParseAndDecode) {
     // pave.bin starts mid-GOP: its first 3 P frames come before any SPS/PPS.
     EXPECT_EQ(pictures, w.decodable) << w.file;
   }
-}
-
-// What node-ar-drone's own video stream received from sim.ardrone (tests/e2e/node_ardrone.sh
-// points SKYGRAPH_NODE_VIDEO at it): our framing, parsed and decoded.
-TEST(NodeArDrone, TheVideoItReceivedDecodes) {
-  const char* f = std::getenv("SKYGRAPH_NODE_VIDEO");
-  if (!f) GTEST_SKIP() << "run by tests/e2e/node_ardrone.sh";
-  PaveParser p;
-  p.feed(bytes(f));
-  Decoder dec;
-  int frames = 0, pictures = 0;
-  while (auto fr = p.next()) {
-    ++frames;
-    pictures += !dec.decode(fr->payload).empty();
-  }
-  EXPECT_GE(frames, 10);
-  EXPECT_EQ(pictures, frames);
-  EXPECT_EQ(p.resyncs(), 0u);
 }
 
 TEST(H264, OurPcmStreamDecodesWithLibavcodec) {
