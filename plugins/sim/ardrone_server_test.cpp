@@ -76,16 +76,28 @@ TEST(SimArdrone, BootstrapAckTakeoffVideoLandAndEmergency) {
   for (int i = 0; i < 10 && n && (n->state & ad::state::kCommandAck); ++i) n = c.latest();
   EXPECT_FALSE(n->state & ad::state::kCommandAck) << "CTRL 5 must clear the ACK";
   // Take off: REF bit 9 held, the world stepping; HOVERING about a metre up.
-  auto fly = [&](std::uint32_t ref, int steps) {
+  // Navdata comes from the server's own thread, so a packet can predate the last command: fly until
+  // the awaited state shows up (or the step budget runs out) instead of reading one packet at the end.
+  auto fly = [&](std::uint32_t ref, int steps, auto&& reached) {
+    std::optional<ad::Navdata> last;
     for (int i = 0; i < steps; ++i) {
       c.send(c.enc.ref(ref) + c.enc.hover());
       ::usleep(2000);
       world->command(srv.command());
       world->step();
+      while (auto m = c.navdata(0)) {
+        last = m;
+        if (m->demo && reached(*m)) return last;
+      }
     }
+    for (int i = 0; i < 50; ++i)  // the world has stopped: give the server thread time to report it
+      if (auto m = c.navdata(20); m && (last = m, m->demo && reached(*m))) break;
+    return last;
   };
-  fly(ad::kRefTakeoff, 120);
-  n = c.latest();
+  const auto hovering = [](const ad::Navdata& m) { return m.demo->ctrl == ad::CtrlState::kHovering; };
+  const auto landed = [](const ad::Navdata& m) { return m.demo->ctrl == ad::CtrlState::kLanded && !(m.state & ad::state::kFly); };
+  const auto emergency = [](const ad::Navdata& m) { return bool(m.state & ad::state::kEmergency); };
+  n = fly(ad::kRefTakeoff, 120, hovering);
   ASSERT_TRUE(n && n->demo);
   EXPECT_TRUE(n->state & ad::state::kFly);
   EXPECT_EQ(n->demo->ctrl, ad::CtrlState::kHovering);
@@ -119,21 +131,26 @@ TEST(SimArdrone, BootstrapAckTakeoffVideoLandAndEmergency) {
   ::close(v);
   EXPECT_EQ(pictures, 3);
   // Land: bit 9 cleared, down to LANDED and FLY off.
-  fly(0, 200);
-  n = c.latest();
+  n = fly(0, 200, landed);
   ASSERT_TRUE(n && n->demo);
   EXPECT_FALSE(n->state & ad::state::kFly);
   EXPECT_EQ(n->demo->ctrl, ad::CtrlState::kLanded);
-  // Emergency is an edge: holding bit 8 toggles once, not at every packet.
-  fly(ad::kRefTakeoff, 120);
-  n = c.latest();
+  n = fly(ad::kRefTakeoff, 120, hovering);
   ASSERT_TRUE(n && n->demo);
   EXPECT_EQ(n->demo->ctrl, ad::CtrlState::kHovering) << "takes off again after landing";
-  fly(ad::kRefTakeoff | ad::kRefEmergency, 20);
-  n = c.latest();
+  // Emergency is an edge: the first REF with bit 8 cuts the motors, holding it does not toggle back.
+  n = fly(ad::kRefTakeoff | ad::kRefEmergency, 60, emergency);
   ASSERT_TRUE(n);
   EXPECT_TRUE(n->state & ad::state::kEmergency);
   EXPECT_FALSE(n->state & ad::state::kFly);
+  n = fly(ad::kRefTakeoff | ad::kRefEmergency, 60, [](const ad::Navdata& m) { return !(m.state & ad::state::kEmergency); });
+  ASSERT_TRUE(n);
+  EXPECT_TRUE(n->state & ad::state::kEmergency) << "holding bit 8 must not reset the emergency";
+  // Releasing and pressing again is the next edge: the reset, back to LANDED.
+  fly(ad::kRefTakeoff, 5, [](const ad::Navdata&) { return false; });
+  n = fly(ad::kRefTakeoff | ad::kRefEmergency, 60, [](const ad::Navdata& m) { return !(m.state & ad::state::kEmergency); });
+  ASSERT_TRUE(n && n->demo);
+  EXPECT_FALSE(n->state & ad::state::kEmergency) << "a second edge resets";
 }
 
 TEST(SimArdrone, APortInUseIsAClearError) {
