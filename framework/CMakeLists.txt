@@ -12,6 +12,12 @@ target_link_libraries(skygraph PRIVATE skygraph_engine CLI11::CLI11)
 set_target_properties(skygraph PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS skygraph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
+# Seeds: every graph in the tree (graphs/variants/ exercises extends:) and --set examples.
+skygraph_add_fuzzer(graph loader/graph_file_fuzz.cpp LIBRARIES skygraph_engine
+                    SEEDS ${PROJECT_SOURCE_DIR}/graphs ${PROJECT_SOURCE_DIR}/tests/fuzz/seeds/graph
+                    DEPENDS skygraph_util skygraph_sim skygraph_io skygraph_vision skygraph_trackers skygraph_predict
+                            skygraph_eval skygraph_control skygraph_ardrone)
+
 if(SKYGRAPH_BUILD_TESTS)
   add_executable(framework_tests
     loader/graph_file_test.cpp loader/build_test.cpp registry/registry_test.cpp

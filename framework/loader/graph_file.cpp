@@ -186,6 +186,8 @@ GraphDoc load_file(const fs::path& file, std::vector<fs::path>& stack, const Loc
     for (const auto& s : stack) chain += s.filename().string() + " -> ";
     throw GraphError(from, "extends loop: " + chain + canon.filename().string());
   }
+  if (fs::exists(file, ec) && !fs::is_regular_file(file, ec))  // a folder, /dev/zero, a FIFO: would fail or never end
+    throw GraphError(from, "graph file '" + file.string() + "' is not a regular file");
   std::ifstream in(file);
   if (!in) throw GraphError(from, "cannot open graph file '" + file.string() + "'");
   std::stringstream ss;
@@ -276,8 +278,9 @@ GraphDoc parse(const YAML::Node& root, Reader& r, std::vector<fs::path>& stack) 
     }
     (void)kn;
   });
-  for (const auto& [name, loc] : removals) {
-    auto it = std::find_if(doc.nodes.begin(), doc.nodes.end(), [&](auto& n) { return n.name == name; });
+  for (const auto& removal : removals) {
+    const auto& [name, loc] = removal;
+    auto it = std::find_if(doc.nodes.begin(), doc.nodes.end(), [&](auto& n) { return n.name == removal.first; });
     if (it == doc.nodes.end()) r.errors.push_back({loc, "node '" + name + "' is removed (null) but the base graph has no such node"});
     else doc.nodes.erase(it);
   }

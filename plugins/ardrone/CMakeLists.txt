@@ -9,6 +9,12 @@ target_link_libraries(skygraph_ardrone_protocol PUBLIC opencv_core opencv_imgpro
 
 skygraph_add_plugin(skygraph_ardrone link.cpp LIBRARIES skygraph_ardrone_protocol)
 
+# Seeds: the protocol's vectors and node-ar-drone's real captures (when the set-up step installed it).
+skygraph_add_fuzzer(navdata navdata_fuzz.cpp LIBRARIES skygraph_ardrone_protocol
+                    SEEDS ${PROJECT_SOURCE_DIR}/../shared/ardrone/vectors /var/cache/skygraph/npm/node_modules/ar-drone/test/fixtures)
+skygraph_add_fuzzer(pave pave_fuzz.cpp LIBRARIES skygraph_ardrone_protocol
+                    SEEDS ${PROJECT_SOURCE_DIR}/../shared/ardrone/vectors /var/cache/skygraph/npm/node_modules/ar-drone/test/fixtures)
+
 if(SKYGRAPH_BUILD_TESTS)
   add_executable(ardrone_tests protocol_test.cpp)
   target_link_libraries(ardrone_tests PRIVATE skygraph_ardrone_protocol GTest::gtest_main)

@@ -67,7 +67,9 @@ ArdroneServer::ArdroneServer(std::shared_ptr<World> world, ArdroneServerOptions 
     throw;
   }
   if (opt_.start_landed) {  // motors off, on the floor: applied by one step before anyone can see navdata
-    world_->command(Command{Command::Action::emergency});
+    Command motors_off;
+    motors_off.action = Command::Action::emergency;
+    world_->command(motors_off);
     world_->step();
   }
   state_ = world_->drone_state();
@@ -91,11 +93,15 @@ void ArdroneServer::at_loop() {
     if (!ad::readable(at_fd_, 50)) continue;
     const ssize_t n = ::recv(at_fd_, buf, sizeof buf, 0);
     if (n <= 0) continue;
-    if (n > 1024) continue;  // the drone rejects whole datagrams over 1024 bytes
-    std::lock_guard lk(mu_);
-    last_at_ = Clock::now();
-    for (const auto& c : ad::parse_at(std::string_view(buf, size_t(n)))) handle(c.name, c.seq, c.args);
+    datagram(std::string_view(buf, size_t(n)));
   }
+}
+
+void ArdroneServer::datagram(std::string_view bytes) {
+  if (bytes.size() > 1024) return;  // the drone rejects whole datagrams over 1024 bytes
+  std::lock_guard lk(mu_);
+  last_at_ = Clock::now();
+  for (const auto& c : ad::parse_at(bytes)) handle(c.name, c.seq, c.args);
 }
 
 void ArdroneServer::handle(const std::string& name, std::int64_t seq, const std::vector<std::string>& args) {

@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -39,6 +40,10 @@ class ArdroneServer {
   Command command();
   // Stream the current bottom-camera picture to every video client.
   void frame(const cv::Mat& bgr, std::int64_t index, double time_s);
+  // One AT datagram as if it had arrived on the AT port (the AT thread's path; fuzzing feeds it too).
+  void datagram(std::string_view bytes);
+  // The navdata packet the drone would send now (demo or bootstrap).
+  std::vector<std::uint8_t> navdata_packet();
   bool has_video_clients() const { return clients_.load() > 0; }
   int at_commands() const { return commands_.load(); }
 
@@ -47,7 +52,6 @@ class ArdroneServer {
   void navdata_loop();
   void video_loop();
   void handle(const std::string& name, std::int64_t seq, const std::vector<std::string>& args);
-  std::vector<std::uint8_t> navdata_packet();
 
   std::shared_ptr<World> world_;
   ArdroneServerOptions opt_;

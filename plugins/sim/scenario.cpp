@@ -12,6 +12,9 @@ namespace skygraph::sim {
 
 namespace {
 
+// Far beyond any experiment, low enough that a typo (people: 1e6 copies) is an error, not an hour.
+constexpr std::size_t kMaxPeople = 500, kMaxSegments = 10000;
+
 struct Reader {
   std::string file;
   [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& msg) const {
@@ -21,7 +24,8 @@ struct Reader {
   void only(const YAML::Node& map, const std::vector<std::string>& keys, const std::string& what) const {
     if (!map.IsMap()) fail(map, what, "must be a map");
     for (const auto& kv : map) {
-      const auto k = kv.first.as<std::string>();
+      if (!kv.first.IsScalar()) fail(kv.first, what, "keys must be plain names");
+      const auto k = kv.first.Scalar();
       if (std::find(keys.begin(), keys.end(), k) == keys.end())
         fail(kv.first, what, "unknown key '" + k + "'" + detail::did_you_mean(k, keys));
     }
@@ -40,6 +44,15 @@ struct Reader {
     }
     return v;
   }
+  std::string text(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(n, key, "expects a single value");
+    return n.Scalar();
+  }
+  bool flag(const YAML::Node& n, const std::string& key) const {
+    bool v = false;
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) fail(n, key, "expects true or false");
+    return v;
+  }
   cv::Point2d point(const YAML::Node& n, const std::string& key) const {
     if (!n.IsSequence() || n.size() != 2) fail(n, key, "expects [x, y] in metres");
     return {num(n[0], key, -1e4, 1e4), num(n[1], key, -1e4, 1e4)};
@@ -55,7 +68,7 @@ PersonSpec person(const Reader& r, const YAML::Node& n, int index) {
   r.only(n, {"id", "target", "start", "heading", "clothes", "cap", "head_radius", "enter_at", "path"}, where);
   PersonSpec p;
   p.id = n["id"] ? int(r.num(n["id"], where + ".id", 0, 1e6)) : index + 1;
-  if (n["target"]) p.target = n["target"].as<bool>();
+  if (n["target"]) p.target = r.flag(n["target"], where + ".target");
   if (!n["start"]) r.fail(n, where, "needs start: [x, y]");
   p.start = r.point(n["start"], where + ".start");
   if (n["heading"]) p.heading_deg = r.num(n["heading"], where + ".heading", -720, 720);
@@ -65,6 +78,7 @@ PersonSpec person(const Reader& r, const YAML::Node& n, int index) {
   if (n["enter_at"]) p.start_s = r.num(n["enter_at"], where + ".enter_at", 0, 1e5);
   if (n["path"]) {
     if (!n["path"].IsSequence()) r.fail(n["path"], where + ".path", "must be a list of segments");
+    if (n["path"].size() > kMaxSegments) r.fail(n["path"], where + ".path", "at most " + std::to_string(kMaxSegments) + " segments");
     int i = 0;
     for (const auto& s : n["path"]) {
       const std::string sw = where + ".path[" + std::to_string(i++) + "]";
@@ -108,10 +122,10 @@ Scenario parse_scenario(const std::string& text, const std::string& name) {
                 "exposure_drift", "noise", "drone", "goal", "people"},
          "scenario");
   Scenario s;
-  s.name = root["scenario"] ? root["scenario"].as<std::string>() : std::filesystem::path(name).stem().string();
+  s.name = root["scenario"] ? r.text(root["scenario"], "scenario") : std::filesystem::path(name).stem().string();
   if (root["seed"]) s.seed = std::uint64_t(r.num(root["seed"], "seed", 0, 4e9));
   if (root["ground"]) {
-    const auto g = root["ground"].as<std::string>();
+    const auto g = r.text(root["ground"], "ground");
     if (g == "simple") s.ground = Ground::simple;
     else if (g == "cluttered") s.ground = Ground::cluttered;
     else if (g == "outdoors") s.ground = Ground::outdoors;
@@ -141,6 +155,7 @@ Scenario parse_scenario(const std::string& text, const std::string& name) {
   }
   if (root["goal"]) s.goal = r.point(root["goal"], "goal");
   if (!root["people"] || !root["people"].IsSequence()) r.fail(root, "people", "needs a list of people");
+  if (root["people"].size() > kMaxPeople) r.fail(root["people"], "people", "at most " + std::to_string(kMaxPeople) + " people");
   int i = 0, targets = 0;
   for (const auto& p : root["people"]) {
     s.people.push_back(person(r, p, i++));
@@ -152,6 +167,9 @@ Scenario parse_scenario(const std::string& text, const std::string& name) {
 }
 
 Scenario load_scenario(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::exists(file, ec) && !std::filesystem::is_regular_file(file, ec))
+    throw Error("scenario '" + file.string() + "' is not a regular file");
   std::ifstream in(file);
   if (!in) throw Error("cannot open scenario file '" + file.string() + "'");
   std::stringstream ss;

@@ -208,6 +208,10 @@ TEST(Scenario, ErrorsNameFileLineAndKey) {
   EXPECT_NE(err("people:\n  - { start: [0] }\n").find("people[0].start: expects [x, y] in metres"), std::string::npos);
   EXPECT_NE(err("people: [ { start: [0, 0], path: [ { speed: 1 } ] } ]\n").find("needs for: seconds"), std::string::npos);
   EXPECT_NE(err("nodes: {").find("malformed YAML"), std::string::npos);
+  // Found by fuzzing: these escaped as yaml-cpp's own exceptions, without file or key.
+  EXPECT_EQ(err("people:\n  - { target: yrue, start: [0, 0] }\n"), "bad.yaml:2:15: people[0].target: expects true or false");
+  EXPECT_EQ(err("ground: [simple]\npeople: []\n"), "bad.yaml:1:9: ground: expects a single value");
+  EXPECT_EQ(err("? [a]\n: 1\npeople: []\n"), "bad.yaml:1:3: scenario: keys must be plain names");
 }
 
 TEST(Scenario, EveryShippedScenarioLoads) {

@@ -5,6 +5,12 @@
 
 #include <skygraph/node.hpp>
 
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
 #include "colour.hpp"
 
 namespace skygraph::vision {
@@ -60,25 +66,49 @@ void save_cap_model(const CapModel& m, const std::filesystem::path& file) {
 CapModel load_cap_model(const std::filesystem::path& file) {
   const std::string f = file.string();
   if (!std::filesystem::is_regular_file(file)) throw Error("cap model '" + f + "' does not exist");
-  cv::FileStorage fs;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error("cap model '" + f + "' cannot be read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_cap_model(ss.str(), f);
+}
+
+// Read with yaml-cpp, not cv::FileStorage: OpenCV 4.6's reader loops forever or throws
+// std::length_error on some damaged files (found by fuzzing), and yaml-cpp gives line numbers.
+CapModel parse_cap_model(const std::string& text, const std::string& f) {
+  // OpenCV writes a non-standard "%YAML:1.0" directive line: drop it, keep the line count.
+  std::string yaml = text;
+  if (yaml.rfind("%YAML:", 0) == 0) yaml.erase(0, std::min(yaml.find('\n'), yaml.size()));
+  YAML::Node root;
   try {
-    if (!fs.open(f, cv::FileStorage::READ)) throw Error("");
-  } catch (const cv::Exception&) {
-    throw Error(f + ": not a cap model (not OpenCV YAML; make one with skygraph learn-cap)");
-  } catch (const Error&) {
-    throw Error(f + ": not a cap model (cannot be parsed; make one with skygraph learn-cap)");
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw Error(f + ":" + std::to_string(e.mark.line + 1) + ": not a cap model (cannot be parsed: " + e.msg + ")");
   }
-  if (fs["skygraph_cap_model"].empty()) throw Error(f + ": not a cap model (no skygraph_cap_model key)");
+  const auto fail = [&](const YAML::Node& n, const std::string& what) -> Error {
+    const int line = n.Mark().line >= 0 ? n.Mark().line + 1 : 1;
+    return Error(f + ":" + std::to_string(line) + ": " + what);
+  };
+  if (!root.IsMap() || !root["skygraph_cap_model"])
+    throw fail(root, "not a cap model (no skygraph_cap_model key; make one with skygraph learn-cap)");
   CapModel m;
-  const std::string ch = fs["channel"].empty() ? "" : std::string(fs["channel"]);
-  if (ch != "hue" && ch != "value") throw Error(f + ": channel: must be hue or value, got '" + ch + "'");
+  const YAML::Node chn = root["channel"];
+  const std::string ch = chn && chn.IsScalar() ? chn.Scalar() : "";
+  if (ch != "hue" && ch != "value") throw fail(chn ? chn : root, "channel: must be hue or value, got '" + ch + "'");
   m.channel = ch == "hue" ? 0 : 2;
-  fs["histogram"] >> m.histogram;
   const int bins = m.channel == 0 ? kHueBins : kValueBins;
-  if (m.histogram.type() != CV_32F || m.histogram.total() != size_t(bins))
-    throw Error(f + ": histogram: expected " + std::to_string(bins) + " float bins for channel " + ch);
-  m.histogram = m.histogram.reshape(1, bins);
-  if (!fs["images"].empty()) m.images = int(fs["images"]);
+  const YAML::Node hist = root["histogram"];
+  const YAML::Node data = hist && hist.IsMap() ? hist["data"] : YAML::Node();
+  const std::string expected = "histogram: expected " + std::to_string(bins) + " float bins for channel " + ch;
+  if (!data || !data.IsSequence() || data.size() != std::size_t(bins)) throw fail(hist ? hist : root, expected);
+  m.histogram = cv::Mat(bins, 1, CV_32F);
+  for (int i = 0; i < bins; ++i) {
+    float v = 0;
+    if (!data[i].IsScalar() || !YAML::convert<float>::decode(data[i], v) || !std::isfinite(v) || v < 0)
+      throw fail(data[i], "histogram: bin " + std::to_string(i) + " is negative or not a number");
+    m.histogram.at<float>(i) = v;
+  }
+  if (const YAML::Node images = root["images"]; images && images.IsScalar()) YAML::convert<int>::decode(images, m.images);
   return m;
 }
 

@@ -25,5 +25,7 @@ CapModel learn_cap_model(const std::vector<std::filesystem::path>& images);  // 
 void save_cap_model(const CapModel& m, const std::filesystem::path& file);
 // Throws skygraph::Error naming the file for anything that is not a cap model.
 CapModel load_cap_model(const std::filesystem::path& file);
+// The same from the file's text; `name` stands for the file in messages.
+CapModel parse_cap_model(const std::string& text, const std::string& name);
 
 }  // namespace skygraph::vision

@@ -272,7 +272,16 @@ TEST(CapModel, LearnsSavesAndLoadsAndRefusesOtherFiles) {
     load_cap_model(d / "junk.yaml");
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("junk.yaml: not a cap model"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("junk.yaml:1: not a cap model"), std::string::npos) << e.what();
+  }
+  // A damaged model names the line: here a histogram cut to 3 bins on line 5.
+  std::ofstream(d / "cut.yaml") << "%YAML:1.0\n---\nskygraph_cap_model: 1\nchannel: hue\nhistogram: !!opencv-matrix\n"
+                                   "   rows: 3\n   cols: 1\n   dt: f\n   data: [ 1., 2., 3. ]\n";
+  try {
+    load_cap_model(d / "cut.yaml");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cut.yaml:5: histogram: expected 30 float bins"), std::string::npos) << e.what();
   }
   EXPECT_THROW(load_cap_model(d / "missing.yaml"), Error);
   std::filesystem::remove_all(d);
