@@ -20,4 +20,8 @@ if(SKYGRAPH_BUILD_TESTS)
   target_link_libraries(ardrone_tests PRIVATE skygraph_ardrone_protocol GTest::gtest_main)
   target_compile_definitions(ardrone_tests PRIVATE SKYGRAPH_VECTORS_DIR="${PROJECT_SOURCE_DIR}/../shared/ardrone/vectors")
   gtest_discover_tests(ardrone_tests PROPERTIES TIMEOUT 60)
+
+  add_executable(link_tests link_test.cpp link.cpp)
+  target_link_libraries(link_tests PRIVATE skygraph::sdk skygraph_ardrone_protocol GTest::gtest_main)
+  gtest_discover_tests(link_tests PROPERTIES TIMEOUT 60)
 endif()

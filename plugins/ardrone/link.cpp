@@ -17,6 +17,7 @@
 #include <map>
 #include <mutex>
 #include <iostream>
+#include <sstream>
 #include <thread>
 
 #include <opencv2/imgproc.hpp>
@@ -62,9 +63,10 @@ class LinkCore {
 
   void set_command(const Command& c) {
     std::lock_guard lk(mu_);
-    commanded_ = true;
-    if (c.action == Command::Action::takeoff) want_fly_ = true;
-    if (c.action == Command::Action::land) want_fly_ = false;
+    // Only takeoff/land decide whether it flies; sticks arriving before the first navdata must
+    // not make the link send REF 0 to a drone it then learns was flying.
+    if (c.action == Command::Action::takeoff) want_fly_ = true, commanded_ = true;
+    if (c.action == Command::Action::land) want_fly_ = false, commanded_ = true;
     if (c.action == Command::Action::emergency) emergency_ticks_ = 5;  // bit 8 for a few cycles, then released: an edge
     sticks_ = c.action == Command::Action::none ? c : Command{};
   }
@@ -92,6 +94,10 @@ class LinkCore {
     std::lock_guard lk(mu_);
     return state_;
   }
+  bool heard() {
+    std::lock_guard lk(mu_);
+    return have_nav_;
+  }
   // Land (when flying), wait for the drone to say so (or go silent), then close everything.
   void shutdown() {
     if (stop_) return;
@@ -116,6 +122,7 @@ class LinkCore {
   }
 
  private:
+  void log(const std::string& what) { std::cerr << "ardrone.link: " << o_.host << ": " << what << "\n"; }
   void send_at(const std::string& d) {
     ::sendto(at_fd_, d.data(), d.size(), 0, reinterpret_cast<const sockaddr*>(&at_addr_), sizeof at_addr_);
   }
@@ -188,13 +195,24 @@ class LinkCore {
         }
       }
       const double silent = since(last_nav_);
-      if (silent > o_.land_after || (state_.battery_pct < o_.min_battery && state_.flying)) want_fly_ = false;
+      const bool low_battery = state_.battery_pct < o_.min_battery && state_.flying;
+      if (silent > o_.land_after || low_battery) {
+        if (want_fly_) log(low_battery ? "battery " + std::to_string(int(state_.battery_pct)) + " %: landing"
+                                       : "navdata silent " + std::to_string(o_.land_after) + " s: landing");
+        want_fly_ = false;
+      }
       std::uint32_t ref = want_fly_ ? kRefTakeoff : 0;
       if (emergency_ticks_ > 0) ref |= kRefEmergency, --emergency_ticks_;
       d += at.ref(ref);
       const Command& s = sticks_;
       const bool moving = s.roll != 0 || s.pitch != 0 || s.gaz != 0 || s.yaw != 0;
-      if (silent > o_.hover_after || !moving) d += at.hover();
+      // Deaf (no navdata) or blind (no new picture: the controller steers on a stale view): hover.
+      const bool deaf = silent > o_.hover_after, blind = since(last_frame_) > o_.hover_after;
+      if (moving && (deaf || blind) && !holding_)
+        log(deaf ? "navdata silent " + std::to_string(o_.hover_after) + " s: hovering"
+                 : "no picture for " + std::to_string(o_.hover_after) + " s: hovering");
+      holding_ = moving && (deaf || blind);
+      if (!moving || holding_) d += at.hover();
       else d += at.pcmd(1, s.roll, s.pitch, s.gaz, s.yaw);
       if (nav_state_ & state::kComWatchdog) d += at.comwdg();
       send_at(d);
@@ -242,6 +260,10 @@ class LinkCore {
       while (auto f = parser.next()) {
         cv::Mat img = dec.decode(f->payload);
         if (img.empty()) continue;
+        {
+          std::lock_guard lk(mu_);
+          last_frame_ = Clock::now();
+        }
         std::lock_guard lk(frame_mu_);
         frame_ = std::move(img);  // latest wins: a slow consumer never sees stale pictures
         frame_cv_.notify_one();
@@ -258,9 +280,10 @@ class LinkCore {
   std::mutex mu_;
   bool have_nav_ = false, want_fly_ = false, commanded_ = false;
   bool video_up_ = false, had_video_ = false;  // connected now / ever
+  bool holding_ = false;                       // sticks overridden by hover (deaf or blind)
   int emergency_ticks_ = 0;
   std::uint32_t nav_state_ = 0, nav_seq_ = 0;
-  Clock::time_point last_nav_ = Clock::now(), last_video_ = Clock::now();
+  Clock::time_point last_nav_ = Clock::now(), last_video_ = Clock::now(), last_frame_ = Clock::now();
   DroneState state_;
   Command sticks_;
   std::deque<std::pair<std::string, std::string>> configs_;
@@ -294,9 +317,13 @@ void ArdroneLink::process(Context& ctx) {
     std::cerr << "ardrone.link: " << param(kHost) << " closed the video stream and stopped sending navdata: ending\n";
     return ctx.end_of_stream();
   }
-  if (img.empty())
-    throw Error("no video from " + param(kHost) + ":" + std::to_string(param(kVideoPort)) + " for " +
-                std::to_string(param(kFrameTimeout)) + " s (is the drone on? its Wi-Fi joined? `skygraph sim serve` running?)");
+  if (img.empty()) {
+    std::ostringstream why;
+    why << "no video from " << param(kHost) << ":" << param(kVideoPort) << " for " << param(kFrameTimeout) << " s";
+    if (!core_->heard()) why << " and no navdata from " << param(kHost) << ":" << param(kNavdataPort);
+    why << " (is the drone on? its Wi-Fi joined? `skygraph sim serve` running?)";
+    throw Error(why.str());
+  }
   cv::Mat out = img;
   if (param(kResize) == "4:3" && img.cols * 3 != img.rows * 4)
     cv::resize(img, out, cv::Size(img.cols, img.cols * 3 / 4), 0, 0, cv::INTER_LINEAR);

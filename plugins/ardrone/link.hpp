@@ -5,7 +5,8 @@
 //   drone: { type: ardrone.link, params: { host: 192.168.1.1 }, thread: image }
 //   fly:   { type: ardrone.command, inputs: { command: follow.command }, thread: control }
 //
-// Safety: navdata silent > hover_after s -> hover; > land_after s -> land; the run ending
+// Safety: navdata silent > hover_after s -> hover; > land_after s -> land; no new picture for
+// hover_after s -> hover (the controller would steer on a stale view); the run ending
 // (any reason: done, error, Ctrl-C) -> land before the sockets close; a drone that is
 // already flying when we connect keeps flying (navdata is read before any REF is sent);
 // emergency is sent as an edge; battery below min_battery -> land.
@@ -31,7 +32,7 @@ class ArdroneLink : public Node {
   static constexpr Param<std::string> kLink{"link", "main", "name shared with ardrone.command"};
   static constexpr Param<int> kChannel{"video_channel", 1, "camera: 0 front, 1 bottom", range(0, 4)};
   static constexpr Param<double> kFrameTimeout{"frame_timeout", 5.0, "no picture for this long ends the run with an error (s)", range(0.1, 600)};
-  static constexpr Param<double> kHoverAfter{"hover_after", 0.5, "navdata silent this long: hover (s)", range(0.05, 60)};
+  static constexpr Param<double> kHoverAfter{"hover_after", 0.5, "navdata silent, or no new picture, this long: hover (s)", range(0.05, 60)};
   static constexpr Param<double> kLandAfter{"land_after", 2.0, "navdata silent this long: land (s)", range(0.1, 600)};
   static constexpr Param<double> kMinBattery{"min_battery", 10.0, "land below this battery (%)", range(0, 100)};
   // The bottom sensor is 4:3 (320x240) but arrives stretched into the 640x360 stream.
