@@ -149,7 +149,7 @@ int sim_render(const std::string& scenario, const std::string& out, std::int64_t
 }
 
 int sim_serve(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
-              const std::string& host) {
+              const std::string& host, const std::array<int, 3>& ports) {
   std::error_code ec;
   if (!fs::is_regular_file(scenario, ec)) {
     std::cerr << "error: cannot open scenario file '" << scenario << "'\n";
@@ -158,7 +158,8 @@ int sim_serve(const std::string& scenario, const std::string& out, std::int64_t 
   const fs::path abs = fs::absolute(scenario);
   std::string text = "graph: sim_serve\nnodes:\n";
   text += "  drone: { type: sim.ardrone, params: { scenario: " + yaml_quoted(abs.string()) + ", host: " + yaml_quoted(host) +
-          ", seed: " + std::to_string(seed) + " } }\n";
+          ", seed: " + std::to_string(seed) + ", at_port: " + std::to_string(ports[0]) +
+          ", navdata_port: " + std::to_string(ports[1]) + ", video_port: " + std::to_string(ports[2]) + " } }\n";
   text += "  truth: { type: io.truth_csv, inputs: { truth: drone.truth } }\n";
   RunArgs a;
   a.graph = scenario;

@@ -1,6 +1,7 @@
 // The `skygraph` subcommands, each a function so tests can call them in-process.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <ostream>
 #include <string>
@@ -34,7 +35,7 @@ int sim_render(const std::string& scenario, const std::string& out, std::int64_t
 // skygraph sim serve SCENARIO: the simulated AR.Drone on the real ports of `host`, in real
 // time, until the scenario ends or Ctrl-C; the truth goes to OUT/truth.csv.
 int sim_serve(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
-              const std::string& host);
+              const std::string& host, const std::array<int, 3>& ports = {5556, 5554, 5555});
 // skygraph learn-cap IMAGES... --out cap.yaml: the study's prior learning of a cap's colour.
 int learn_cap(const std::vector<std::string>& images, const std::string& out);
 // skygraph compare GRAPH... --scenarios DIR_OR_LIST: every graph over every sequence,

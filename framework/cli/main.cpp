@@ -61,6 +61,10 @@ int main(int argc, char** argv) {
   serve->add_option("--frames", sim_frames, "Frames (default: the scenario's length)");
   serve->add_option("--seed", sim_seed, "World seed (default: the scenario's)");
   serve->add_option("--host", serve_host, "Address to listen on (default 127.0.0.1)");
+  std::array<int, 3> serve_ports{5556, 5554, 5555};  // the drone's own: AT, navdata, video
+  serve->add_option("--at-port", serve_ports[0], "AT commands, UDP (default 5556)")->check(CLI::Range(1, 65535));
+  serve->add_option("--navdata-port", serve_ports[1], "Navdata, UDP (default 5554)")->check(CLI::Range(1, 65535));
+  serve->add_option("--video-port", serve_ports[2], "Video, TCP (default 5555)")->check(CLI::Range(1, 65535));
 
   std::vector<std::string> cap_images;
   std::string cap_out = "cap.yaml";
@@ -94,7 +98,7 @@ int main(int argc, char** argv) {
     if (*dot) return c::dot(graph, sets, out);
     if (*learn) return c::learn_cap(cap_images, cap_out);
     if (*render) return c::sim_render(scenario, sim_out, sim_frames, sim_seed, codec);
-    if (*serve) return c::sim_serve(scenario, sim_out, sim_frames, sim_seed, serve_host);
+    if (*serve) return c::sim_serve(scenario, sim_out, sim_frames, sim_seed, serve_host, serve_ports);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

@@ -34,6 +34,11 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+std::string num(double v) {  // 0.5, not 0.500000
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
 sockaddr_in address(const std::string& host, int port) {
   const auto a = ipv4(host, port);
   if (!a) throw Error("ardrone.link: host '" + host + "' is not an IPv4 address");
@@ -94,9 +99,10 @@ class LinkCore {
     std::lock_guard lk(mu_);
     return state_;
   }
-  bool heard() {
+  // Seconds since the last navdata; -1 when none ever came.
+  double nav_silence() {
     std::lock_guard lk(mu_);
-    return have_nav_;
+    return have_nav_ ? since(last_nav_) : -1;
   }
   // Land (when flying), wait for the drone to say so (or go silent), then close everything.
   void shutdown() {
@@ -198,7 +204,7 @@ class LinkCore {
       const bool low_battery = state_.battery_pct < o_.min_battery && state_.flying;
       if (silent > o_.land_after || low_battery) {
         if (want_fly_) log(low_battery ? "battery " + std::to_string(int(state_.battery_pct)) + " %: landing"
-                                       : "navdata silent " + std::to_string(o_.land_after) + " s: landing");
+                                       : "navdata silent " + num(o_.land_after) + " s: landing");
         want_fly_ = false;
       }
       std::uint32_t ref = want_fly_ ? kRefTakeoff : 0;
@@ -208,11 +214,10 @@ class LinkCore {
       const bool moving = s.roll != 0 || s.pitch != 0 || s.gaz != 0 || s.yaw != 0;
       // Deaf (no navdata) or blind (no new picture: the controller steers on a stale view): hover.
       const bool deaf = silent > o_.hover_after, blind = since(last_frame_) > o_.hover_after;
-      if (moving && (deaf || blind) && !holding_)
-        log(deaf ? "navdata silent " + std::to_string(o_.hover_after) + " s: hovering"
-                 : "no picture for " + std::to_string(o_.hover_after) + " s: hovering");
-      holding_ = moving && (deaf || blind);
-      if (!moving || holding_) d += at.hover();
+      if (deaf != deaf_) log(deaf ? "navdata silent " + num(o_.hover_after) + " s: hovering" : "navdata back");
+      if (blind != blind_ && had_frame_) log(blind ? "no picture for " + num(o_.hover_after) + " s: hovering" : "pictures back");
+      deaf_ = deaf, blind_ = blind;
+      if (!moving || deaf || blind) d += at.hover();
       else d += at.pcmd(1, s.roll, s.pitch, s.gaz, s.yaw);
       if (nav_state_ & state::kComWatchdog) d += at.comwdg();
       send_at(d);
@@ -262,7 +267,7 @@ class LinkCore {
         if (img.empty()) continue;
         {
           std::lock_guard lk(mu_);
-          last_frame_ = Clock::now();
+          last_frame_ = Clock::now(), had_frame_ = true;
         }
         std::lock_guard lk(frame_mu_);
         frame_ = std::move(img);  // latest wins: a slow consumer never sees stale pictures
@@ -280,7 +285,7 @@ class LinkCore {
   std::mutex mu_;
   bool have_nav_ = false, want_fly_ = false, commanded_ = false;
   bool video_up_ = false, had_video_ = false;  // connected now / ever
-  bool holding_ = false;                       // sticks overridden by hover (deaf or blind)
+  bool deaf_ = false, blind_ = false, had_frame_ = false;           // hovering for want of navdata / pictures
   int emergency_ticks_ = 0;
   std::uint32_t nav_state_ = 0, nav_seq_ = 0;
   Clock::time_point last_nav_ = Clock::now(), last_video_ = Clock::now(), last_frame_ = Clock::now();
@@ -320,7 +325,9 @@ void ArdroneLink::process(Context& ctx) {
   if (img.empty()) {
     std::ostringstream why;
     why << "no video from " << param(kHost) << ":" << param(kVideoPort) << " for " << param(kFrameTimeout) << " s";
-    if (!core_->heard()) why << " and no navdata from " << param(kHost) << ":" << param(kNavdataPort);
+    const double silent = core_->nav_silence();
+    if (silent < 0) why << " and no navdata from " << param(kHost) << ":" << param(kNavdataPort);
+    else if (silent > param(kHoverAfter)) why << " and no navdata for " << num(std::round(silent * 10) / 10) << " s";
     why << " (is the drone on? its Wi-Fi joined? `skygraph sim serve` running?)";
     throw Error(why.str());
   }

@@ -1,14 +1,20 @@
 // The `skygraph` command as a user runs it: exit codes, messages, output files.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <spawn.h>
+#include <fcntl.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
+#include <thread>
 
 namespace fs = std::filesystem;
 
@@ -389,6 +395,124 @@ TEST(Chain, ArdroneGraphFliesTheSimulatedDroneOverTheProtocol) {
   EXPECT_GT(lines(read(d / "flight.csv")), 30);
   EXPECT_GT(lines(read(d / "drone_truth.csv")), 100);
   EXPECT_NE(r.out.find("ardrone.link"), std::string::npos);
+}
+
+// A background process (the simulated drone in another process, like a real one): its output
+// goes to `log`; the test can stop, continue and interrupt it.
+struct Background {
+  pid_t pid = -1;
+  fs::path log;
+  Background(const std::vector<std::string>& args, fs::path log_file) : log(std::move(log_file)) {
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid = -1;
+    posix_spawn_file_actions_destroy(&fa);
+  }
+  bool wait_for(const std::string& text, double seconds) {
+    for (int i = 0; i < int(seconds * 20); ++i, ::usleep(50000))
+      if (read(log).find(text) != std::string::npos) return true;
+    return false;
+  }
+  int stop() {  // SIGINT, as Ctrl-C; the exit code
+    if (pid < 0) return -1;
+    ::kill(pid, SIGCONT);
+    ::kill(pid, SIGINT);
+    int st = 0;
+    ::waitpid(pid, &st, 0);
+    pid = -1;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  }
+  ~Background() { stop(); }
+};
+
+// Every line of a CSV has the header's column count and the file ends with a newline:
+// nothing half-written, whatever stopped the run.
+void expect_complete_csv(const fs::path& f, int min_rows) {
+  const std::string s = read(f);
+  ASSERT_FALSE(s.empty()) << f;
+  EXPECT_EQ(s.back(), '\n') << f << " ends mid-line";
+  std::istringstream in(s);
+  std::string line;
+  std::getline(in, line);
+  const auto cols = std::count(line.begin(), line.end(), ',');
+  int rows = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    ASSERT_EQ(std::count(line.begin(), line.end(), ','), cols) << f << " row " << rows << ": " << line;
+  }
+  EXPECT_GE(rows, min_rows) << f;
+}
+
+// The standard graph against a drone in another process (`skygraph sim serve`), on test ports.
+struct ExternalDrone {
+  fs::path dir;
+  int base = 33000 + int(::getpid() % 10000) * 3;
+  fs::path graph;
+  std::unique_ptr<Background> sim;
+  explicit ExternalDrone(const std::string& name) : dir(temp(name)), graph(dir / "external.yaml") {
+    std::ofstream(graph) << "extends: " << (kSource / "graphs" / "ardrone_tracking.yaml").string()
+                         << "\nnodes:\n  simdrone: null\n  truth: null\n";
+    sim = std::make_unique<Background>(
+        std::vector<std::string>{kBin, "sim", "serve", (kSource / "graphs" / "scenarios" / "course_turn.yaml").string(),
+                                 "--at-port", std::to_string(base), "--navdata-port", std::to_string(base + 1),
+                                 "--video-port", std::to_string(base + 2), "--out", (dir / "sim").string()},
+        dir / "sim.log");
+  }
+  std::string run_args() const {
+    return "run " + graph.string() + " --set drone.at_port=" + std::to_string(base) + " --set drone.navdata_port=" +
+           std::to_string(base + 1) + " --set drone.video_port=" + std::to_string(base + 2) + " --out " + (dir / "run").string();
+  }
+};
+
+TEST(Chain, DroneCutMidFlightFailsafesAndTheDataWrittenSoFarIsIntact) {
+  ExternalDrone x("cut");
+  ASSERT_TRUE(x.sim->wait_for("sim.ardrone: listening", 20)) << read(x.sim->log);
+  // Four seconds into the flight the drone stops answering (process frozen: no navdata, no video).
+  std::thread cutter([&] {
+    ::sleep(4);
+    ::kill(x.sim->pid, SIGSTOP);
+  });
+  auto r = skygraph(x.run_args() + " --set drone.frame_timeout=3");
+  cutter.join();
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("navdata silent 0.5 s: hovering"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("navdata silent 2 s: landing"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("no video from 127.0.0.1:" + std::to_string(x.base + 2) + " for 3 s and no navdata for"), std::string::npos) << r.out;
+  expect_complete_csv(x.dir / "run" / "targets.csv", 40);
+  expect_complete_csv(x.dir / "run" / "flight.csv", 40);
+  // The overlay was closed properly: an AVI's index is written at close.
+  EXPECT_NE(read(x.dir / "run" / "overlay.avi").find("idx1"), std::string::npos);
+}
+
+TEST(Chain, CtrlCLandsTheDroneAndFlushes) {
+  ExternalDrone x("ctrlc");
+  ASSERT_TRUE(x.sim->wait_for("sim.ardrone: listening", 20)) << read(x.sim->log);
+  auto r = sh("timeout --preserve-status -s INT 6 " + kBin + " " + x.run_args());
+  EXPECT_EQ(r.code, 130) << r.out;
+  ::sleep(1);
+  EXPECT_EQ(x.sim->stop(), 130) << read(x.sim->log);
+  // The drone's true path, from the simulator's side: up during the flight, on the floor after.
+  std::istringstream in(read(x.dir / "sim" / "drone_truth.csv"));
+  std::string line;
+  std::getline(in, line);
+  double max_z = 0, last_z = -1;
+  while (std::getline(in, line)) {
+    std::vector<std::string> v;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) v.push_back(c);
+    ASSERT_EQ(v.size(), 6u) << line;
+    last_z = std::stod(v[4]);
+    max_z = std::max(max_z, last_z);
+  }
+  EXPECT_GT(max_z, 1.0) << "it flew";
+  EXPECT_LT(last_z, 0.05) << "Ctrl-C landed it";
+  expect_complete_csv(x.dir / "run" / "targets.csv", 40);
+  expect_complete_csv(x.dir / "run" / "flight.csv", 40);
 }
 
 TEST(Cli, LearnCap) {
