@@ -8,6 +8,7 @@
 
 #include <opencv2/core/utility.hpp>
 #include <skygraph/detail/yaml_params.hpp>
+#include <skygraph/output_file.hpp>
 
 #include "executor/executor.hpp"
 #include "loader/build.hpp"
@@ -38,6 +39,11 @@ std::string check_writable(const fs::path& dir) {
     if (!o || !(o << "x") || !o.flush()) return "output folder '" + dir.string() + "' is not writable";
   }
   fs::remove(probe, ec);
+  // A full disk accepts a one-byte probe into a cached block; the free space says it sooner.
+  const auto space = fs::space(dir, ec);
+  if (!ec && space.available < (1u << 20))
+    return "output folder '" + dir.string() + "' has " + std::to_string(space.available / 1024) +
+           " kB free (outputs would be cut short): free some space or choose another --out";
   return "";
 }
 
@@ -82,9 +88,13 @@ int run_doc(GraphDoc doc, const RunArgs& a) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
   }
-  {
-    std::ofstream o(out / "resolved_graph.yaml");
+  try {
+    OutputFile o(out / "resolved_graph.yaml");
     o << "# resolved from " << a.graph << " (after extends and --set)\n" << to_yaml(doc);
+    o.close();
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
   }
 
   cv::setNumThreads(a.cv_threads);

@@ -6,6 +6,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include <skygraph/output_file.hpp>
+
 namespace skygraph::engine {
 
 double NodeStats::mean_us() const {
@@ -58,8 +60,7 @@ std::string json_str(const std::string& s) {
 }  // namespace
 
 void write_stats_json(const RunResult& r, const std::filesystem::path& file) {
-  std::ofstream o(file);
-  if (!o) throw Error("cannot write " + file.string());
+  OutputFile o(file);
   o << "{\n  \"ticks\": " << r.ticks << ",\n  \"wall_s\": " << r.wall_s << ",\n  \"ok\": " << (r.ok() ? "true" : "false");
   if (!r.tick_work_ns.empty()) {
     NodeStats w;  // reuse its percentiles
@@ -76,11 +77,11 @@ void write_stats_json(const RunResult& r, const std::filesystem::path& file) {
       << ", \"rate_hz\": " << s.rate_hz() << "}" << (i + 1 < r.stats.size() ? "," : "") << "\n";
   }
   o << "  ]\n}\n";
+  o.close();
 }
 
 void write_trace(const RunResult& r, const std::filesystem::path& file) {
-  std::ofstream o(file);
-  if (!o) throw Error("cannot write trace " + file.string());
+  OutputFile o(file);
   o << "{\"displayTimeUnit\": \"ms\", \"traceEvents\": [\n";
   bool first = true;
   for (size_t t = 0; t < r.thread_names.size(); ++t) {
@@ -97,6 +98,7 @@ void write_trace(const RunResult& r, const std::filesystem::path& file) {
     first = false;
   }
   o << "\n]}\n";
+  o.close();
 }
 
 namespace detail {

@@ -16,8 +16,7 @@ void TruthEval::open(const RunInfo& run) {
   run_ = run;
   open_ = true;
   // Fail before the run, not after it, if the output cannot be written.
-  std::ofstream probe(run.output_file(param(kFile)));
-  if (!probe) throw Error("cannot write " + run.output_file(param(kFile)).string());
+  OutputFile probe(run.output_file(param(kFile)));
 }
 
 void TruthEval::process(Context& ctx) {
@@ -56,7 +55,7 @@ void TruthEval::close() {
   auto sr = [](std::int64_t a, std::int64_t b) { return b > 0 ? double(a) / double(b) : 0.0; };
   const std::string label = param(kLabel).empty() ? run_.node_name : param(kLabel);
   {
-    std::ofstream j(run_.output_file(param(kFile)));
+    OutputFile j(run_.output_file(param(kFile)));
     j << "{\n  \"label\": \"" << label << "\",\n  \"frames\": " << c_.frames << ",\n  \"moving_frames\": " << c_.moving
       << ",\n  \"reported\": " << c_.reported << ",\n  \"head_sr\": " << sr(c_.head, c_.frames)
       << ",\n  \"tracking_sr\": " << sr(c_.tracking, c_.frames) << ",\n  \"direction_sr\": " << sr(c_.direction, c_.moving);
@@ -71,14 +70,16 @@ void TruthEval::close() {
     j << ",\n  \"episode_success\": " << (ok ? "true" : "false") << ",\n  \"episode_end\": \""
       << (ticks_.empty() ? "no frames" : !up ? "landed" : !ticks_.back().visible ? "target out of view" : ok ? "following" : "not tracked")
       << "\",\n  \"longest_out_of_view_frames\": " << longest << "\n}\n";
+    j.close();
   }
   char row[256];
   std::snprintf(row, sizeof row, "| %s | %lld | %.1f %% | %.1f %% | %.1f %% |", label.c_str(),
                 static_cast<long long>(c_.frames), 100 * sr(c_.head, c_.frames), 100 * sr(c_.tracking, c_.frames),
                 100 * sr(c_.direction, c_.moving));
-  std::ofstream m(run_.output_file(param(kTable)));
+  OutputFile m(run_.output_file(param(kTable)));
   m << "| sequence | frames | head detection | tracking | direction within " << param(kTolerance) << " deg |\n"
     << "|---|---|---|---|---|\n" << row << "\n";
+  m.close();
   std::cerr << "eval: " << row << "\n";
 }
 

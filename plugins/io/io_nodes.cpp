@@ -113,13 +113,11 @@ void VideoWriter::close() { w_.release(); }
 void TruthCsv::open(const RunInfo& run) {
   const auto p = run.output_file(param(kFile));
   people_.open(p);
-  if (!people_) throw Error("cannot write " + p.string());
   people_ << "frame,person_id,is_target,visible,head_x,head_y,head_r,body_cx,body_cy,body_w,body_h,body_angle_deg,"
              "direction_deg,moving\n";
   if (!param(kDroneFile).empty()) {
     const auto d = run.output_file(param(kDroneFile));
     drone_.open(d);
-    if (!drone_) throw Error("cannot write " + d.string());
     drone_ << "frame,time_s,x_m,y_m,z_m,yaw_deg\n";
   }
 }
@@ -136,10 +134,12 @@ void TruthCsv::process(Context& ctx) {
                   p.body.size.height, ang, p.direction_deg, int(p.moving));
     people_ << buf;
   }
+  people_.check();
   if (drone_.is_open()) {
     std::snprintf(buf, sizeof buf, "%lld,%.4f,%.4f,%.4f,%.4f,%.2f\n", static_cast<long long>(gt.frame), gt.time_s,
                   gt.drone_x_m, gt.drone_y_m, gt.drone_z_m, gt.drone_yaw_deg);
     drone_ << buf;
+    drone_.check();
   }
 }
 
@@ -151,7 +151,6 @@ void TruthCsv::close() {
 void FlightCsv::open(const RunInfo& run) {
   const auto p = run.output_file(param(kFile));
   out_.open(p);
-  if (!out_) throw Error("cannot write " + p.string());
   out_ << "frame,time_s,state,action,roll,pitch,gaz,yaw,flying,altitude_m,yaw_deg,vx_mps,vy_mps,battery_pct\n";
 }
 
@@ -167,13 +166,13 @@ void FlightCsv::process(Context& ctx) {
                 actions[int(c.action)], c.roll, c.pitch, c.gaz, c.yaw, int(s.flying), s.altitude_m, s.yaw_deg, s.vx_mps,
                 s.vy_mps, s.battery_pct);
   out_ << buf;
+  out_.check();
   ++n_;
 }
 
 void TargetsCsv::open(const RunInfo& run) {
   const auto p = run.output_file(param(kFile));
   out_.open(p);
-  if (!out_) throw Error("cannot write " + p.string());
   out_ << "frame,present,head_x,head_y,head_r,body_cx,body_cy,body_w,body_h,body_angle_deg,direction_deg\n";
 }
 
@@ -182,7 +181,7 @@ void TargetsCsv::process(Context& ctx) {
   const Target* t = ctx.try_get(kTarget);
   if (!t || !t->present) {
     out_ << f.index << ",0,,,,,,,,,\n";
-    return;
+    return out_.check();
   }
   // body_w is the shoulder (long) side; its angle counter-clockwise from +x, y up, in [0, 180).
   const cv::RotatedRect& b = t->body;
@@ -194,12 +193,12 @@ void TargetsCsv::process(Context& ctx) {
                 t->head.center.x, t->head.center.y, t->head.radius, b.center.x, b.center.y,
                 wide ? b.size.width : b.size.height, wide ? b.size.height : b.size.width, ang, t->direction_deg);
   out_ << buf;
+  out_.check();
 }
 
 void MotCsv::open(const RunInfo& run) {
   const auto p = run.output_file(param(kFile));
   out_.open(p);
-  if (!out_) throw Error("cannot write " + p.string());
 }
 
 void MotCsv::process(Context& ctx) {
@@ -211,6 +210,7 @@ void MotCsv::process(Context& ctx) {
   std::snprintf(buf, sizeof buf, "%lld,1,%.2f,%.2f,%.2f,%.2f,1,-1,-1,-1\n", static_cast<long long>(f.index + 1), b.x, b.y,
                 b.width, b.height);
   out_ << buf;
+  out_.check();
 }
 
 void OverlayVideo::process(Context& ctx) {

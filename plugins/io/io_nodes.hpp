@@ -70,7 +70,7 @@ class TruthCsv : public Node {
   void close() override;
 
  private:
-  std::ofstream people_, drone_;
+  OutputFile people_, drone_;
 };
 
 // The design's targets.csv: one row per frame, empty fields while the target is absent.
@@ -88,7 +88,7 @@ class TargetsCsv : public Node {
   void close() override { out_.close(); }
 
  private:
-  std::ofstream out_;
+  OutputFile out_;
 };
 
 // The controller's state and sticks with what the drone reported (its estimated path),
@@ -108,7 +108,7 @@ class FlightCsv : public Node {
   void close() override { out_.close(); }
 
  private:
-  std::ofstream out_;
+  OutputFile out_;
   std::int64_t n_ = 0;
 };
 
@@ -127,7 +127,7 @@ class MotCsv : public Node {
   void close() override { out_.close(); }
 
  private:
-  std::ofstream out_;
+  OutputFile out_;
 };
 
 // An annotated video: head circle, body box, direction arrow, prediction, state text.

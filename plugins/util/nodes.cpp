@@ -35,7 +35,6 @@ void DarkBlob::process(Context& ctx) {
 void TrackError::open(const RunInfo& run) {
   path_ = run.output_file(param(kFile)).string();
   csv_.open(path_);
-  if (!csv_) throw Error("cannot write " + path_);
   csv_ << "frame,true_x,true_y,x,y,error_px,hit\n";
 }
 
@@ -59,6 +58,7 @@ void TrackError::process(Context& ctx) {
   } else {
     csv_ << ",,,0\n";
   }
+  csv_.check();
 }
 
 void TrackError::close() {

@@ -51,7 +51,7 @@ class TrackError : public Node {
   void close() override;
 
  private:
-  std::ofstream csv_;
+  OutputFile csv_;
   std::string path_;
   std::int64_t frames_ = 0, found_ = 0, hits_ = 0;
   double sum_err_ = 0, max_err_ = 0;

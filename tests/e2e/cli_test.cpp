@@ -128,6 +128,20 @@ TEST(Cli, NodeFailureExitsOneAndSinksKeepWhatTheyHad) {
   EXPECT_EQ(csv.back(), '\n');
 }
 
+TEST(Cli, DiskFullMidRunIsAClearErrorAndACleanStop) {
+  // /dev/full fails every write with ENOSPC, as a full disk does once the stream's buffer flushes.
+  auto d = temp("full");
+  fs::create_symlink("/dev/full", d / "track_error.csv");
+  auto r = skygraph("run " + demo + " --out " + d.string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("error: node 'score' (util.track_error) failed at tick"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(d.string() + "/track_error.csv: write failed: No space left on device"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("failed at tick 299"), std::string::npos) << "stopped when the write failed, not at the end";
+  // The rest stopped cleanly: the run's own records are written.
+  EXPECT_NE(read(d / "stats.json").find("\"ok\": false"), std::string::npos);
+  EXPECT_NE(read(d / "resolved_graph.yaml").find("util.track_error"), std::string::npos);
+}
+
 TEST(Cli, UnwritableOutFailsBeforeRunning) {
   auto r = skygraph("run " + demo + " --out /proc/skygraph-cannot-write");
   EXPECT_EQ(r.code, 2);

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "skygraph/node.hpp"
+#include "skygraph/output_file.hpp"
 #include "skygraph/packet.hpp"
 #include "skygraph/packets.hpp"
 #include "skygraph/plugin.hpp"
