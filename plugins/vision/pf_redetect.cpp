@@ -1,5 +1,6 @@
 #include "pf_redetect.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace skygraph::vision {
@@ -19,12 +20,16 @@ void PfRedetect::process(Context& ctx) {
     return ctx.emit(kOut, t);
   }
   const Frame& f = ctx.get(kFrame);
+  if (f.image.type() != CV_8UC3) throw Error("frame must be 8-bit BGR (CV_8UC3), got type " + std::to_string(f.image.type()));
   const BodyRegion& model = ctx.get(kBody);
   const Target* last = ctx.try_get(kLast);
   const int n = param(kParticles);
-  const float size = std::max(model.box.size.width, model.box.size.height);
+  // A damaged model (NaN or absurd sizes) must not poison the cloud: clamp what scatters it.
+  const float raw = std::max(model.box.size.width, model.box.size.height);
+  const float size = std::isfinite(raw) ? std::clamp(raw, 4.f, float(std::max(f.image.cols, f.image.rows))) : 40.f;
   if (!active_) {  // scatter around where the target was last seen
-    const cv::Point2f c = last ? last->body.center : t.body.center;
+    cv::Point2f c = last ? last->body.center : t.body.center;
+    if (!std::isfinite(c.x) || !std::isfinite(c.y)) c = {f.image.cols / 2.f, f.image.rows / 2.f};
     p_.assign(size_t(n), {});
     for (auto& q : p_) {
       q.x = c.x + float(rng_.gaussian(size)), q.y = c.y + float(rng_.gaussian(size));
@@ -60,6 +65,7 @@ void PfRedetect::process(Context& ctx) {
     acc /= 9.0;
     for (int c = 0; c < 3; ++c) e2 += (acc[c] - m[c]) * (acc[c] - m[c]);
     q.w = float(std::exp(-e2 / (2 * sigma * sigma)));
+    if (!std::isfinite(q.w)) q.w = 0;  // a NaN model colour: no evidence, not NaN evidence
     best = std::max(best, q.w);
   }
   // Keep the likely ones; their spread is the body region.

@@ -5,6 +5,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <fstream>
+#include <limits>
+#include <random>
 
 #include <skygraph/harness.hpp>
 
@@ -202,6 +204,54 @@ TEST(PfRedetect, RefindsTheTargetFromClothesAndHeadAndIsSeeded) {
   ASSERT_GE(a.x, 0) << "not redetected";
   EXPECT_LT(cv::norm(a - cv::Point2f(420, 300)), 25);
   EXPECT_EQ(a, b);  // same seed, same answer
+}
+
+// Property: whatever the model, the last position and the picture (NaN, inf, huge, empty
+// colours), the particles' weights stay finite in [0, 1] and a redetected target is finite.
+TEST(PfRedetect, WeightsNeverNaNWhateverComesIn) {
+  std::mt19937 rng(11);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const std::vector<double> odd = {0, -1, 1e30, -1e30, nan, inf, -inf, 5, 320, 1e-30};
+  auto pick = [&](double lo, double hi) {
+    return rng() % 3 == 0 ? odd[rng() % odd.size()] : std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
+  cv::Mat noise(240, 320, CV_8UC3);
+  cv::randu(noise, 0, 255);
+  const std::vector<cv::Mat> frames = {noise, cv::Mat(240, 320, CV_8UC3, cv::Scalar::all(0)),
+                                       cv::Mat(240, 320, CV_8UC3, cv::Scalar::all(255)), cv::Mat(2, 2, CV_8UC3, cv::Scalar(1, 2, 3))};
+  for (int run = 0; run < 30; ++run) {
+    RunInfo info;
+    info.seed = std::uint64_t(run + 1);
+    Harness<PfRedetect> pf("particles: 200", info);
+    for (int tick = 0; tick < 15; ++tick) {
+      BodyRegion model;
+      model.box = cv::RotatedRect({float(pick(0, 320)), float(pick(0, 240))}, {float(pick(0, 120)), float(pick(0, 120))},
+                                  float(pick(-180, 180)));
+      model.mean_bgr = cv::Scalar(pick(0, 255), pick(0, 255), pick(0, 255));
+      model.sigma_bgr = pick(0, 80);
+      Target lost, last;
+      lost.missing = tick + 1;
+      last.body = cv::RotatedRect({float(pick(0, 320)), float(pick(0, 240))}, {40, 20}, 0);
+      Circles heads;
+      heads.items.push_back(Circle{{float(pick(0, 320)), float(pick(0, 240))}, float(pick(5, 30)), 1});
+      pf.push(PfRedetect::kFrame, Frame{frames[rng() % frames.size()]}).push(PfRedetect::kTarget, lost)
+          .push(PfRedetect::kBody, model).push(PfRedetect::kHeads, heads).push(PfRedetect::kLast, last).tick();
+      for (const auto& p : pf.node().particles())
+        ASSERT_TRUE(std::isfinite(p.w) && p.w >= 0 && p.w <= 1) << "run " << run << " tick " << tick << " w " << p.w;
+      const Target* out = pf.last(PfRedetect::kOut);
+      ASSERT_NE(out, nullptr);
+      if (out->present) {
+        EXPECT_TRUE(std::isfinite(out->body.center.x) && std::isfinite(out->body.center.y));
+        EXPECT_TRUE(std::isfinite(out->head.center.x) && std::isfinite(out->head.center.y));
+      }
+    }
+  }
+  // A frame that is not 8-bit BGR is refused by name, not read past its end.
+  Harness<PfRedetect> pf;
+  Target lost;
+  EXPECT_THROW(pf.push(PfRedetect::kFrame, Frame{cv::Mat(240, 320, CV_8UC1, cv::Scalar(0))}).push(PfRedetect::kTarget, lost)
+                   .push(PfRedetect::kBody, BodyRegion{}).tick(),
+               Error);
 }
 
 TEST(Direction, PerpendicularToTheShouldersTowardsTheHead) {
