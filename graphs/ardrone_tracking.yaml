@@ -10,7 +10,8 @@
 # estimated path), truth.csv + drone_truth.csv (the simulated drone's true path), overlay.avi.
 graph: ardrone_tracking
 executor: realtime
-threads: { sim: {}, image: {}, control: { rate_hz: 30 } }
+# control runs once per new target (its fifo input), sampling the latest drone state.
+threads: { sim: {}, image: {}, control: {} }
 nodes:
   # Already hovering over the walker when the link connects (the link keeps a flying drone flying);
   # start_landed: true makes it take off first, while the walker walks away.
@@ -35,7 +36,7 @@ nodes:
     type: control.follow
     thread: control
     inputs:
-      target: { from: kalman.target, policy: latest, capacity: 1 }
+      target: { from: kalman.target, policy: fifo, capacity: 2 }
       prediction: { from: kalman.prediction, policy: latest, capacity: 1 }
       state: { from: drone.state, policy: latest, capacity: 1 }
   fly:      { type: ardrone.command, inputs: { command: follow.command }, thread: control }

@@ -27,10 +27,12 @@ struct NodeStats {
   std::string name, type, thread;
   std::int64_t calls = 0, skipped = 0;
   std::vector<std::int64_t> durations_ns;
+  std::vector<std::int64_t> latency_ns;  // sinks: source emission -> end of this node's call
   std::int64_t first_ns = -1, last_ns = -1;  // call start times, relative to run start
   double mean_us() const;
   double percentile_us(double q) const;
   double rate_hz() const;
+  double latency_ms(double q) const;  // percentile; -1 when there are none
 };
 
 struct TraceEvent {

@@ -3,9 +3,12 @@
 // between groups are bounded queues:
 //   latest — keep only the newest packet(s): vision never lags the camera;
 //   fifo   — lossless, the producer blocks while the queue is full.
-// A group that has a source node is driven by it; otherwise it runs when a packet
-// arrives, or at its rate_hz. End of stream, Ctrl-C and errors all end every
+// A group that has a source node is driven by it; otherwise it runs at its rate_hz,
+// or when a packet arrives: on a fifo input if it has any (its latest inputs are then
+// sampled, so a controller runs once per new target with the freshest drone state), else
+// on any input. End of stream, Ctrl-C and errors all end every
 // group: queues are closed, consumers drain what is left, every node closes.
+#include <algorithm>
 #include <condition_variable>
 #include <deque>
 #include <map>
@@ -30,7 +33,8 @@ class Channel {
  public:
   Channel(Policy p, std::size_t cap, Doorbell* bell) : policy_(p), cap_(std::max<std::size_t>(cap, 1)), bell_(bell) {}
 
-  void push(Packet p) {
+  // ring = false: the caller rings once it has published every output of the call.
+  void push(Packet p, bool ring = true) {
     {
       std::unique_lock lk(m_);
       if (closed_) return;
@@ -42,8 +46,9 @@ class Channel {
       }
       q_.push_back(std::move(p));
     }
-    bell_->ring();
+    if (ring) bell_->ring();
   }
+  Doorbell* bell() const { return bell_; }
   bool pop(Packet& out) {
     std::lock_guard lk(m_);
     if (q_.empty()) return false;
@@ -61,6 +66,7 @@ class Channel {
     std::lock_guard lk(m_);
     return !q_.empty();
   }
+  bool fifo() const { return policy_ == Policy::fifo; }
   bool finished() {
     std::lock_guard lk(m_);
     return closed_ && q_.empty();
@@ -169,9 +175,12 @@ class Realtime {
     for (auto& c : channels_) c->close();
   }
 
+  // Nothing more will come: every input that can wake the group is closed and drained
+  // (sampled latest inputs may keep a last packet nobody will read).
   bool inbound_finished(Group& grp) {
+    const bool has_fifo = std::any_of(grp.inbound.begin(), grp.inbound.end(), [](auto& q) { return q.ch->fifo(); });
     for (auto& in : grp.inbound)
-      if (!in.ch->finished()) return false;
+      if ((in.ch->fifo() || !has_fifo) && !in.ch->finished()) return false;
     return true;
   }
 
@@ -185,6 +194,7 @@ class Realtime {
     }
     std::vector<Packet> from_queue(grp.inbound.size());
     std::vector<Packet> in;
+    std::vector<Doorbell*> bells;
     auto next = detail::Clock::now();
     const auto period = grp.rate_hz > 0 ? std::chrono::nanoseconds(std::int64_t(1e9 / grp.rate_hz)) : std::chrono::nanoseconds(0);
 
@@ -203,10 +213,11 @@ class Realtime {
       } else {
         std::unique_lock lk(grp.bell.m);
         bool done = false;
+        const bool has_fifo = std::any_of(grp.inbound.begin(), grp.inbound.end(), [](auto& q) { return q.ch->fifo(); });
         grp.bell.cv.wait(lk, [&] {
           if (s_.failed()) return true;
           for (auto& q : grp.inbound)
-            if (q.ch->has_data()) return true;
+            if ((q.ch->fifo() || !has_fifo) && q.ch->has_data()) return true;
           return done = inbound_finished(grp);
         });
         if (done || s_.failed()) break;
@@ -234,9 +245,16 @@ class Realtime {
           break;
         }
         if (r == detail::Outcome::ended) stop = true;
+        // All of a call's outputs land before any consumer wakes: a controller woken by the
+        // target must find the prediction of the same frame, not the previous one.
+        bells.clear();
         for (size_t p = 0; p < out.size(); ++p)
           if (!out[p].empty())
-            for (Channel* ch : subs_[i][p]) ch->push(out[p]);
+            for (Channel* ch : subs_[i][p]) {
+              ch->push(out[p], false);
+              if (std::find(bells.begin(), bells.end(), ch->bell()) == bells.end()) bells.push_back(ch->bell());
+            }
+        for (Doorbell* b : bells) b->ring();
       }
       if (grp.driven_by_source && !aborted) {
         std::lock_guard lk(tick_mu_);

@@ -109,6 +109,21 @@ nodes:
   EXPECT_LT(v.size(), 150u);
 }
 
+TEST_F(Realtime, AFifoInputTriggersLatestInputsAreSampled) {
+  // ctrl runs once per `a` (fifo), reading whatever `b` (latest) holds; `b` keeps coming from
+  // another thread after `a` ended: the group must still end (it once waited forever).
+  auto r = run_yaml(R"(executor: realtime
+threads: { image: {}, other: {}, control: {} }
+nodes:
+  src:  { type: test.counter, params: { count: 20, sleep_us: 500 }, thread: image }
+  side: { type: test.counter, params: { count: 400, sleep_us: 200 }, thread: other }
+  ctrl: { type: test.add, inputs: { a: { from: src.out, policy: fifo }, b: { from: side.out, policy: latest } }, thread: control }
+  sink: { type: test.collect, inputs: { in: ctrl.sum }, thread: control }
+)");
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(Collect::get("sink").size(), 20u);  // one run per fifo packet, none for latest ones
+}
+
 TEST_F(Realtime, BackEdgeAcrossThreadsClosesTheLoop) {
   auto r = run_yaml(R"(executor: realtime
 threads: { image: {}, control: {} }

@@ -17,13 +17,16 @@ double NodeStats::mean_us() const {
   return s / double(durations_ns.size()) / 1e3;
 }
 
-double NodeStats::percentile_us(double q) const {
-  if (durations_ns.empty()) return 0;
-  std::vector<std::int64_t> v = durations_ns;
+namespace {
+double percentile_ns(std::vector<std::int64_t> v, double q) {
   size_t k = std::min(v.size() - 1, size_t(std::floor(q * double(v.size() - 1) + 0.5)));
   std::nth_element(v.begin(), v.begin() + long(k), v.end());
-  return double(v[k]) / 1e3;
+  return double(v[k]);
 }
+}  // namespace
+
+double NodeStats::percentile_us(double q) const { return durations_ns.empty() ? 0 : percentile_ns(durations_ns, q) / 1e3; }
+double NodeStats::latency_ms(double q) const { return latency_ns.empty() ? -1 : percentile_ns(latency_ns, q) / 1e6; }
 
 double NodeStats::rate_hz() const {
   if (calls < 2 || last_ns <= first_ns) return 0;
@@ -41,6 +44,15 @@ std::string format_stats(const RunResult& r) {
     os << std::left << std::setw(18) << s.name << std::setw(27) << s.type << std::setw(10) << s.thread << std::right
        << std::setw(8) << s.calls << std::setw(8) << s.skipped << std::setw(11) << s.mean_us() << std::setw(11)
        << s.percentile_us(0.5) << std::setw(11) << s.percentile_us(0.95) << std::setw(10) << s.rate_hz() << "\n";
+  // End to end: from the source's emission to each sink (for ardrone.command: frame in -> command out).
+  bool header = false;
+  for (const auto& s : r.stats) {
+    if (s.latency_ns.empty()) continue;
+    if (!header) os << "latency, source emission -> sink (ms):  p50      p95      max\n", header = true;
+    os << "  " << std::left << std::setw(18) << s.name << std::setw(20) << s.type << std::right << std::setprecision(2)
+       << std::setw(8) << s.latency_ms(0.5) << " " << std::setw(8) << s.latency_ms(0.95) << " " << std::setw(8)
+       << s.latency_ms(1.0) << "\n";
+  }
   return os.str();
 }
 
@@ -74,7 +86,10 @@ void write_stats_json(const RunResult& r, const std::filesystem::path& file) {
     o << "    {\"name\": " << json_str(s.name) << ", \"type\": " << json_str(s.type) << ", \"thread\": " << json_str(s.thread)
       << ", \"calls\": " << s.calls << ", \"skipped\": " << s.skipped << ", \"mean_us\": " << s.mean_us()
       << ", \"p50_us\": " << s.percentile_us(0.5) << ", \"p95_us\": " << s.percentile_us(0.95)
-      << ", \"rate_hz\": " << s.rate_hz() << "}" << (i + 1 < r.stats.size() ? "," : "") << "\n";
+      << ", \"rate_hz\": " << s.rate_hz();
+    if (!s.latency_ns.empty())
+      o << ", \"latency_p50_ms\": " << s.latency_ms(0.5) << ", \"latency_p95_ms\": " << s.latency_ms(0.95);
+    o << "}" << (i + 1 < r.stats.size() ? "," : "") << "\n";
   }
   o << "  ]\n}\n";
   o.close();
@@ -179,6 +194,16 @@ Outcome Session::call(int i, const Packet* in, Packet* out, std::int64_t tick, i
     return Outcome::failed;
   }
   const auto t1 = Clock::now();
+  // Latency bookkeeping: outputs inherit the oldest input origin; a source's outputs start now.
+  const std::int64_t now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t1.time_since_epoch()).count();
+  std::int64_t origin = 0;
+  for (size_t k = 0; k < ins.size(); ++k)  // not @-1 inputs: they are the previous frame's
+    if (!in[k].empty() && n.inputs[k].delay == 0 && in[k].origin_ns() > 0 && (origin == 0 || in[k].origin_ns() < origin))
+      origin = in[k].origin_ns();
+  if (ins.empty()) origin = now_ns;
+  for (size_t k = 0; k < n.spec.outputs.size(); ++k)
+    if (!out[k].empty() && out[k].origin_ns() == 0) out[k].set_origin_ns(origin);
+  if (n.spec.outputs.empty() && origin > 0) st.latency_ns.push_back(now_ns - origin);
   const std::int64_t start = std::chrono::duration_cast<std::chrono::nanoseconds>(t - t0_).count();
   const std::int64_t dur = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t).count();
   ++st.calls;

@@ -147,6 +147,30 @@ TEST_F(Sync, StatsAndTraceAreRecorded) {
   EXPECT_EQ(r.stats[1].calls, 20);
   EXPECT_EQ(r.trace.size(), 41u);
   EXPECT_GE(r.stats[1].percentile_us(0.95), r.stats[1].percentile_us(0.5));
+}
+
+TEST_F(Sync, SinkLatencyRunsFromTheSourcesEmission) {
+  // src -> mid (sleeps 2 ms) -> c: c's latency covers mid's work; a back edge's older packet
+  // does not count (it is the previous frame's).
+  auto r = run_yaml("nodes:\n  src: { type: test.counter, params: { count: 10 } }\n"
+                    "  mid: { type: test.collect, inputs: { in: src.out }, params: { sleep_us: 2000 } }\n"
+                    "  add: { type: test.add, inputs: { a: src.out, b: add.sum@-1 } }\n"
+                    "  c: { type: test.collect, inputs: { in: add.sum } }\n");
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_TRUE(r.stats[0].latency_ns.empty()) << "a source has no latency of its own";
+  ASSERT_EQ(r.stats[1].latency_ns.size(), 10u);
+  EXPECT_GE(r.stats[1].latency_ms(0.5), 2.0);
+  ASSERT_EQ(r.stats[3].latency_ns.size(), 10u);
+  EXPECT_GE(r.stats[3].latency_ms(0.5), 2.0) << "mid ran between src and c";
+  // With the previous tick's origin it would be a whole tick more (>= 4 ms).
+  EXPECT_LT(r.stats[3].latency_ms(0.5), 3.9) << "the @-1 input's older origin was not taken";
+  const std::string text = format_stats(r);
+  EXPECT_NE(text.find("latency, source emission -> sink (ms)"), std::string::npos) << text;
+}
+
+TEST_F(Sync, TraceIsChromeJson) {
+  auto r = run_yaml("nodes:\n  src: { type: test.counter, params: { count: 20 } }\n  c: { type: test.collect, inputs: { in: src.out } }\n",
+                    RunOptions{-1, nullptr, true});
   auto file = fs::temp_directory_path() / "skygraph_trace_test.json";
   write_trace(r, file);
   std::ifstream in(file);

@@ -74,6 +74,8 @@ class LinkCore {
     if (c.action == Command::Action::land) want_fly_ = false, commanded_ = true;
     if (c.action == Command::Action::emergency) emergency_ticks_ = 5;  // bit 8 for a few cycles, then released: an edge
     sticks_ = c.action == Command::Action::none ? c : Command{};
+    fresh_ = true;
+    cmd_cv_.notify_one();  // out now, not at the next 30 ms slot
   }
   // The next decoded picture, waiting up to `timeout` s; empty on timeout or shutdown.
   cv::Mat next_frame(double timeout) {
@@ -122,6 +124,10 @@ class LinkCore {
     }
     stop_ = true;
     frame_cv_.notify_all();
+    {
+      std::lock_guard lk(mu_);
+      cmd_cv_.notify_all();
+    }
     for (auto& t : threads_) t.join();
     for (int fd : {at_fd_, nav_fd_, video_fd_})
       if (fd >= 0) ::close(fd);
@@ -178,10 +184,14 @@ class LinkCore {
     enum { kIdle, kWaitAck, kWaitReset } cfg = kIdle;
     Clock::time_point cfg_sent;
     while (!stop_) {
-      next += std::chrono::milliseconds(30);
-      std::this_thread::sleep_until(next);
+      // Every 30 ms (the drone's watchdog wants a command well within 50 ms), and at once
+      // when the controller hands over a new command.
+      std::unique_lock lk(mu_);
+      cmd_cv_.wait_until(lk, next, [&] { return fresh_ || stop_.load(); });
+      fresh_ = false;
+      next = Clock::now() + std::chrono::milliseconds(30);
+      if (stop_) break;
       std::string d;
-      std::lock_guard lk(mu_);
       if (!have_nav_) continue;  // never send REF before knowing whether it flies
       if (!ctrl_sent) d += at.ctrl(5), ctrl_sent = true;
       // Configuration, one key at a time with the ACK handshake; retried after 0.5 s.
@@ -285,7 +295,9 @@ class LinkCore {
   std::mutex mu_;
   bool have_nav_ = false, want_fly_ = false, commanded_ = false;
   bool video_up_ = false, had_video_ = false;  // connected now / ever
-  bool deaf_ = false, blind_ = false, had_frame_ = false;           // hovering for want of navdata / pictures
+  bool deaf_ = false, blind_ = false, had_frame_ = false;
+  bool fresh_ = false;  // a command arrived since the last datagram
+  std::condition_variable cmd_cv_;           // hovering for want of navdata / pictures
   int emergency_ticks_ = 0;
   std::uint32_t nav_state_ = 0, nav_seq_ = 0;
   Clock::time_point last_nav_ = Clock::now(), last_video_ = Clock::now(), last_frame_ = Clock::now();

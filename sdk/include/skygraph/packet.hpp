@@ -62,10 +62,17 @@ class Packet {
 
   void reset() noexcept { data_.reset(); }
 
+  // When the source emitted the data this packet derives from (steady clock, ns; 0: unknown).
+  // Stamped by the executor: a node's outputs carry the oldest origin among its inputs, so a
+  // sink's "now - origin" is its end-to-end latency (frame in -> command out).
+  std::int64_t origin_ns() const noexcept { return origin_ns_; }
+  void set_origin_ns(std::int64_t t) noexcept { origin_ns_ = t; }
+
  private:
   Packet(std::shared_ptr<const void> d, TypeId t) : data_(std::move(d)), type_(t) {}
   std::shared_ptr<const void> data_;
   TypeId type_{};
+  std::int64_t origin_ns_ = 0;
 };
 
 }  // namespace skygraph

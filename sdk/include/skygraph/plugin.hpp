@@ -16,7 +16,7 @@
 #include "skygraph/node.hpp"
 
 #ifndef SKYGRAPH_ABI_VERSION
-#define SKYGRAPH_ABI_VERSION 1
+#define SKYGRAPH_ABI_VERSION 2  // 2: Packet carries its origin time
 #endif
 
 #define SKYGRAPH_STR2_(x) #x
