@@ -268,6 +268,33 @@ TEST(Direction, PerpendicularToTheShouldersTowardsTheHead) {
   EXPECT_LT(walking_direction(cv::RotatedRect({0, 0}, {50, 50}, 0), {10, 0}, 1.5, 1.15, -1), 0);
 }
 
+// Property: whatever the boxes, heads and drone motion (NaN, inf, huge), a reported
+// direction is in [0, 360).
+TEST(Direction, AlwaysInZeroTo360WhateverComesIn) {
+  std::mt19937 rng(5);
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const std::vector<float> odd = {0, -1, 1e30f, -1e30f, nan, inf, -inf, 1e-30f, 720, -720};
+  auto pick = [&](float lo, float hi) {
+    return rng() % 3 == 0 ? odd[rng() % odd.size()] : std::uniform_real_distribution<float>(lo, hi)(rng);
+  };
+  Harness<Direction> dir("motion_weight: 0.5");
+  cv::Mat img(240, 320, CV_8UC3, cv::Scalar(90, 90, 90));
+  for (int i = 0; i < 3000; ++i) {
+    Target t;
+    t.present = rng() % 5 != 0;
+    t.body = cv::RotatedRect({pick(0, 320), pick(0, 240)}, {pick(0, 150), pick(0, 150)}, pick(-360, 360));
+    t.head = Circle{{pick(0, 320), pick(0, 240)}, pick(0, 40), 1};
+    t.direction_deg = pick(-1000, 1000);
+    DroneState s;
+    s.flying = true;
+    s.altitude_m = pick(0, 5), s.vx_mps = pick(-3, 3), s.vy_mps = pick(-3, 3), s.yaw_deg = pick(-400, 400);
+    dir.push(Direction::kTarget, t).push(Direction::kFrame, Frame{img, i, i / 30.0}).push(Direction::kState, s).tick();
+    const Target* out = dir.last(Direction::kOut);
+    ASSERT_NE(out, nullptr);
+    if (out->present) ASSERT_TRUE(out->direction_deg >= 0 && out->direction_deg < 360) << i << ": " << out->direction_deg;
+  }
+}
+
 TEST(Direction, MotionPicksTheSideAndUndoesTheDronesOwnMotion) {
   // The head test says 270 (wrong side); the motion says 90.
   EXPECT_NEAR(fuse_directions(270, 90, 0.3), 90, 1e-9);
