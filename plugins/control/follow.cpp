@@ -48,7 +48,12 @@ Command FollowController::decide(const Target* tp, const Prediction* p, const Dr
   auto translate = [&](cv::Point2f at, cv::Point2f vel_px) {
     // Image right = drone right (roll +); image down = behind the drone (pitch + = back).
     const cv::Point2d e = cv::Point2d(at - centre) * m_per_px;
-    const cv::Point2d ff = cv::Point2d(vel_px) * m_per_px * fps * param(kFeedForward);
+    // The target's image velocity is relative to the moving drone: its ground velocity adds the
+    // drone's own (navdata vy = image right, vx = image up). Without it a follower that keeps
+    // pace sees no motion and slows down, lagging a fast walker out of view.
+    cv::Point2d own(0, 0);
+    if (param(kAddOwnVelocity) && s && std::isfinite(s->vx_mps) && std::isfinite(s->vy_mps)) own = {s->vy_mps, -s->vx_mps};
+    const cv::Point2d ff = (cv::Point2d(vel_px) * m_per_px * fps + own) * param(kFeedForward);
     const cv::Point2d v = e / param(kResponse) + ff;
     c.roll = float(stick(v.x, param(kLateral) / 100, vmax, dz));
     c.pitch = float(stick(v.y, param(kForward) / 100, vmax, dz));

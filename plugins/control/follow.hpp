@@ -44,7 +44,8 @@ class FollowController : public Node {
   static constexpr Param<double> kDeadZone{"dead_zone", 0.02, "sticks below this do nothing", range(0, 0.5)};
   static constexpr Param<double> kResponse{"response", 0.5, "close a position error in about this long (s)", range(0.05, 20)};
   static constexpr Param<double> kYawResponse{"yaw_response", 1.5, "close a direction error in about this long (s)", range(0.05, 20)};
-  static constexpr Param<double> kFeedForward{"feed_forward", 1.0, "fraction of the target's own velocity added", range(0, 2)};
+  static constexpr Param<double> kFeedForward{"feed_forward", 0.5, "fraction of the target's velocity fed forward (1 overshoots with add_own_velocity)", range(0, 2)};
+  static constexpr Param<bool> kAddOwnVelocity{"add_own_velocity", true, "feed-forward the target's ground velocity (image velocity + the drone's own)"};
   static constexpr Param<double> kAltitude{"altitude", 3.0, "working altitude (m), held while following", range(0.3, 20)};
   static constexpr Param<double> kRiseStep{"rise_step", 0.5, "each search rise (m)", range(0.05, 10)};
   static constexpr Param<int> kMaxRises{"max_rises", 10, "the study allowed 10", range(0, 100)};
@@ -60,7 +61,7 @@ class FollowController : public Node {
   static NodeSpec spec() {
     return skygraph::spec("control.follow", Kind::controller, "The study's follow controller: centre, rotate, chase, rise, land",
                           kTarget, kPrediction, kState, kFrame, kCommand, kThPos, kThAngle, kThN, kLateral, kForward,
-                          kVertical, kYaw, kTopSpeed, kTopVz, kTopYaw, kDeadZone, kResponse, kYawResponse, kFeedForward,
+                          kVertical, kYaw, kTopSpeed, kTopVz, kTopYaw, kDeadZone, kResponse, kYawResponse, kFeedForward, kAddOwnVelocity,
                           kAltitude, kRiseStep, kMaxRises, kMaxAltitude, kSearchFrames, kMaxStep, kMinBattery, kFps,
                           kViewWidth, kWidth, kHeight, kTakeoff);
   }

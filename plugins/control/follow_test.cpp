@@ -56,6 +56,22 @@ TEST(Follow, TakesOffThenHoldsCentresAndRotates) {
   EXPECT_EQ(c.action, Command::Action::hover);
 }
 
+TEST(Follow, KeepsPaceWithAWalkerItIsAlreadyMatching) {
+  // Flying forward at 2 m/s with the walker centred and still in the image: the walker walks
+  // at 2 m/s too. Feeding the drone's own velocity forward keeps the pace; without it the
+  // controller sees no error and no motion and lets the drone slow down (and lag behind).
+  DroneState s = flying();
+  s.vx_mps = 2.0;
+  Prediction still;
+  still.position = {320, 240};
+  Harness<F> with, without("add_own_velocity: false");
+  Command a, b;
+  for (int i = 0; i < 10; ++i) a = step(with, at(320, 240, 90), s, &still), b = step(without, at(320, 240, 90), s, &still);
+  EXPECT_LT(a.pitch, -0.05) << "forward (pitch negative): 1 m/s = half the walker's speed (feed_forward 0.5) is stick 0.062";
+  EXPECT_EQ(a.roll, 0);
+  EXPECT_EQ(b.pitch, 0);
+}
+
 TEST(Follow, ChasesThePredictionThenRisesSearchesAndLands) {
   Harness<F> h("{ th_n: 5, search_frames: 3, max_rises: 2, rise_step: 0.5 }");
   step(h, at(320, 240, 90), flying());
