@@ -401,8 +401,24 @@ TEST(Chain, ArdroneGraphFliesTheSimulatedDroneOverTheProtocol) {
     ports += " --set " + std::string(n) + ".at_port=" + std::to_string(base) + " --set " + n + ".navdata_port=" +
              std::to_string(base + 1) + " --set " + n + ".video_port=" + std::to_string(base + 2);
   auto r = skygraph("run " + (kSource / "graphs" / "ardrone_tracking.yaml").string() + ports +
-                    " --set simdrone.frames=120 --stats --out " + d.string());
+                    " --set simdrone.frames=300 --stats --out " + d.string());
   ASSERT_EQ(r.code, 0) << r.out;
+  // It follows: the walker stays in the simulated camera's view (he walks out of it within
+  // 7 s when the drone does not keep up), and --stats reports frame-in -> command-out latency.
+  std::istringstream truth(read(d / "truth.csv"));
+  std::string row;
+  int rows = 0, visible = 0;
+  std::getline(truth, row);
+  while (std::getline(truth, row)) {  // frame,person_id,is_target,visible,...
+    std::vector<std::string> v;
+    std::stringstream ss(row);
+    for (std::string c; std::getline(ss, c, ',');) v.push_back(c);
+    if (v.size() > 3 && v[2] == "1") ++rows, visible += v[3] == "1";
+  }
+  EXPECT_GT(rows, 250);
+  EXPECT_GE(visible, rows * 9 / 10) << visible << " of " << rows << " frames";
+  EXPECT_NE(r.out.find("latency, source emission -> sink (ms)"), std::string::npos) << r.out;
+  EXPECT_NE(read(d / "stats.json").find("\"latency_p95_ms\""), std::string::npos);
   EXPECT_NE(r.out.find("closed the video stream and stopped sending navdata: ending"), std::string::npos) << r.out;
   // Pictures came through the link (decoded H.264), the controller ran on its own thread.
   EXPECT_GT(lines(read(d / "targets.csv")), 30);
