@@ -1,6 +1,6 @@
 # The standard graph: the AR.Drone 2.0 link -> the study's vision chain -> Kalman ->
 # the follow controller -> the link, in the realtime executor with an image thread and a
-# control thread as in the study. With no drone attached it flies the simulated AR.Drone,
+# control thread as in the study (the control thread sends and logs the commands). With no drone attached it flies the simulated AR.Drone,
 # which this graph starts on loopback (thread `sim`):
 #   skygraph run graphs/ardrone_tracking.yaml --stats
 # A real drone (join its Wi-Fi first):
@@ -10,7 +10,9 @@
 # estimated path), truth.csv + drone_truth.csv (the simulated drone's true path), overlay.avi.
 graph: ardrone_tracking
 executor: realtime
-# control runs once per new target (its fifo input), sampling the latest drone state.
+# The controller decides once per frame, right after Kalman, in the image thread (so it also runs
+# before anyone is found: takeoff, and while the trackers have nothing); the control thread sends
+# each command the moment it is decided (fifo) and logs it.
 threads: { sim: {}, image: {}, control: {} }
 nodes:
   # Already hovering over the walker when the link connects (the link keeps a flying drone flying);
@@ -28,16 +30,10 @@ nodes:
   redetect: { type: vision.pf_redetect, inputs: { frame: drone.frame, target: person.target, body: body.region, heads: heads.heads, last: kalman.target@-1 }, thread: image }
   direction: { type: vision.direction, inputs: { target: redetect.target, frame: drone.frame, state: drone.state }, thread: image }
   kalman:   { type: predict.kalman, inputs: { target: direction.target }, thread: image }
+  follow:   { type: control.follow, inputs: { target: kalman.target, prediction: kalman.prediction, state: drone.state, frame: drone.frame }, thread: image }
   targets:  { type: io.targets_csv, inputs: { frame: drone.frame, target: kalman.target }, thread: image }
   tracks:   { type: io.mot_csv, inputs: { frame: drone.frame, target: kalman.target }, thread: image }
   overlay:  { type: io.overlay_video, inputs: { frame: drone.frame, target: kalman.target, prediction: kalman.prediction }, thread: image }
 
-  follow:
-    type: control.follow
-    thread: control
-    inputs:
-      target: { from: kalman.target, policy: fifo, capacity: 2 }
-      prediction: { from: kalman.prediction, policy: latest, capacity: 1 }
-      state: { from: drone.state, policy: latest, capacity: 1 }
-  fly:      { type: ardrone.command, inputs: { command: follow.command }, thread: control }
-  flight:   { type: io.flight_csv, inputs: { command: follow.command, state: { from: drone.state, policy: latest, capacity: 1 } }, thread: control }
+  fly:      { type: ardrone.command, inputs: { command: { from: follow.command, policy: fifo, capacity: 4 } }, thread: control }
+  flight:   { type: io.flight_csv, inputs: { command: { from: follow.command, policy: fifo, capacity: 4 }, state: { from: drone.state, policy: latest, capacity: 1 } }, thread: control }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <deque>
+#include <set>
 #include <functional>
 #include <map>
 
@@ -34,15 +35,17 @@ bool topo_order(const std::vector<std::vector<int>>& deps, std::vector<int>& ord
       ++indeg[i];
       users[d].push_back(i);
     }
-  std::deque<int> ready;
+  // Of the nodes whose inputs are ready, the one declared first runs first: the graph's author
+  // decides, e.g. the controller right after Kalman, before the overlay is drawn.
+  std::set<int> ready;
   for (int i = 0; i < n; ++i)
-    if (indeg[i] == 0) ready.push_back(i);
+    if (indeg[i] == 0) ready.insert(i);
   while (!ready.empty()) {
-    int i = ready.front();
-    ready.pop_front();
+    const int i = *ready.begin();
+    ready.erase(ready.begin());
     order.push_back(i);
     for (int u : users[i])
-      if (--indeg[u] == 0) ready.push_back(u);
+      if (--indeg[u] == 0) ready.insert(u);
   }
   if (int(order.size()) == n) return true;
   // Walk dependencies among the leftovers until a node repeats.

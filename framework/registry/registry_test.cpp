@@ -34,7 +34,8 @@ TEST(Registry, RefusesWrongAbiMissingEntryAndDuplicates) {
   r.scan_dir(kTestPlugins);
   const auto* abi = skipped(r, "libtest_wrong_abi.so");
   ASSERT_NE(abi, nullptr);
-  EXPECT_NE(abi->reason.find("built for SDK ABI 999, this skygraph has ABI 1"), std::string::npos);
+  EXPECT_NE(abi->reason.find("built for SDK ABI 999, this skygraph has ABI " + std::to_string(SKYGRAPH_ABI_VERSION)), std::string::npos)
+      << abi->reason;
   EXPECT_EQ(r.find("test.stale"), nullptr);
 
   const auto* none = skipped(r, "libtest_no_entry.so");
