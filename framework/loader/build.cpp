@@ -1,7 +1,6 @@
 #include "loader/build.hpp"
 
 #include <algorithm>
-#include <deque>
 #include <set>
 #include <functional>
 #include <map>

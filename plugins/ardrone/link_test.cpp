@@ -187,36 +187,33 @@ struct Flying {
   }
 };
 
-TEST(LinkFailsafe, NavdataSilentHoversThenLandsOnTime) {
-  Flying f;
-  ASSERT_GT(f.drone.first("PCMD", 0, moving), 0) << "steering reached the drone before the cut";
+// Cuts navdata the given way 2.6 s long and checks the two failsafes came on time; the cut's time.
+double cut_navdata(Flying& f, FakeDrone::Nav how, const char* what) {
   const double cut = f.drone.now();
-  f.drone.nav(FakeDrone::Nav::silent);
+  f.drone.nav(how);
   sleep_s(2.6);
   const double hover = f.drone.first("PCMD", cut, hovering) - cut, land = f.drone.first("REF", cut, landing) - cut;
-  std::printf("navdata silent: hover after %.3f s, land after %.3f s\n", hover, land);
+  std::printf("navdata %s: hover after %.3f s, land after %.3f s\n", what, hover, land);
   // The last packet left up to 1/15 s before the cut; the command loop runs every 30 ms.
   EXPECT_GE(hover, 0.40);
   EXPECT_LE(hover, 0.80);
   EXPECT_GE(land, 1.90);
   EXPECT_LE(land, 2.40);
+  EXPECT_FALSE(f.drone.flying());
+  return cut;
+}
+
+TEST(LinkFailsafe, NavdataSilentHoversThenLandsOnTime) {
+  Flying f;
+  ASSERT_GT(f.drone.first("PCMD", 0, moving), 0) << "steering reached the drone before the cut";
+  const double cut = cut_navdata(f, FakeDrone::Nav::silent, "silent");
   EXPECT_LT(f.drone.first("PCMD", cut + 0.9, moving), 0) << "no steering while deaf";
   EXPECT_GE(f.drone.first("REF", 0, landing), cut + 1.9) << "no landing before the 2 s failsafe";
-  EXPECT_FALSE(f.drone.flying());
 }
 
 TEST(LinkFailsafe, GarbageIsSilenceNotLife) {
   Flying f;
-  const double cut = f.drone.now();
-  f.drone.nav(FakeDrone::Nav::garbage);
-  sleep_s(2.6);
-  const double hover = f.drone.first("PCMD", cut, hovering) - cut, land = f.drone.first("REF", cut, landing) - cut;
-  std::printf("navdata garbage: hover after %.3f s, land after %.3f s\n", hover, land);
-  EXPECT_GE(hover, 0.40);
-  EXPECT_LE(hover, 0.80);
-  EXPECT_GE(land, 1.90);
-  EXPECT_LE(land, 2.40);
-  EXPECT_FALSE(f.drone.flying());
+  cut_navdata(f, FakeDrone::Nav::garbage, "garbage");
 }
 
 TEST(LinkFailsafe, StalledVideoHoversAndEndsTheRunWithAnError) {
