@@ -14,8 +14,14 @@ void ParticularPerson::process(Context& ctx) {
   Target t = ctx.get(kTarget);
   const BodyRegion& model = ctx.get(kBody);
   const Target* last = ctx.try_get(kLast);
-  if (!t.present) return ctx.emit(kOut, t);
-  const cv::Point2f ref = (last && last->present) ? last->body.center : t.body.center;
+  const Prediction* pred = ctx.try_get(kPrediction);
+  const bool tracked = last && last->present;
+  // A target the trackers lost right after it was seen may be merged with someone
+  // in the same clothes: look, so the crossing is coasted rather than redetected.
+  if (!t.present && !(tracked && pred && last->missing == 0)) return ctx.emit(kOut, t);
+  // The prediction carries the target's motion: during a crossing the last position
+  // alone lets a faster walker drag the reference with it.
+  const cv::Point2f ref = tracked ? (pred ? pred->position : last->body.center) : t.body.center;
   const float size = std::max(model.box.size.width, model.box.size.height);
   const cv::Rect win = around(ref, size * float(param(kWindow)) / 2, size * float(param(kWindow)) / 2, f.image.size());
   if (win.area() == 0) return ctx.emit(kOut, t);
@@ -29,7 +35,8 @@ void ParticularPerson::process(Context& ctx) {
   // the shirt and would split it into two shoulder lobes.
   cv::Mat dark;
   cv::inRange(hsv, cv::Scalar(0, 0, 0), cv::Scalar(180, 255, 70), dark);
-  mask = open_disc(hue_band(hsv, model.model_value, param(kThClothes)) | dark, torso * 0.25);
+  const cv::Mat clothes = hue_band(hsv, model.model_value, param(kThClothes));
+  mask = open_disc(clothes | dark, torso * 0.25);
   cv::Mat labels, stats, cents;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
   struct Cand { int label; cv::Point2f c; double d; };
@@ -47,6 +54,7 @@ void ParticularPerson::process(Context& ctx) {
     if (cv::norm(x.head.center - x.body.center) > 0.5 * size) x.body.center = x.head.center;
   };
   if (cands.empty()) {
+    if (!t.present) return ctx.emit(kOut, t);
     under_head(t);
     return ctx.emit(kOut, t);
   }
@@ -63,21 +71,59 @@ void ParticularPerson::process(Context& ctx) {
     };
     if (agree(cands[1]) > agree(cands[0])) pick = cands[1];
   }
+  // Two people in the same clothes touching make one component about twice the target's
+  // usual size, whose centre is between them: until they part, the target is where it was
+  // heading.
+  // Clothes pixels only: the dark part of the mask also takes in shadows.
+  const cv::Mat comp = (labels == pick.label);
+  const double area = cv::countNonZero(clothes & comp);
+  if (tracked && pred && area_ > 0 && area > param(kMerge) * area_ && coasting_ < param(kCoastMax)) {
+    ++coasting_;
+    t.missing = 0;
+    // The heads stay apart longer than the shirts: a head tracker still where the
+    // target's head should be places it better than the prediction alone.
+    const cv::Point2f offset = offset_;
+    const bool head_ok = t.present && cv::norm(t.head.center - (ref + offset)) < param(kHeadGate) * size;
+    const cv::Point2f c = head_ok ? t.head.center - offset : ref;
+    t.body = cv::RotatedRect(c, last->body.size, last->body.angle);
+    t.head.center = c + offset;
+    t.present = true;
+    return ctx.emit(kOut, t);
+  }
   // The jump rule holds between consecutive frames with the target; after a loss
   // the reference is only a prediction.
   if (last && last->present && last->missing == 0 && pick.d > param(kMaxJump)) {  // that far in one frame: someone else
     t.present = false;
     return ctx.emit(kOut, t);
   }
-  const cv::Mat comp = (labels == pick.label);
+  coasting_ = 0;
+  if (!t.present) return ctx.emit(kOut, t);
+  // Learn the usual size only from a whole person: one cut by the image border is smaller.
+  const cv::Rect bb(stats.at<int>(pick.label, cv::CC_STAT_LEFT) * sc + win.x, stats.at<int>(pick.label, cv::CC_STAT_TOP) * sc + win.y,
+                    stats.at<int>(pick.label, cv::CC_STAT_WIDTH) * sc, stats.at<int>(pick.label, cv::CC_STAT_HEIGHT) * sc);
+  if (bb.x > 1 && bb.y > 1 && bb.br().x < f.image.cols - 1 && bb.br().y < f.image.rows - 1)
+    area_ = area_ == 0 ? area : 0.9 * area_ + 0.1 * area;
   cv::RotatedRect box = shoulder_box(open_disc(comp, torso * param(kAxisOpen)), torso);
   if (box.size.area() > 0) {
     box.center = box.center * fs + cv::Point2f(float(win.x), float(win.y));
-    // The head tracker is usually right when the body tracker lags; move the head with
-    // the correction only if it would not sit on the corrected body.
-    if (cv::norm(t.head.center - box.center) > 0.5 * std::max(model.box.size.width, model.box.size.height))
-      t.head.center += box.center - t.body.center;
+    const cv::Point2f body_before = t.body.center;
     t.body = with_model_size(box, model.box);
+    // Seen from above the head sits on the shoulders. When head and body part, one of them
+    // was pulled onto someone else (a same-clothes walker crossing merges the two shirts
+    // into one component; heads stay apart): keep the one that moved least since the last
+    // frame and put the other back on it.
+    if (!has_offset_) offset_ = t.head.center - t.body.center, has_offset_ = true;
+    const double gap = cv::norm(t.head.center - t.body.center - offset_);
+    if (gap > param(kHeadBody) * size) {
+      const bool trust_head = last && last->present &&
+                              cv::norm(t.head.center - last->head.center) < cv::norm(t.body.center - last->body.center);
+      if (trust_head)
+        t.body.center = t.head.center - offset_;
+      else
+        t.head.center += t.body.center - body_before;
+    } else {
+      offset_ = 0.9f * offset_ + 0.1f * (t.head.center - t.body.center);
+    }
   }
   ctx.emit(kOut, t);
 }

@@ -14,6 +14,7 @@ class ParticularPerson : public Node {
   static constexpr Input<Target> kTarget{"target", "the tracker's judgement this tick"};
   static constexpr Input<BodyRegion> kBody{"body", "the clothes model"};
   static constexpr OptionalInput<Target> kLast{"last", "the final target of the previous tick (@-1)"};
+  static constexpr OptionalInput<Prediction> kPrediction{"prediction", "where the target should be this tick (Kalman, @-1)"};
   static constexpr Output<Target> kOut{"target", "the particular person's position"};
   static constexpr Param<double> kThClothes{"th_clothes", 7.0, "hue band for clothes pixels", range(1, 90)};
   static constexpr Param<double> kWindow{"window", 2.5, "search window, in body sizes", range(1, 10)};
@@ -25,12 +26,28 @@ class ParticularPerson : public Node {
                                            "shoulder axis from the component opened by this x chest depth (0: as labelled)",
                                            range(0, 0.5)};
   static constexpr Param<double> kTie{"tie", 0.3, "components within this relative distance count as near ties", range(0, 2)};
+  static constexpr Param<double> kHeadBody{"head_body", 0.25,
+                                           "head and body further apart than this x body length: one was pulled off",
+                                           range(0.05, 2)};
+  static constexpr Param<double> kMerge{"merge", 1.3,
+                                        "a component this x the target's usual area is two people touching: coast on the prediction",
+                                        range(1.1, 10)};
+  static constexpr Param<int> kCoastMax{"coast_max", 30, "longest coast through a merge (frames)", range(0, 1000)};
+  static constexpr Param<double> kHeadGate{"head_gate", 0.08,
+                                           "while coasting, a head this near (x body length) its predicted place is the target's",
+                                           range(0, 2)};
   static NodeSpec spec() {
     return skygraph::spec("vision.particular_person", Kind::utility,
                           "Nearest same-clothes component, direction breaks ties, no jumps", kFrame, kTarget, kBody, kLast,
-                          kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTie);
+                          kPrediction, kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTie, kHeadBody, kMerge, kCoastMax, kHeadGate);
   }
   void process(Context& ctx) override;
+
+ private:
+  double area_ = 0;  // the target's component area while alone (running mean), px at 1/scale
+  int coasting_ = 0;
+  cv::Point2f offset_;  // where the head usually sits from the body centre (running mean)
+  bool has_offset_ = false;
 };
 
 }  // namespace skygraph::vision

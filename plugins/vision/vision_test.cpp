@@ -29,13 +29,18 @@ namespace {
 const cv::Scalar kFloor(178, 118, 52), kShirt(50, 60, 200), kHair(24, 22, 26);
 
 // A person from above on a plain floor: shirt ellipse, dark head slightly ahead.
-cv::Mat person(cv::Point2f body, double heading_deg, cv::Size size = {640, 480}) {
-  cv::Mat img(size, CV_8UC3, kFloor);
+cv::Point2f ahead(double heading_deg, float px) {
   const double a = heading_deg * CV_PI / 180;
-  const cv::Point2f fwd(float(std::cos(a)), float(-std::sin(a)));
+  return {float(std::cos(a)) * px, -float(std::sin(a)) * px};
+}
+void draw_person(cv::Mat& img, cv::Point2f body, double heading_deg) {
   // Shoulder line perpendicular to the heading: ellipse long axis across it.
   cv::ellipse(img, body, cv::Size(55, 26), -heading_deg + 90, 0, 360, kShirt, cv::FILLED, cv::LINE_AA);
-  cv::circle(img, body + fwd * 11, 22, kHair, cv::FILLED, cv::LINE_AA);
+  cv::circle(img, body + ahead(heading_deg, 11), 22, kHair, cv::FILLED, cv::LINE_AA);
+}
+cv::Mat person(cv::Point2f body, double heading_deg, cv::Size size = {640, 480}) {
+  cv::Mat img(size, CV_8UC3, kFloor);
+  draw_person(img, body, heading_deg);
   return img;
 }
 
@@ -161,8 +166,10 @@ TEST(ParticularPerson, NearestSameClothesPersonAndNoJumps) {
   Target last;
   last.present = true;
   last.body = cv::RotatedRect({255, 240}, {110, 53}, 90);
-  Target drifted = last;  // the tracker slid towards the other person
+  last.head.center = {266, 240};
+  Target drifted = last;  // the trackers slid towards the other person
   drifted.body.center = {330, 240};
+  drifted.head.center = {341, 240};
   Harness<ParticularPerson> pp("{ max_jump: 30, window: 4 }");
   pp.push(ParticularPerson::kFrame, Frame{img}).push(ParticularPerson::kTarget, drifted)
       .push(ParticularPerson::kBody, model).push(ParticularPerson::kLast, last).tick();
@@ -176,6 +183,49 @@ TEST(ParticularPerson, NearestSameClothesPersonAndNoJumps) {
   pp.push(ParticularPerson::kFrame, Frame{img}).push(ParticularPerson::kTarget, drifted)
       .push(ParticularPerson::kBody, model).push(ParticularPerson::kLast, far).tick();
   EXPECT_FALSE(pp.last(ParticularPerson::kOut)->present);
+}
+
+// A walker in the same shirt crosses over the target, much faster than it: the two shirts
+// merge into one blob and the trackers are dragged to the blob's middle. With the
+// prediction the target is held through the crossing and is still the target after it.
+double crossing_worst_error(const std::string& params) {
+  const cv::Point2f target0(400, 240), target_v(-2, 0), other0(520, 360), other_v(-10, -10);
+  const BodyRegion model = clothes_model(person(target0, 180), target0);
+  Harness<ParticularPerson> pp(params);
+  Target last;
+  last.present = true;
+  last.body = cv::RotatedRect(target0, {110, 53}, 0);
+  last.head.center = target0 + ahead(180, 11);
+  double worst = 0;
+  for (int i = 1; i <= 24; ++i) {
+    const cv::Point2f target = target0 + target_v * float(i), other = other0 + other_v * float(i);
+    cv::Mat img(480, 640, CV_8UC3, kFloor);
+    draw_person(img, target, 180);
+    draw_person(img, other, 135);
+    // What the trackers report: the body window pulled halfway when the two shirts
+    // touch, the head window only once the heads are nearly on each other.
+    Target seen = last;
+    seen.missing = 0;
+    const double apart = cv::norm(target - other);
+    seen.body.center = apart < 110 ? (target + other) / 2 : target;
+    seen.head.center = (apart < 45 ? (target + other) / 2 : target) + ahead(180, 11);
+    Prediction pred;  // constant velocity from the last output, as the Kalman gives it
+    pred.position = last.body.center + target_v;
+    pred.velocity = target_v;
+    pp.push(ParticularPerson::kFrame, Frame{img, i}).push(ParticularPerson::kTarget, seen)
+        .push(ParticularPerson::kBody, model).push(ParticularPerson::kLast, last).push(ParticularPerson::kPrediction, pred).tick();
+    const Target* out = pp.last(ParticularPerson::kOut);
+    if (!out || !out->present) return 1e9;  // lost it: as bad as any error
+    worst = std::max(worst, double(cv::norm(out->body.center - target)));
+    last = *out;
+  }
+  return worst;
+}
+
+TEST(ParticularPerson, HoldsTheTargetThroughASameClothesCrossing) {
+  EXPECT_LT(crossing_worst_error("{ window: 4 }"), 12);
+  // Negative control: without the merge rule the same crossing takes the target away.
+  EXPECT_GT(crossing_worst_error("{ window: 4, merge: 10, head_body: 2 }"), 30);
 }
 
 TEST(PfRedetect, RefindsTheTargetFromClothesAndHeadAndIsSeeded) {
