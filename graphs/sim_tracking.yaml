@@ -10,7 +10,7 @@ nodes:
   body:     { type: vision.meanshift, params: { part: body },
               inputs: { frame: camera.frame, init: clothes.body, recenter: kalman.target@-1 } }
   exist:    { type: vision.existence, inputs: { frame: camera.frame, head: head.region, body: body.region } }
-  person:   { type: vision.particular_person, inputs: { frame: camera.frame, target: exist.target, body: body.region, last: kalman.target@-1, prediction: kalman.prediction@-1 } }
+  person:   { type: vision.particular_person, inputs: { frame: camera.frame, target: exist.target, body: body.region, last: kalman.target@-1, prediction: kalman.prediction@-1, state: camera.state } }
   redetect: { type: vision.pf_redetect, inputs: { frame: camera.frame, target: person.target, body: body.region, heads: heads.heads, last: kalman.target@-1 } }
   direction: { type: vision.direction, inputs: { target: redetect.target, frame: camera.frame, state: camera.state } }
   kalman:   { type: predict.kalman, inputs: { target: direction.target } }

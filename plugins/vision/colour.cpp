@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace skygraph::vision {
@@ -115,6 +116,23 @@ double px_per_m(double altitude_m, int image_width) { return image_width / (2.91
 
 double px_per_m_y(double altitude_m, int image_height) {
   return image_height / (2.1 / 3.0 * std::max(altitude_m, 0.3));
+}
+
+cv::Point2d EgoMotion::step(const DroneState& s, double time_s, cv::Size image) {
+  const double alt = s.altitude_m;
+  const double sx = px_per_m(alt, image.width), sy = px_per_m_y(alt, image.height);
+  const cv::Point2d tilt(std::tan(s.roll_deg * CV_PI / 180), std::tan(s.pitch_deg * CV_PI / 180));
+  cv::Point2d d(0, 0);
+  if (last_time_ >= 0) {
+    const double dt = std::clamp(time_s - last_time_, 0.0, 0.5);
+    const cv::Point2d dtilt = (tilt - last_tilt_) * alt;
+    d = cv::Point2d(sx * (s.vy_mps * dt - dtilt.x), -sy * (s.vx_mps * dt + dtilt.y));
+    if (!std::isfinite(d.x) || !std::isfinite(d.y)) d = {0, 0};
+  }
+  last_tilt_ = tilt;
+  last_time_ = time_s;
+  total_ += d;
+  return d;
 }
 
 double head_radius_px(double radius_m, double altitude_m, int image_width) {

@@ -50,4 +50,22 @@ double head_radius_px(double radius_m, double altitude_m, int image_width);
 double px_per_m(double altitude_m, int image_width);
 double px_per_m_y(double altitude_m, int image_height);  // the study's view is 2.91 x 2.1 m at 3 m: not square
 
+// The camera's own motion in the image, from what the drone reports. A ground point moves
+// against the drone: forward flight pushes it down the image, flight to the right pushes it
+// left; nose-down tilt looks backwards, right roll looks left.
+//   EgoMotion ego;  cv::Point2d d = ego.step(state, frame.time_s, frame.image.size());
+//   ground_fixed = image_point + ego.total();
+class EgoMotion {
+ public:
+  // What to add to an image point this frame, relative to the last call, to keep it fixed
+  // to the ground (pixels). The first call returns 0.
+  cv::Point2d step(const DroneState& s, double time_s, cv::Size image);
+  cv::Point2d total() const { return total_; }
+
+ private:
+  cv::Point2d total_{0, 0};
+  double last_time_ = -1;
+  cv::Point2d last_tilt_{0, 0};  // tan(roll), tan(pitch)
+};
+
 }  // namespace skygraph::vision

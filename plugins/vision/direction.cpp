@@ -51,24 +51,12 @@ double Direction::motion_direction(Context& ctx, const Target& t) {
   if (!f || f->image.empty() || (!s && !param(kStaticCamera))) return -1;
   const double alt = s ? s->altitude_m : 3.0;
   const double sx = px_per_m(alt, f->image.cols), sy = px_per_m_y(alt, f->image.rows);
-  if (s) {
-    // A ground point moves against the drone: forward flight pushes it down the image,
-    // flight to the right pushes it left; nose-down tilt looks backwards, right roll looks
-    // left. Add that back to get the target's own motion.
-    const cv::Point2d tilt(std::tan(s->roll_deg * CV_PI / 180), std::tan(s->pitch_deg * CV_PI / 180));
-    if (last_time_ >= 0) {
-      const double dt = std::clamp(f->time_s - last_time_, 0.0, 0.5);
-      const cv::Point2d dtilt = (tilt - last_tilt_) * alt;
-      ego_ += cv::Point2d(sx * (s->vy_mps * dt - dtilt.x), -sy * (s->vx_mps * dt + dtilt.y));
-    }
-    last_tilt_ = tilt;
-  }
-  last_time_ = f->time_s;
+  if (s) ego_.step(*s, f->time_s, f->image.size());
   if (!t.present) {
     ground_.clear();
     return -1;
   }
-  ground_.emplace_back(f->time_s, cv::Point2d(t.body.center) + ego_);
+  ground_.emplace_back(f->time_s, cv::Point2d(t.body.center) + ego_.total());
   while (int(ground_.size()) > param(kMotionFrames)) ground_.pop_front();
   if (int(ground_.size()) < param(kMotionFrames)) return -1;
   const cv::Point2d d = ground_.back().second - ground_.front().second;

@@ -2,6 +2,8 @@
 
 #include <skygraph/skygraph.hpp>
 
+#include "colour.hpp"
+
 #include <deque>
 
 namespace skygraph::vision {
@@ -43,9 +45,7 @@ class Direction : public Node {
   double last_ = -1;
   // Body centre minus the camera's accumulated ego-motion, per frame (pixels).
   std::deque<std::pair<double, cv::Point2d>> ground_;  // (time, point)
-  cv::Point2d ego_{0, 0};
-  double last_time_ = -1;
-  cv::Point2d last_tilt_{0, 0};  // tan(roll), tan(pitch)
+  EgoMotion ego_;
 };
 
 // direction_deg for a shoulder box and a head centre; <0 when ambiguous.

@@ -15,6 +15,11 @@ void ParticularPerson::process(Context& ctx) {
   const BodyRegion& model = ctx.get(kBody);
   const Target* last = ctx.try_get(kLast);
   const Prediction* pred = ctx.try_get(kPrediction);
+  cv::Point2d ego(0, 0);
+  if (const DroneState* s = ctx.try_get(kState)) {
+    ego = ego_.step(*s, f.time_s, f.image.size());
+    ego_rate_ = 0.7 * ego_rate_ + 0.3 * ego;
+  }
   const bool tracked = last && last->present;
   // A target the trackers lost right after it was seen may be merged with someone
   // in the same clothes: look, so the crossing is coasted rather than redetected.
@@ -78,13 +83,20 @@ void ParticularPerson::process(Context& ctx) {
   const cv::Mat comp = (labels == pick.label);
   const double area = cv::countNonZero(clothes & comp);
   if (tracked && pred && area_ > 0 && area > param(kMerge) * area_ && coasting_ < param(kCoastMax)) {
-    ++coasting_;
+    // Coast on the target's own (ground) motion: a drone that speeds up or turns while
+    // following changes the target's image velocity, and the prediction would miss it.
+    if (coasting_++ == 0) {
+      ground_vel_ = pred->velocity + cv::Point2f(ego_rate_);
+      coast_pos_ = last->body.center;
+    }
+    coast_pos_ += ground_vel_ - cv::Point2f(ego);
     t.missing = 0;
     // The heads stay apart longer than the shirts: a head tracker still where the
     // target's head should be places it better than the prediction alone.
     const cv::Point2f offset = offset_;
-    const bool head_ok = t.present && cv::norm(t.head.center - (ref + offset)) < param(kHeadGate) * size;
-    const cv::Point2f c = head_ok ? t.head.center - offset : ref;
+    const bool head_ok = t.present && cv::norm(t.head.center - (coast_pos_ + offset)) < param(kHeadGate) * size;
+    const cv::Point2f c = head_ok ? t.head.center - offset : coast_pos_;
+    coast_pos_ = c;
     t.body = cv::RotatedRect(c, last->body.size, last->body.angle);
     t.head.center = c + offset;
     t.present = true;
@@ -106,7 +118,6 @@ void ParticularPerson::process(Context& ctx) {
   cv::RotatedRect box = shoulder_box(open_disc(comp, torso * param(kAxisOpen)), torso);
   if (box.size.area() > 0) {
     box.center = box.center * fs + cv::Point2f(float(win.x), float(win.y));
-    const cv::Point2f body_before = t.body.center;
     t.body = with_model_size(box, model.box);
     // Seen from above the head sits on the shoulders. When head and body part, one of them
     // was pulled onto someone else (a same-clothes walker crossing merges the two shirts
@@ -120,7 +131,7 @@ void ParticularPerson::process(Context& ctx) {
       if (trust_head)
         t.body.center = t.head.center - offset_;
       else
-        t.head.center += t.body.center - body_before;
+        t.head.center = t.body.center + offset_;
     } else {
       offset_ = 0.9f * offset_ + 0.1f * (t.head.center - t.body.center);
     }

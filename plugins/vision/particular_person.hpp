@@ -2,6 +2,8 @@
 
 #include <skygraph/skygraph.hpp>
 
+#include "colour.hpp"
+
 namespace skygraph::vision {
 
 // The study's particular-person judgement for several people in the same
@@ -15,6 +17,7 @@ class ParticularPerson : public Node {
   static constexpr Input<BodyRegion> kBody{"body", "the clothes model"};
   static constexpr OptionalInput<Target> kLast{"last", "the final target of the previous tick (@-1)"};
   static constexpr OptionalInput<Prediction> kPrediction{"prediction", "where the target should be this tick (Kalman, @-1)"};
+  static constexpr OptionalInput<DroneState> kState{"state", "the drone's motion: a coasted target keeps its ground velocity"};
   static constexpr Output<Target> kOut{"target", "the particular person's position"};
   static constexpr Param<double> kThClothes{"th_clothes", 7.0, "hue band for clothes pixels", range(1, 90)};
   static constexpr Param<double> kWindow{"window", 2.5, "search window, in body sizes", range(1, 10)};
@@ -32,14 +35,14 @@ class ParticularPerson : public Node {
   static constexpr Param<double> kMerge{"merge", 1.3,
                                         "a component this x the target's usual area is two people touching: coast on the prediction",
                                         range(1.1, 10)};
-  static constexpr Param<int> kCoastMax{"coast_max", 30, "longest coast through a merge (frames)", range(0, 1000)};
+  static constexpr Param<int> kCoastMax{"coast_max", 8, "longest coast through a merge (frames)", range(0, 1000)};
   static constexpr Param<double> kHeadGate{"head_gate", 0.08,
                                            "while coasting, a head this near (x body length) its predicted place is the target's",
                                            range(0, 2)};
   static NodeSpec spec() {
     return skygraph::spec("vision.particular_person", Kind::utility,
                           "Nearest same-clothes component, direction breaks ties, no jumps", kFrame, kTarget, kBody, kLast,
-                          kPrediction, kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTie, kHeadBody, kMerge, kCoastMax, kHeadGate);
+                          kPrediction, kState, kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTie, kHeadBody, kMerge, kCoastMax, kHeadGate);
   }
   void process(Context& ctx) override;
 
@@ -48,6 +51,9 @@ class ParticularPerson : public Node {
   int coasting_ = 0;
   cv::Point2f offset_;  // where the head usually sits from the body centre (running mean)
   bool has_offset_ = false;
+  EgoMotion ego_;
+  cv::Point2d ego_rate_{0, 0};     // the camera's recent image motion per frame
+  cv::Point2f coast_pos_, ground_vel_;  // while coasting: where the target is, and its own motion
 };
 
 }  // namespace skygraph::vision

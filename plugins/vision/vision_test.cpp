@@ -223,7 +223,8 @@ double crossing_worst_error(const std::string& params) {
 }
 
 TEST(ParticularPerson, HoldsTheTargetThroughASameClothesCrossing) {
-  EXPECT_LT(crossing_worst_error("{ window: 4 }"), 12);
+  // The shirts touch for about 12 frames here: coast_max must cover them.
+  EXPECT_LT(crossing_worst_error("{ window: 4, coast_max: 20 }"), 12);
   // Negative control: without the merge rule the same crossing takes the target away.
   EXPECT_GT(crossing_worst_error("{ window: 4, merge: 10, head_body: 2 }"), 30);
 }
