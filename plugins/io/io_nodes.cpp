@@ -81,15 +81,21 @@ void VideoSource::process(Context& ctx) {
       if (size_t(n_ + bad_) >= images_.size()) return ctx.end_of_stream();
       img = cv::imread(images_[size_t(n_ + bad_)], cv::IMREAD_COLOR);
     } else if (!cap_.read(img)) {
+      // The container said how many frames it holds: ending early is a cut file, and the
+      // user should know the run saw less than the video.
+      if (total_ > 0 && n_ + bad_ < total_)
+        std::cerr << "warning: " << path_ << ": the stream ended after " << (n_ + bad_) << " of " << total_
+                  << " frames (file truncated?)\n";
       return ctx.end_of_stream();
     }
     if (!img.empty()) break;
     // A damaged frame is counted and skipped; the stream goes on.
-    ++bad_;
+    ++bad_, ++bad_in_row_;
     std::cerr << "warning: " << path_ << ": frame " << (n_ + bad_ - 1) << " could not be decoded; skipped (" << bad_
               << " so far)\n";
-    if (images_.empty() && bad_ > 100) throw Error(path_ + ": more than 100 undecodable frames in a row");
+    if (images_.empty() && bad_in_row_ > 100) throw Error(path_ + ": more than 100 undecodable frames in a row");
   }
+  bad_in_row_ = 0;
   ctx.emit(kFrame, Frame{img, n_, double(n_) / fps_});
   ++n_;
   if (bar_) draw(false);

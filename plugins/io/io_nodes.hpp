@@ -30,7 +30,7 @@ class VideoSource : public Node {
   std::vector<std::string> images_;
   std::string path_;
   double fps_ = 30;
-  std::int64_t n_ = 0, bad_ = 0, total_ = 0;
+  std::int64_t n_ = 0, bad_ = 0, bad_in_row_ = 0, total_ = 0;
   bool bar_ = false;
   double t0_ = 0, last_draw_ = 0;
   void draw(bool final);

@@ -59,6 +59,7 @@ TEST(Video, ImageFolderInNameOrderSkippingDamagedFiles) {
   const auto d = temp("folder");
   for (int i = 0; i < 3; ++i) cv::imwrite((d / ("f" + std::to_string(i) + ".png")).string(), cv::Mat(8, 8, CV_8UC3, cv::Scalar(i)));
   std::ofstream(d / "f1b.png") << "not a png";  // between f1 and f2
+  std::ofstream(d / "f1c.png");                  // zero bytes: a frame of no size
   Harness<VideoSource> r("{ path: " + d.string() + " }");
   std::vector<int> seen;
   for (int i = 0; i < 6 && !r.ended(); ++i) {
@@ -79,6 +80,37 @@ TEST(Video, BadInputsNameTheFile) {
   EXPECT_NE(error_of([&] { Harness<VideoSource>("{ path: " + (d / "junk.avi").string() + " }").tick(); })
                 .find("cannot open video"),
             std::string::npos);
+}
+
+// A video cut short (a copy that stopped, a full disk while recording): every frame that is
+// there is read, then the stream ends with a warning that names the file and the count.
+TEST(Video, TruncatedFileGivesTheFramesItHasAndSaysSo) {
+  const auto d = temp("trunc");
+  RunInfo run;
+  run.out_dir = d;
+  {
+    Harness<VideoWriter> w("{ file: v.avi }", run);
+    for (int i = 0; i < 40; ++i) {
+      cv::Mat img(120, 160, CV_8UC3, cv::Scalar(i * 6, 100, 200));
+      cv::randu(img(cv::Rect(0, 0, 80, 60)), 0, 255);  // texture, so frames are not all tiny
+      w.push(VideoWriter::kFrame, Frame{img, i}).tick();
+    }
+  }
+  const auto size = fs::file_size(d / "v.avi");
+  fs::resize_file(d / "v.avi", size / 2);
+  testing::internal::CaptureStderr();
+  int frames = 0;
+  {
+    Harness<VideoSource> r("{ path: " + (d / "v.avi").string() + " }");
+    for (int i = 0; i < 60 && !r.ended(); ++i) r.tick();
+    frames = int(r.emitted(VideoSource::kFrame).size());
+  }
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_GT(frames, 10);
+  EXPECT_LT(frames, 40);
+  EXPECT_NE(err.find("v.avi: the stream ended after " + std::to_string(frames) + " of 40 frames (file truncated?)"),
+            std::string::npos)
+      << err;
 }
 
 TEST(TruthCsv, DesignColumns) {

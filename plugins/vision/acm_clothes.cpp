@@ -86,7 +86,7 @@ void AcmClothes::process(Context& ctx) {
   if (acquired_ && !lost_long) return;
   const Frame& f = ctx.get(kFrame);
   const Circles& heads = ctx.get(kHeads);
-  if (heads.items.empty()) return;
+  if (heads.items.empty() || f.image.empty()) return;  // nothing to acquire from
   const DroneState* st = ctx.try_get(kState);
   const double alt = (st && st->altitude_m > 0.3) ? st->altitude_m : param(kAltitude);
   const double ppm = px_per_m(alt, f.image.cols);

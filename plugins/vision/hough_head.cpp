@@ -27,6 +27,7 @@ void HoughHeadDetector::open(const RunInfo& run) {
 
 void HoughHeadDetector::process(Context& ctx) {
   const Frame& f = ctx.get(kFrame);
+  if (f.image.empty()) return;  // a frame of no size holds no head: no candidates this tick
   const DroneState* st = ctx.try_get(kState);
   const double alt = (st && st->altitude_m > 0.3) ? st->altitude_m : param(kAltitude);
   const double r = head_radius_px(param(kHeadRadius), alt, f.image.cols);

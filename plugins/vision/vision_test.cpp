@@ -380,6 +380,58 @@ TEST(Direction, MotionPicksTheSideAndUndoesTheDronesOwnMotion) {
   EXPECT_EQ(still.last(Direction::kOut)->direction_deg, 0);  // never measured
 }
 
+// A third-party source may hand over a frame of no size: every node either skips it or
+// refuses it with a skygraph::Error (a clear message), never crashes or throws OpenCV's.
+TEST(VisionNodes, ZeroSizeFrameIsSkippedOrRefusedClearly) {
+  const cv::Point2f at(320, 240);
+  const BodyRegion model = clothes_model(person(at, 0), at);
+  Target t;
+  t.present = true;
+  t.body = cv::RotatedRect(at, {110, 53}, 90);
+  t.head.center = at + ahead(0, 11);
+  Circles heads;
+  heads.items.push_back(Circle{t.head.center, 22, 1});
+  DroneState state;
+  state.altitude_m = 3;
+  const Frame empty{cv::Mat(), 0};
+  auto survives = [](const char* name, auto&& run) {
+    try {
+      run();
+    } catch (const skygraph::Error&) {
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << name << ": " << e.what();
+    }
+  };
+  survives("hough_head", [&] { Harness<HoughHeadDetector>().push(HoughHeadDetector::kFrame, empty).push(HoughHeadDetector::kState, state).tick(); });
+  survives("acm_clothes", [&] {
+    Harness<AcmClothes>().push(AcmClothes::kFrame, empty).push(AcmClothes::kHeads, heads).push(AcmClothes::kState, state).tick();
+  });
+  survives("meanshift", [&] {
+    Harness<MeanShiftTracker> m("{ part: body }");
+    m.push(MeanShiftTracker::kFrame, Frame{person(at, 0)}).push(MeanShiftTracker::kInit, model).tick();
+    m.push(MeanShiftTracker::kFrame, empty).tick();
+  });
+  survives("existence", [&] {
+    BodyRegion head = model;
+    head.channel = 2;
+    Harness<Existence>().push(Existence::kFrame, empty).push(Existence::kHead, head).push(Existence::kBody, model).tick();
+  });
+  survives("particular_person", [&] {
+    Harness<ParticularPerson>().push(ParticularPerson::kFrame, empty).push(ParticularPerson::kTarget, t)
+        .push(ParticularPerson::kBody, model).push(ParticularPerson::kLast, t).tick();
+  });
+  survives("pf_redetect", [&] {
+    Target lost = t;
+    lost.present = false;
+    lost.missing = 3;
+    Harness<PfRedetect>().push(PfRedetect::kFrame, empty).push(PfRedetect::kTarget, lost).push(PfRedetect::kBody, model)
+        .push(PfRedetect::kHeads, heads).push(PfRedetect::kLast, t).tick();
+  });
+  survives("direction", [&] {
+    Harness<Direction>().push(Direction::kTarget, t).push(Direction::kFrame, empty).push(Direction::kState, state).tick();
+  });
+}
+
 TEST(CapModel, LearnsSavesAndLoadsAndRefusesOtherFiles) {
   const auto d = std::filesystem::temp_directory_path() / ("skygraph_cap_" + std::to_string(::getpid()));
   std::filesystem::create_directories(d);
