@@ -42,3 +42,6 @@ add_test(NAME engine_bench_smoke COMMAND engine_bench --benchmark_filter=SyncCha
 
 add_test(NAME real_footage_vtest COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/real_footage.sh $<TARGET_FILE:skygraph> ${PROJECT_SOURCE_DIR})
 set_tests_properties(real_footage_vtest PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+add_test(NAME aerial_photo_ground COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/aerial_photo_ground.sh $<TARGET_FILE:skygraph> ${PROJECT_SOURCE_DIR})
+set_tests_properties(aerial_photo_ground PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

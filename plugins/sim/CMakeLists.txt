@@ -1,9 +1,9 @@
 set(sim_sources scenario.cpp ground.cpp people.cpp drone.cpp world.cpp nodes.cpp ardrone_server.cpp)
-skygraph_add_plugin(skygraph_sim ${sim_sources} LIBRARIES opencv_imgproc skygraph_ardrone_protocol)
+skygraph_add_plugin(skygraph_sim ${sim_sources} LIBRARIES opencv_imgproc opencv_imgcodecs skygraph_ardrone_protocol)
 
-skygraph_add_fuzzer(at at_fuzz.cpp ${sim_sources} LIBRARIES skygraph::sdk opencv_imgproc skygraph_ardrone_protocol
+skygraph_add_fuzzer(at at_fuzz.cpp ${sim_sources} LIBRARIES skygraph::sdk opencv_imgproc opencv_imgcodecs skygraph_ardrone_protocol
                     SEEDS ${PROJECT_SOURCE_DIR}/tests/fuzz/seeds/at ${PROJECT_SOURCE_DIR}/../shared/ardrone/vectors)
-skygraph_add_fuzzer(scenario scenario_fuzz.cpp ${sim_sources} LIBRARIES skygraph::sdk opencv_imgproc skygraph_ardrone_protocol
+skygraph_add_fuzzer(scenario scenario_fuzz.cpp ${sim_sources} LIBRARIES skygraph::sdk opencv_imgproc opencv_imgcodecs skygraph_ardrone_protocol
                     SEEDS ${PROJECT_SOURCE_DIR}/graphs/scenarios)
 
 if(SKYGRAPH_BUILD_TESTS)
@@ -14,6 +14,6 @@ if(SKYGRAPH_BUILD_TESTS)
   gtest_discover_tests(sim_tests PROPERTIES TIMEOUT 120)
 
   add_executable(sim_bench sim_bench.cpp ${sim_sources})
-  target_link_libraries(sim_bench PRIVATE skygraph::sdk opencv_imgproc skygraph_ardrone_protocol benchmark::benchmark)
+  target_link_libraries(sim_bench PRIVATE skygraph::sdk opencv_imgproc opencv_imgcodecs skygraph_ardrone_protocol benchmark::benchmark)
   target_compile_definitions(sim_bench PRIVATE SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

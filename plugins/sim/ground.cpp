@@ -95,6 +95,9 @@ double rnd(std::uint64_t& h) {
 
 GroundTexture::GroundTexture(Ground kind, std::uint64_t seed) : kind_(kind), seed_(seed) {}
 
+GroundTexture::GroundTexture(cv::Mat photo, double width_m)
+    : kind_(Ground::outdoors), seed_(0), photo_(std::move(photo)), photo_px_per_m_(photo_.cols / width_m) {}
+
 const cv::Mat& GroundTexture::chunk(int cx, int cy) {
   const auto key = std::make_pair(cx, cy);
   auto it = index_.find(key);
@@ -145,11 +148,32 @@ void GroundTexture::render(cv::Mat& img, const cv::Matx23d& A) {
 }
 
 void GroundTexture::paint(cv::Mat& tex, int cx, int cy) const {
+  if (!photo_.empty()) return paint_photo(tex, cx, cy);
   switch (kind_) {
     case Ground::simple: return paint_simple(tex, cx, cy);
     case Ground::cluttered: return paint_cluttered(tex, cx, cy);
     case Ground::outdoors: return paint_outdoors(tex, cx, cy);
   }
+}
+
+// The photo, centred on the world's origin and mirrored at its edges (so tiles meet without
+// seams), resampled to texture pixels.
+void GroundTexture::paint_photo(cv::Mat& tex, int cx, int cy) const {
+  auto mirror = [](double v, int n) {
+    const double period = 2.0 * n;
+    double m = std::fmod(v, period);
+    if (m < 0) m += period;
+    return float(m < n ? m : period - m - 1);
+  };
+  cv::Mat mx(1, kChunkPx, CV_32F), my(kChunkPx, 1, CV_32F);
+  for (int i = 0; i < kChunkPx; ++i) {
+    mx.at<float>(0, i) = mirror((cx * kChunkPx + i) / S * photo_px_per_m_ + photo_.cols / 2.0, photo_.cols);
+    my.at<float>(i, 0) = mirror((cy * kChunkPx + i) / S * photo_px_per_m_ + photo_.rows / 2.0, photo_.rows);
+  }
+  cv::Mat map_x, map_y;
+  cv::repeat(mx, kChunkPx, 1, map_x);
+  cv::repeat(my, 1, kChunkPx, map_y);
+  cv::remap(photo_, tex, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REFLECT_101);
 }
 
 // A blue plastic sheet: nearly uniform, soft large-scale shading and a few folds.

@@ -19,6 +19,9 @@ class GroundTexture {
   static constexpr double kChunkM = 4;
 
   GroundTexture(Ground kind, std::uint64_t seed);
+  // A photo as the floor, `width_m` wide and centred on the origin, tiled with mirrored
+  // copies so it never ends.
+  GroundTexture(cv::Mat photo, double width_m);
 
   // Renders the ground into `img` (its size and type CV_8UC3 are kept) through
   // `img_from_world`, the affine map from world metres to image pixels.
@@ -32,9 +35,12 @@ class GroundTexture {
   void paint_simple(cv::Mat& tex, int cx, int cy) const;
   void paint_cluttered(cv::Mat& tex, int cx, int cy) const;
   void paint_outdoors(cv::Mat& tex, int cx, int cy) const;
+  void paint_photo(cv::Mat& tex, int cx, int cy) const;
 
   Ground kind_;
   std::uint64_t seed_;
+  cv::Mat photo_;
+  double photo_px_per_m_ = 0;
   std::map<std::pair<int, int>, std::list<std::pair<std::pair<int, int>, cv::Mat>>::iterator> index_;
   std::list<std::pair<std::pair<int, int>, cv::Mat>> lru_;
   cv::Mat canvas_;

@@ -1,5 +1,7 @@
 #include "scenario.hpp"
 
+#include <opencv2/imgcodecs.hpp>
+
 #include <yaml-cpp/yaml.h>
 
 #include <skygraph/detail/yaml_params.hpp>
@@ -118,7 +120,7 @@ Scenario parse_scenario(const std::string& text, const std::string& name) {
                 ": malformed YAML: " + e.msg);
   }
   if (!root.IsMap()) throw Error(name + ":1:1: a scenario must be a YAML map");
-  r.only(root, {"scenario", "description", "seed", "ground", "altitude", "frames", "fps", "camera", "wind",
+  r.only(root, {"scenario", "description", "seed", "ground", "ground_photo", "altitude", "frames", "fps", "camera", "wind",
                 "exposure_drift", "noise", "drone", "goal", "people"},
          "scenario");
   Scenario s;
@@ -131,6 +133,17 @@ Scenario parse_scenario(const std::string& text, const std::string& name) {
     else if (g == "outdoors") s.ground = Ground::outdoors;
     else r.fail(root["ground"], "ground", "must be simple, cluttered or outdoors, got '" + g + "'" +
                                               detail::did_you_mean(g, {"simple", "cluttered", "outdoors"}));
+  }
+  if (auto g = root["ground_photo"]) {
+    r.only(g, {"file", "width"}, "ground_photo");
+    if (!g["file"]) r.fail(g, "ground_photo", "needs file: an image to lay on the floor");
+    std::filesystem::path f = r.text(g["file"], "ground_photo.file");
+    if (f.is_relative()) f = std::filesystem::path(name).parent_path() / f;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(f, ec)) r.fail(g["file"], "ground_photo.file", "'" + f.string() + "' is not a file");
+    s.ground_photo = cv::imread(f.string(), cv::IMREAD_COLOR);
+    if (s.ground_photo.empty()) r.fail(g["file"], "ground_photo.file", "'" + f.string() + "' is not an image OpenCV reads");
+    if (g["width"]) s.ground_photo_width_m = r.num(g["width"], "ground_photo.width", 1, 10000);
   }
   if (root["altitude"]) s.altitude_m = r.num(root["altitude"], "altitude", 0.5, 20);
   if (root["frames"]) s.frames = int(r.num(root["frames"], "frames", 1, 1e7));

@@ -3,6 +3,8 @@
 //   scenario: cluttered_3m_one
 //   seed: 7
 //   ground: cluttered            # simple | cluttered | outdoors
+//   ground_photo: { file: aero1.jpg, width: 40 }      # a real photo as the floor instead
+//                                # (relative to this file; width in metres; mirrored tiles)
 //   altitude: 3.0                # metres above the floor
 //   frames: 600                  # length at fps
 //   wind: { mean: [0.4, 0.1], gust: 0.8, shake: 0.6 }   # m/s, m/s, degrees
@@ -58,6 +60,8 @@ struct Scenario {
   std::string name;
   std::uint64_t seed = 1;
   Ground ground = Ground::simple;
+  cv::Mat ground_photo;             // BGR; empty: the procedural ground
+  double ground_photo_width_m = 40;
   double altitude_m = 3.0;
   int frames = 300;
   double fps = 30;

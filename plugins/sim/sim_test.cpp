@@ -8,6 +8,7 @@
 #include <skygraph/harness.hpp>
 
 #include <filesystem>
+#include <fstream>
 
 #include "nodes.hpp"
 #include "world.hpp"
@@ -263,6 +264,57 @@ TEST(Nodes, CameraAndDroneShareAWorld) {
   EXPECT_TRUE(cam.ended());
 }
 
+// A photo as the floor: its pixels where the scale puts them, mirrored copies beyond its
+// edges (no seam), and a clear error for a photo that is missing or not an image.
+TEST(Ground, PhotoIsLaidOnTheFloorAtItsScaleAndMirroredBeyondIt) {
+  const fs::path dir = fs::temp_directory_path() / ("skygraph_photo_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  cv::Mat photo(100, 200, CV_8UC3);
+  for (int y = 0; y < photo.rows; ++y)
+    for (int x = 0; x < photo.cols; ++x) photo.at<cv::Vec3b>(y, x) = cv::Vec3b(uchar(x), uchar(2 * y), 128);
+  ASSERT_TRUE(cv::imwrite((dir / "floor.png").string(), photo));
+  std::ofstream(dir / "scene.yaml") << "ground_photo: { file: floor.png, width: 8 }\n"
+                                       "people: [ { target: true, start: [0, 0], path: [ { for: 1, speed: 0 } ] } ]\n";
+  const Scenario s = load_scenario(dir / "scene.yaml");  // the photo is found beside the scenario
+  ASSERT_EQ(s.ground_photo.size(), photo.size());
+  GroundTexture ground(s.ground_photo, s.ground_photo_width_m);  // 200 px over 8 m: 25 px per m
+  // The photo's centre is the world's origin: photo (x 40, y 10) is world (-2.4, -1.6) m.
+  const auto at = [&](double x_m, double y_m) {
+    const int cx = int(std::floor(x_m / GroundTexture::kChunkM)), cy = int(std::floor(y_m / GroundTexture::kChunkM));
+    const cv::Mat& c = ground.chunk(cx, cy);
+    return c.at<cv::Vec3b>(int((y_m - cy * GroundTexture::kChunkM) * GroundTexture::kPxPerM),
+                           int((x_m - cx * GroundTexture::kChunkM) * GroundTexture::kPxPerM));
+  };
+  EXPECT_NEAR(at(-2.4, -1.6)[0], 40, 1);
+  EXPECT_NEAR(at(-2.4, -1.6)[1], 20, 2);
+  // Beyond the right edge (4 m) it comes back mirrored: world 4.4 m is photo x 210 -> 189;
+  // beyond the left edge world -4.4 m is photo x -10 -> 9.
+  EXPECT_NEAR(at(4.4, -1.6)[0], 189, 2);
+  EXPECT_NEAR(at(-4.4, -1.6)[0], 9, 2);
+  // Rendered through the camera it is the photo (red 128 everywhere), not the procedural
+  // floor the ground: key would give (the sheet's red is 52).
+  World w(s);
+  cv::Mat red;
+  cv::extractChannel(w.render()(cv::Rect(0, 0, 160, 120)), red, 2);  // a corner, away from the person
+  EXPECT_NEAR(cv::mean(red)[0], 128, 8);
+  std::ofstream(dir / "missing.yaml") << "ground_photo: { file: nope.png }\npeople: []\n";
+  try {
+    load_scenario(dir / "missing.yaml");
+    ADD_FAILURE() << "a missing photo loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.yaml:1:23: ground_photo.file: '"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir / "text.png") << "not an image";
+  std::ofstream(dir / "text.yaml") << "ground_photo: { file: text.png }\npeople: []\n";
+  try {
+    load_scenario(dir / "text.yaml");
+    ADD_FAILURE() << "a text file loaded as a photo";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is not an image OpenCV reads"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Screens, OneFramePerGround) {
   // Written for a person to look at: build/test-output/sim_<ground>.png
   fs::create_directories(kOut);
@@ -277,6 +329,18 @@ TEST(Screens, OneFramePerGround) {
     for (int i = 0; i < 10; ++i) w.step();
     const cv::Mat img = w.render();
     ASSERT_TRUE(cv::imwrite((kOut / ("sim_" + to_string(g) + ".png")).string(), img));
+  }
+  // And on a real aerial photo, when the real-data tests have fetched one (opencv-doc).
+  const char* cache = std::getenv("SKYGRAPH_DATA_CACHE");
+  const fs::path photo = fs::path(cache ? cache : "/var/cache/skygraph") / "opencv-doc" / "aero1.jpg";
+  if (fs::exists(photo)) {
+    Scenario s = parse_scenario("ground_photo: { file: " + photo.string() + ", width: 6 }\npeople:\n"
+                                "  - { target: true, start: [0, 0], heading: 20, clothes: [40, 60, 200], path: [ { for: 9, speed: 1.2 } ] }\n",
+                                "screens.yaml");
+    World w(s);
+    w.set_pilot(Pilot::hover);
+    for (int i = 0; i < 10; ++i) w.step();
+    ASSERT_TRUE(cv::imwrite((kOut / "sim_aero1.png").string(), w.render()));
   }
 }
 

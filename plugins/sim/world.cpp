@@ -87,7 +87,8 @@ World::World(Scenario s, std::uint64_t seed)
     : scenario_(std::move(s)),
       seed_(seed ? seed : scenario_.seed),
       camera_(CameraModel::study(scenario_.width, scenario_.height)),
-      ground_(scenario_.ground, seed_),
+      ground_(scenario_.ground_photo.empty() ? GroundTexture(scenario_.ground, seed_)
+                                             : GroundTexture(scenario_.ground_photo, scenario_.ground_photo_width_m)),
       drone_(start_pose(scenario_), scenario_.wind, seed_),
       operator_(seed_, scenario_.altitude_m),
       rng_(seed_ * 2654435761u + 1) {

@@ -5,20 +5,9 @@
 # extracted, cached outside the repository. Exit 77 (skipped) if it cannot be had.
 set -uo pipefail
 bin=$1 src=$2
-cache=${SKYGRAPH_DATA_CACHE:-/var/cache/skygraph}/opencv-doc
+. "$(dirname "$0")/opencv_doc.sh"
+opencv_doc_fetch vtest.avi
 video=$cache/vtest.avi
-if [ ! -s "$video" ]; then
-  mkdir -p "$cache" || { echo "SKIP: cannot create $cache"; exit 77; }
-  tmp=$(mktemp -d)
-  trap 'rm -rf "$tmp"' EXIT
-  if ! (cd "$tmp" && timeout 300 apt-get download opencv-doc > /dev/null 2>&1); then
-    (apt-get update -qq > /dev/null 2>&1 && cd "$tmp" && timeout 300 apt-get download opencv-doc > /dev/null 2>&1) ||
-      { echo "SKIP: apt-get download opencv-doc failed (no network or package)"; exit 77; }
-  fi
-  dpkg-deb --fsys-tarfile "$tmp"/opencv-doc_*.deb | tar -x -C "$tmp" ./usr/share/doc/opencv-doc/examples/data/vtest.avi ||
-    { echo "SKIP: vtest.avi not in opencv-doc"; exit 77; }
-  mv "$tmp/usr/share/doc/opencv-doc/examples/data/vtest.avi" "$video"
-fi
 out=$(mktemp -d)
 start=$(date +%s%N)
 "$bin" run "$src/graphs/offline_tracking.yaml" --set source.path="$video" --set overlay.file=overlay.avi --out "$out" --stats \
