@@ -22,9 +22,10 @@ class KalmanPredictor : public Node {
   static constexpr Param<double> kQAng{"q_angle", 0.1, "process noise, direction (deg^2)", range(0, 1e6)};
   static constexpr Param<double> kQTurn{"q_turn", 0.1, "process noise, turn rate (deg^2/frame^2)", range(0, 1e6)};
   static constexpr Param<double> kRPos{"r_pos", 4.0, "measurement noise, position (px^2)", range(1e-6, 1e6)};
-  // The shoulder line swings with the arms (about ±10° over a stride): a heavy angle
-  // filter averages that out; the gate below keeps it from lagging real turns.
-  static constexpr Param<double> kRAng{"r_angle", 900.0, "measurement noise, direction (deg^2)", range(1e-6, 1e6)};
+  // The shoulder line swings with the stride (about ±10°): a heavy angle filter averages
+  // that out, at the cost of lag in turns. 300 (not 900) since vision.direction blends in
+  // the head vector, which does not swing; the gate below catches sudden turns.
+  static constexpr Param<double> kRAng{"r_angle", 300.0, "measurement noise, direction (deg^2)", range(1e-6, 1e6)};
   static constexpr Param<double> kGateAng{"gate_angle", 45.0,
                                           "direction innovations beyond this are outliers (deg); 180 = off",
                                           range(1, 180)};

@@ -69,7 +69,10 @@ void Direction::process(Context& ctx) {
   Target t = ctx.get(kTarget);
   const double motion = motion_direction(ctx, t);
   if (t.present) {
-    const double shape = walking_direction(t.body, t.head.center, param(kMinOffset), param(kMinElongation), last_);
+    double shape = walking_direction(t.body, t.head.center, param(kMinOffset), param(kMinElongation), last_);
+    const cv::Point2d ahead(t.head.center.x - t.body.center.x, t.head.center.y - t.body.center.y);
+    if (cv::norm(ahead) >= param(kMinOffset))
+      shape = fuse_directions(shape, std::fmod(std::atan2(-ahead.y, ahead.x) * 180 / CV_PI + 360, 360), param(kHeadWeight));
     const double d = fuse_directions(shape, motion, param(kMotionWeight));
     if (d >= 0) last_ = d;
   }

@@ -27,6 +27,11 @@ class Direction : public Node {
   static constexpr Param<double> kMotionWeight{"motion_weight", 0.0,
                                                "weight of the motion direction against the shoulder line (0: study only)",
                                                range(0, 1)};
+  // The head sits ahead of the shoulders' centre and does not swing with them: the vector
+  // to it points the way the person walks, with noise that is white rather than periodic.
+  static constexpr Param<double> kHeadWeight{"head_weight", 0.3,
+                                             "weight of the body-centre-to-head vector against the shoulder line (0: the study's)",
+                                             range(0, 1)};
   static constexpr Param<int> kMotionFrames{"motion_frames", 6, "frames over which the ground motion is measured",
                                             range(2, 60)};
   static constexpr Param<double> kMinSpeed{"min_speed", 0.3,
@@ -35,7 +40,7 @@ class Direction : public Node {
                                              "no state connected: trust image motion as ground motion"};
   static NodeSpec spec() {
     return skygraph::spec("vision.direction", Kind::utility, "Walking direction from head vs shoulder line", kTarget,
-                          kFrame, kState, kOut, kMinOffset, kMinElongation, kMotionWeight, kMotionFrames, kMinSpeed,
+                          kFrame, kState, kOut, kMinOffset, kMinElongation, kMotionWeight, kHeadWeight, kMotionFrames, kMinSpeed,
                           kStaticCamera);
   }
   void process(Context& ctx) override;

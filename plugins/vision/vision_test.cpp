@@ -321,6 +321,26 @@ TEST(Direction, PerpendicularToTheShouldersTowardsTheHead) {
 
 // Property: whatever the boxes, heads and drone motion (NaN, inf, huge), a reported
 // direction is in [0, 360).
+// Mid-stride the shoulders are turned 10 degrees off the walking direction while the head
+// is still straight ahead of them: the head vector pulls the answer back by its weight.
+TEST(Direction, HeadVectorCorrectsTheShouldersSwing) {
+  const double heading = 60, swing = 10;
+  const double a = heading * CV_PI / 180;
+  const cv::Point2f c(300, 240), fwd(float(std::cos(a)), float(-std::sin(a)));
+  Target t;
+  t.present = true;
+  t.body = cv::RotatedRect(c, cv::Size2f(110, 53), float(-(heading + swing) + 90));
+  t.head.center = c + fwd * 11;
+  auto error = [&](const std::string& params) {
+    Harness<Direction> d(params);
+    d.push(Direction::kTarget, t).tick();
+    return std::abs(d.last(Direction::kOut)->direction_deg - heading);
+  };
+  EXPECT_NEAR(error("{ head_weight: 0 }"), swing, 0.5);  // the study's: the shoulders' normal
+  EXPECT_NEAR(error("{ head_weight: 0.5 }"), swing / 2, 0.5);
+  EXPECT_LT(error("{ head_weight: 1 }"), 0.5);
+}
+
 TEST(Direction, AlwaysInZeroTo360WhateverComesIn) {
   std::mt19937 rng(5);
   const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
