@@ -115,9 +115,26 @@ void ParticularPerson::process(Context& ctx) {
                     stats.at<int>(pick.label, cv::CC_STAT_WIDTH) * sc, stats.at<int>(pick.label, cv::CC_STAT_HEIGHT) * sc);
   if (bb.x > 1 && bb.y > 1 && bb.br().x < f.image.cols - 1 && bb.br().y < f.image.rows - 1)
     area_ = area_ == 0 ? area : 0.9 * area_ + 0.1 * area;
-  cv::RotatedRect box = shoulder_box(open_disc(comp, torso * param(kAxisOpen)), torso);
+  cv::RotatedRect box;
+  if (sc == 1) {
+    box = shoulder_box(open_disc(comp, torso * param(kAxisOpen)), torso);
+    box.center += cv::Point2f(float(win.x), float(win.y));
+  } else {
+    // Labelled at 1/scale (fast); the shoulder axis needs the full-resolution pixels: the
+    // component, scaled back up, selects them within its own box.
+    const cv::Rect small_box(stats.at<int>(pick.label, cv::CC_STAT_LEFT), stats.at<int>(pick.label, cv::CC_STAT_TOP),
+                             stats.at<int>(pick.label, cv::CC_STAT_WIDTH), stats.at<int>(pick.label, cv::CC_STAT_HEIGHT));
+    const cv::Rect full_box = cv::Rect(small_box.x * sc, small_box.y * sc, small_box.width * sc, small_box.height * sc) &
+                              cv::Rect(0, 0, win.width, win.height);
+    cv::Mat up, hsv_full, dark_full;
+    cv::resize(comp(small_box), up, full_box.size(), 0, 0, cv::INTER_NEAREST);
+    cv::cvtColor(f.image(win)(full_box), hsv_full, cv::COLOR_BGR2HSV);
+    cv::inRange(hsv_full, cv::Scalar(0, 0, 0), cv::Scalar(180, 255, 70), dark_full);
+    const cv::Mat full = open_disc(hue_band(hsv_full, model.model_value, param(kThClothes)) | dark_full, torso * sc * 0.25);
+    box = shoulder_box(open_disc(full & up, torso * sc * param(kAxisOpen)), torso * sc);
+    box.center += cv::Point2f(float(win.x + full_box.x), float(win.y + full_box.y));
+  }
   if (box.size.area() > 0) {
-    box.center = box.center * fs + cv::Point2f(float(win.x), float(win.y));
     t.body = with_model_size(box, model.box);
     // Seen from above the head sits on the shoulders. When head and body part, one of them
     // was pulled onto someone else (a same-clothes walker crossing merges the two shirts

@@ -92,15 +92,26 @@ void TrackingFrame(benchmark::State& state, const std::string& scenario) {
       const BodyRegion& hr = *head.last(vision::MeanShiftTracker::kRegion);
       const BodyRegion& br = *body.last(vision::MeanShiftTracker::kRegion);
       exist.push(vision::Existence::kFrame, f).push(vision::Existence::kHead, hr).push(vision::Existence::kBody, br).tick();
+      Prediction where;
+      where.position = last.body.center;
       person.push(vision::ParticularPerson::kFrame, f).push(vision::ParticularPerson::kTarget, *exist.last(vision::Existence::kTarget))
-          .push(vision::ParticularPerson::kBody, br).push(vision::ParticularPerson::kLast, last).tick();
+          .push(vision::ParticularPerson::kBody, br).push(vision::ParticularPerson::kLast, last)
+          .push(vision::ParticularPerson::kPrediction, where).tick();
       direction.push(vision::Direction::kTarget, *person.last(vision::ParticularPerson::kOut)).tick();
       const auto t1 = std::chrono::steady_clock::now();
-      if (i > 0) ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-      last = *direction.last(vision::Direction::kOut);
+      const Target& out = *direction.last(vision::Direction::kOut);
+      // Only frames that really tracked count: a lost target skips most of the work.
+      const GroundTruth& g = rec.truth[i];
+      const bool on_target = out.present && std::any_of(g.people.begin(), g.people.end(), [&](const PersonTruth& p) {
+        return p.is_target && cv::norm(p.head.center - out.head.center) <= p.head.radius;
+      });
+      if (i > 0 && on_target) ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      if (out.present) last = out;
     }
   }
+  if (ms.empty()) return state.SkipWithError("the target was never tracked");
   state.counters["median_ms"] = median_ms(ms);
+  state.counters["tracked_frames"] = double(ms.size());
 }
 
 void RedetectionFrame(benchmark::State& state, const std::string& scenario) {
