@@ -41,6 +41,10 @@ void ParticularPerson::process(Context& ctx) {
   cv::Mat dark;
   cv::inRange(hsv, cv::Scalar(0, 0, 0), cv::Scalar(180, 255, 70), dark);
   const cv::Mat clothes = hue_band(hsv, model.model_value, param(kThClothes));
+  // The target's own head joins its shoulders whatever it looks like (a cap is not dark).
+  if (t.present && t.head.radius > 0)
+    cv::circle(dark, cv::Point(cvRound((t.head.center.x - float(win.x)) / fs), cvRound((t.head.center.y - float(win.y)) / fs)),
+               cvRound(t.head.radius * 1.1 / fs), cv::Scalar(255), cv::FILLED);
   mask = open_disc(clothes | dark, torso * 0.25);
   cv::Mat labels, stats, cents;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
@@ -130,7 +134,14 @@ void ParticularPerson::process(Context& ctx) {
     cv::resize(comp(small_box), up, full_box.size(), 0, 0, cv::INTER_NEAREST);
     cv::cvtColor(f.image(win)(full_box), hsv_full, cv::COLOR_BGR2HSV);
     cv::inRange(hsv_full, cv::Scalar(0, 0, 0), cv::Scalar(180, 255, 70), dark_full);
-    const cv::Mat full = open_disc(hue_band(hsv_full, model.model_value, param(kThClothes)) | dark_full, torso * sc * 0.25);
+    // The head joins the opening (a cap must not cut thin shoulder lobes away) but only
+    // clothes and dark pixels shape the axis.
+    const cv::Mat own = hue_band(hsv_full, model.model_value, param(kThClothes)) | dark_full;
+    cv::Mat joined = own.clone();
+    if (t.present && t.head.radius > 0)
+      cv::circle(joined, cv::Point(cvRound(t.head.center.x) - win.x - full_box.x, cvRound(t.head.center.y) - win.y - full_box.y),
+                 cvRound(t.head.radius), cv::Scalar(255), cv::FILLED);
+    const cv::Mat full = open_disc(joined, torso * sc * 0.25) & own;
     box = shoulder_box(open_disc(full & up, torso * sc * param(kAxisOpen)), torso * sc);
     box.center += cv::Point2f(float(win.x + full_box.x), float(win.y + full_box.y));
   }

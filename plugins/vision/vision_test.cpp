@@ -185,6 +185,29 @@ TEST(ParticularPerson, NearestSameClothesPersonAndNoJumps) {
   EXPECT_FALSE(pp.last(ParticularPerson::kOut)->present);
 }
 
+// Seen from above a cap splits the shirt into two shoulder lobes (it is neither shirt nor
+// dark hair): the body is still the whole person under the cap, not one lobe.
+TEST(ParticularPerson, ACapDoesNotSplitTheBodyInTwo) {
+  const cv::Point2f at(320, 240);
+  cv::Mat img(480, 640, CV_8UC3, kFloor);
+  cv::ellipse(img, at, cv::Size(55, 26), 90, 0, 360, kShirt, cv::FILLED, cv::LINE_AA);  // walking right
+  cv::circle(img, at + ahead(0, 11), 22, cv::Scalar(40, 200, 230), cv::FILLED, cv::LINE_AA);  // a yellow cap
+  const BodyRegion model = clothes_model(person(at, 0), at);
+  Target t;
+  t.present = true;
+  t.head.center = at + ahead(0, 11);
+  t.head.radius = 22;
+  Target last = t;
+  last.body = cv::RotatedRect(at, {110, 53}, 90);
+  t.body = cv::RotatedRect(at + cv::Point2f(0, 25), {110, 53}, 90);  // the tracker slid onto the lower lobe
+  Harness<ParticularPerson> pp;
+  pp.push(ParticularPerson::kFrame, Frame{img}).push(ParticularPerson::kTarget, t).push(ParticularPerson::kBody, model)
+      .push(ParticularPerson::kLast, last).tick();
+  const Target* out = pp.last(ParticularPerson::kOut);
+  ASSERT_TRUE(out && out->present);
+  EXPECT_LT(cv::norm(out->body.center - at), 8) << out->body.center;
+}
+
 // A walker in the same shirt crosses over the target, much faster than it: the two shirts
 // merge into one blob and the trackers are dragged to the blob's middle. With the
 // prediction the target is held through the crossing and is still the target after it.
