@@ -30,17 +30,22 @@ std::string error_of(const std::function<void()>& f) {
   return "";
 }
 
-TEST(Video, WriteThenReadBackEveryFrame) {
-  const auto d = temp("rw");
+// Writes `n` frames to DIR/v.avi through io.video_writer; `texture` adds noise so frames
+// are not all tiny.
+void write_video(const fs::path& d, int n, bool texture) {
   RunInfo run;
   run.out_dir = d;
-  {
-    Harness<VideoWriter> w("{ file: v.avi }", run);
-    for (int i = 0; i < 12; ++i) {
-      cv::Mat img(120, 160, CV_8UC3, cv::Scalar(i * 20, 100, 200 - i * 10));
-      w.push(VideoWriter::kFrame, Frame{img, i}).tick();
-    }
+  Harness<VideoWriter> w("{ file: v.avi }", run);
+  for (int i = 0; i < n; ++i) {
+    cv::Mat img(120, 160, CV_8UC3, cv::Scalar(i * 20 % 256, 100, 200 - i * 10 % 200));
+    if (texture) cv::randu(img(cv::Rect(0, 0, 80, 60)), 0, 255);
+    w.push(VideoWriter::kFrame, Frame{img, i}).tick();
   }
+}
+
+TEST(Video, WriteThenReadBackEveryFrame) {
+  const auto d = temp("rw");
+  write_video(d, 12, false);
   Harness<VideoSource> r("{ path: " + (d / "v.avi").string() + " }");
   int n = 0;
   while (!r.ended()) {
@@ -86,16 +91,7 @@ TEST(Video, BadInputsNameTheFile) {
 // there is read, then the stream ends with a warning that names the file and the count.
 TEST(Video, TruncatedFileGivesTheFramesItHasAndSaysSo) {
   const auto d = temp("trunc");
-  RunInfo run;
-  run.out_dir = d;
-  {
-    Harness<VideoWriter> w("{ file: v.avi }", run);
-    for (int i = 0; i < 40; ++i) {
-      cv::Mat img(120, 160, CV_8UC3, cv::Scalar(i * 6, 100, 200));
-      cv::randu(img(cv::Rect(0, 0, 80, 60)), 0, 255);  // texture, so frames are not all tiny
-      w.push(VideoWriter::kFrame, Frame{img, i}).tick();
-    }
-  }
+  write_video(d, 40, true);
   const auto size = fs::file_size(d / "v.avi");
   fs::resize_file(d / "v.avi", size / 2);
   testing::internal::CaptureStderr();

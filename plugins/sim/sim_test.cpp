@@ -297,21 +297,20 @@ TEST(Ground, PhotoIsLaidOnTheFloorAtItsScaleAndMirroredBeyondIt) {
   cv::Mat red;
   cv::extractChannel(w.render()(cv::Rect(0, 0, 160, 120)), red, 2);  // a corner, away from the person
   EXPECT_NEAR(cv::mean(red)[0], 128, 8);
-  std::ofstream(dir / "missing.yaml") << "ground_photo: { file: nope.png }\npeople: []\n";
-  try {
-    load_scenario(dir / "missing.yaml");
-    ADD_FAILURE() << "a missing photo loaded";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("missing.yaml:1:23: ground_photo.file: '"), std::string::npos) << e.what();
-  }
+  auto error_of = [&](const std::string& file, const std::string& text) {
+    std::ofstream(dir / file) << text;
+    try {
+      load_scenario(dir / file);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(loaded)");
+  };
+  EXPECT_NE(error_of("missing.yaml", "ground_photo: { file: nope.png }\npeople: []\n").find("missing.yaml:1:23: ground_photo.file: '"),
+            std::string::npos);
   std::ofstream(dir / "text.png") << "not an image";
-  std::ofstream(dir / "text.yaml") << "ground_photo: { file: text.png }\npeople: []\n";
-  try {
-    load_scenario(dir / "text.yaml");
-    ADD_FAILURE() << "a text file loaded as a photo";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("is not an image OpenCV reads"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(error_of("text.yaml", "ground_photo: { file: text.png }\npeople: []\n").find("is not an image OpenCV reads"),
+            std::string::npos);
   fs::remove_all(dir);
 }
 
