@@ -41,11 +41,14 @@ void ParticularPerson::process(Context& ctx) {
   cv::Mat dark;
   cv::inRange(hsv, cv::Scalar(0, 0, 0), cv::Scalar(180, 255, 70), dark);
   const cv::Mat clothes = hue_band(hsv, model.model_value, param(kThClothes));
-  // The target's own head joins its shoulders whatever it looks like (a cap is not dark).
-  if (t.present && t.head.radius > 0)
-    cv::circle(dark, cv::Point(cvRound((t.head.center.x - float(win.x)) / fs), cvRound((t.head.center.y - float(win.y)) / fs)),
+  const cv::Mat own = clothes | dark;
+  // With join_head the target's own head joins its shoulders whatever it looks like (a cap
+  // is neither shirt nor dark hair); only clothes and dark pixels shape the axis.
+  cv::Mat joined = own.clone();
+  if (param(kJoinHead) && t.present && t.head.radius > 0)
+    cv::circle(joined, cv::Point(cvRound((t.head.center.x - float(win.x)) / fs), cvRound((t.head.center.y - float(win.y)) / fs)),
                cvRound(t.head.radius * 1.1 / fs), cv::Scalar(255), cv::FILLED);
-  mask = open_disc(clothes | dark, torso * 0.25);
+  mask = open_disc(joined, torso * 0.25);
   cv::Mat labels, stats, cents;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
   struct Cand { int label; cv::Point2f c; double d; };
@@ -121,7 +124,7 @@ void ParticularPerson::process(Context& ctx) {
     area_ = area_ == 0 ? area : 0.9 * area_ + 0.1 * area;
   cv::RotatedRect box;
   if (sc == 1) {
-    box = shoulder_box(open_disc(comp, torso * param(kAxisOpen)), torso);
+    box = shoulder_box(open_disc(comp & own, torso * param(kAxisOpen)), torso);
     box.center += cv::Point2f(float(win.x), float(win.y));
   } else {
     // Labelled at 1/scale (fast); the shoulder axis needs the full-resolution pixels: the
@@ -138,7 +141,7 @@ void ParticularPerson::process(Context& ctx) {
     // clothes and dark pixels shape the axis.
     const cv::Mat own = hue_band(hsv_full, model.model_value, param(kThClothes)) | dark_full;
     cv::Mat joined = own.clone();
-    if (t.present && t.head.radius > 0)
+    if (param(kJoinHead) && t.present && t.head.radius > 0)
       cv::circle(joined, cv::Point(cvRound(t.head.center.x) - win.x - full_box.x, cvRound(t.head.center.y) - win.y - full_box.y),
                  cvRound(t.head.radius), cv::Scalar(255), cv::FILLED);
     const cv::Mat full = open_disc(joined, torso * sc * 0.25) & own;

@@ -39,10 +39,14 @@ class ParticularPerson : public Node {
   static constexpr Param<double> kHeadGate{"head_gate", 0.08,
                                            "while coasting, a head this near (x body length) its predicted place is the target's",
                                            range(0, 2)};
+  // Off by default: with dark hair it moves the body centre towards the head (direction
+  // 93.0 -> 89.9 % over the 12 cells); with a cap it is what keeps the body whole.
+  static constexpr Param<bool> kJoinHead{"join_head", false,
+                                         "join the target's head to its shoulders (set it with a cap model: a cap splits the shirt)"};
   static NodeSpec spec() {
     return skygraph::spec("vision.particular_person", Kind::utility,
                           "Nearest same-clothes component, direction breaks ties, no jumps", kFrame, kTarget, kBody, kLast,
-                          kPrediction, kState, kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTie, kHeadBody, kMerge, kCoastMax, kHeadGate);
+                          kPrediction, kState, kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTie, kHeadBody, kMerge, kCoastMax, kHeadGate, kJoinHead);
   }
   void process(Context& ctx) override;
 

@@ -186,7 +186,7 @@ TEST(ParticularPerson, NearestSameClothesPersonAndNoJumps) {
 }
 
 // Seen from above a cap splits the shirt into two shoulder lobes (it is neither shirt nor
-// dark hair): the body is still the whole person under the cap, not one lobe.
+// dark hair): with join_head the body is still the whole person under the cap, not one lobe.
 TEST(ParticularPerson, ACapDoesNotSplitTheBodyInTwo) {
   const cv::Point2f at(320, 240);
   cv::Mat img(480, 640, CV_8UC3, kFloor);
@@ -200,7 +200,7 @@ TEST(ParticularPerson, ACapDoesNotSplitTheBodyInTwo) {
   Target last = t;
   last.body = cv::RotatedRect(at, {110, 53}, 90);
   t.body = cv::RotatedRect(at + cv::Point2f(0, 25), {110, 53}, 90);  // the tracker slid onto the lower lobe
-  Harness<ParticularPerson> pp;
+  Harness<ParticularPerson> pp("{ join_head: true }");
   pp.push(ParticularPerson::kFrame, Frame{img}).push(ParticularPerson::kTarget, t).push(ParticularPerson::kBody, model)
       .push(ParticularPerson::kLast, last).tick();
   const Target* out = pp.last(ParticularPerson::kOut);
