@@ -7,6 +7,11 @@
 
 namespace skygraph::vision {
 
+namespace {
+// An image vector's direction in the targets.csv convention: 0 = +x, 90 = up, [0, 360).
+double image_deg(cv::Point2d v) { return std::fmod(std::atan2(-v.y, v.x) * 180 / CV_PI + 360, 360); }
+}  // namespace
+
 double walking_direction(const cv::RotatedRect& b, cv::Point2f head, double min_offset, double min_elong, double prev) {
   const double w = b.size.width, h = b.size.height;
   if (w <= 0 || h <= 0) return -1;
@@ -16,17 +21,16 @@ double walking_direction(const cv::RotatedRect& b, cv::Point2f head, double min_
   const cv::Point2d along(std::cos(a), std::sin(a)), normal(-std::sin(a), std::cos(a));
   const cv::Point2d off(head.x - b.center.x, head.y - b.center.y);
   const double side = off.dot(normal);
-  auto to_deg = [](cv::Point2d v) { return std::fmod(std::atan2(-v.y, v.x) * 180 / CV_PI + 360, 360); };
   const bool axis_ok = std::max(w, h) / std::min(w, h) >= min_elong;
   if (!axis_ok) return -1;
   if (std::abs(side) < min_offset) {
     // Head on the line: the axis is known, the side is not; take the side nearer the previous direction.
     if (prev < 0) return -1;
-    const double d1 = to_deg(normal), d2 = to_deg(-normal);
+    const double d1 = image_deg(normal), d2 = image_deg(-normal);
     auto diff = [&](double x) { double d = std::fmod(std::abs(x - prev), 360); return std::min(d, 360 - d); };
     return diff(d1) <= diff(d2) ? d1 : d2;
   }
-  return to_deg(side > 0 ? normal : -normal);
+  return image_deg(side > 0 ? normal : -normal);
 }
 
 namespace {
@@ -62,7 +66,7 @@ double Direction::motion_direction(Context& ctx, const Target& t) {
   const cv::Point2d d = ground_.back().second - ground_.front().second;
   const double span = ground_.back().first - ground_.front().first;
   if (span <= 0 || std::hypot(d.x / sx, d.y / sy) < param(kMinSpeed) * span) return -1;
-  return std::fmod(std::atan2(-d.y, d.x) * 180 / CV_PI + 360, 360);
+  return image_deg(d);
 }
 
 void Direction::process(Context& ctx) {
@@ -72,7 +76,7 @@ void Direction::process(Context& ctx) {
     double shape = walking_direction(t.body, t.head.center, param(kMinOffset), param(kMinElongation), last_);
     const cv::Point2d ahead(t.head.center.x - t.body.center.x, t.head.center.y - t.body.center.y);
     if (cv::norm(ahead) >= param(kMinOffset))
-      shape = fuse_directions(shape, std::fmod(std::atan2(-ahead.y, ahead.x) * 180 / CV_PI + 360, 360), param(kHeadWeight));
+      shape = fuse_directions(shape, image_deg(ahead), param(kHeadWeight));
     const double d = fuse_directions(shape, motion, param(kMotionWeight));
     if (d >= 0) last_ = d;
   }

@@ -9,6 +9,30 @@
 
 namespace skygraph::vision {
 
+namespace {
+// What a person seen from above is made of, in an HSV patch: clothes plus dark (head-like)
+// pixels, since the head sits in the middle of the shirt and would split it into two
+// shoulder lobes. `opened` is that joined with a head disc (radius 0: none) and opened by
+// `open_r`: components come from it; the axis only from `own`.
+struct PersonMask {
+  cv::Mat clothes, own, opened;
+};
+PersonMask person_mask(const cv::Mat& hsv, double hue, double band, cv::Point head, int head_r, double open_r) {
+  PersonMask m;
+  cv::Mat dark;
+  cv::inRange(hsv, cv::Scalar(0, 0, 0), cv::Scalar(180, 255, 70), dark);
+  m.clothes = hue_band(hsv, hue, band);
+  m.own = m.clothes | dark;
+  cv::Mat joined = m.own;
+  if (head_r > 0) {
+    joined = m.own.clone();
+    cv::circle(joined, head, head_r, cv::Scalar(255), cv::FILLED);
+  }
+  m.opened = open_disc(joined, open_r);
+  return m;
+}
+}  // namespace
+
 void ParticularPerson::process(Context& ctx) {
   const Frame& f = ctx.get(kFrame);
   Target t = ctx.get(kTarget);
@@ -30,27 +54,20 @@ void ParticularPerson::process(Context& ctx) {
   const float size = std::max(model.box.size.width, model.box.size.height);
   const cv::Rect win = around(ref, size * float(param(kWindow)) / 2, size * float(param(kWindow)) / 2, f.image.size());
   if (win.area() == 0) return ctx.emit(kOut, t);
-  cv::Mat hsv, mask, small;
+  cv::Mat hsv, small;
   const int sc = param(kScale);
   const float fs = float(sc);
   cv::resize(f.image(win), small, cv::Size(), 1.0 / sc, 1.0 / sc, cv::INTER_AREA);
   cv::cvtColor(small, hsv, cv::COLOR_BGR2HSV);
   const double torso = std::min(model.box.size.width, model.box.size.height) / sc;
-  // Clothes plus dark (head-like) pixels: seen from above the head sits in the middle of
-  // the shirt and would split it into two shoulder lobes.
-  cv::Mat dark;
-  cv::inRange(hsv, cv::Scalar(0, 0, 0), cv::Scalar(180, 255, 70), dark);
-  const cv::Mat clothes = hue_band(hsv, model.model_value, param(kThClothes));
-  const cv::Mat own = clothes | dark;
   // With join_head the target's own head joins its shoulders whatever it looks like (a cap
-  // is neither shirt nor dark hair); only clothes and dark pixels shape the axis.
-  cv::Mat joined = own.clone();
-  if (param(kJoinHead) && t.present && t.head.radius > 0)
-    cv::circle(joined, cv::Point(cvRound((t.head.center.x - float(win.x)) / fs), cvRound((t.head.center.y - float(win.y)) / fs)),
-               cvRound(t.head.radius * 1.1 / fs), cv::Scalar(255), cv::FILLED);
-  mask = open_disc(joined, torso * 0.25);
+  // is neither shirt nor dark hair).
+  const bool join = param(kJoinHead) && t.present && t.head.radius > 0;
+  const PersonMask pm = person_mask(hsv, model.model_value, param(kThClothes),
+                                    cv::Point(cvRound((t.head.center.x - float(win.x)) / fs), cvRound((t.head.center.y - float(win.y)) / fs)),
+                                    join ? cvRound(t.head.radius * 1.1 / fs) : 0, torso * 0.25);
   cv::Mat labels, stats, cents;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, cents, 8, CV_32S);
+  const int n = cv::connectedComponentsWithStats(pm.opened, labels, stats, cents, 8, CV_32S);
   struct Cand { int label; cv::Point2f c; double d; };
   std::vector<Cand> cands;
   const double min_area = 0.25 * model.box.size.area() / (sc * sc);
@@ -88,7 +105,7 @@ void ParticularPerson::process(Context& ctx) {
   // heading.
   // Clothes pixels only: the dark part of the mask also takes in shadows.
   const cv::Mat comp = (labels == pick.label);
-  const double area = cv::countNonZero(clothes & comp);
+  const double area = cv::countNonZero(pm.clothes & comp);
   if (tracked && pred && area_ > 0 && area > param(kMerge) * area_ && coasting_ < param(kCoastMax)) {
     // Coast on the target's own (ground) motion: a drone that speeds up or turns while
     // following changes the target's image velocity, and the prediction would miss it.
@@ -118,34 +135,27 @@ void ParticularPerson::process(Context& ctx) {
   coasting_ = 0;
   if (!t.present) return ctx.emit(kOut, t);
   // Learn the usual size only from a whole person: one cut by the image border is smaller.
-  const cv::Rect bb(stats.at<int>(pick.label, cv::CC_STAT_LEFT) * sc + win.x, stats.at<int>(pick.label, cv::CC_STAT_TOP) * sc + win.y,
-                    stats.at<int>(pick.label, cv::CC_STAT_WIDTH) * sc, stats.at<int>(pick.label, cv::CC_STAT_HEIGHT) * sc);
+  const cv::Rect small_box(stats.at<int>(pick.label, cv::CC_STAT_LEFT), stats.at<int>(pick.label, cv::CC_STAT_TOP),
+                           stats.at<int>(pick.label, cv::CC_STAT_WIDTH), stats.at<int>(pick.label, cv::CC_STAT_HEIGHT));
+  const cv::Rect bb(small_box.x * sc + win.x, small_box.y * sc + win.y, small_box.width * sc, small_box.height * sc);
   if (bb.x > 1 && bb.y > 1 && bb.br().x < f.image.cols - 1 && bb.br().y < f.image.rows - 1)
     area_ = area_ == 0 ? area : 0.9 * area_ + 0.1 * area;
   cv::RotatedRect box;
   if (sc == 1) {
-    box = shoulder_box(open_disc(comp & own, torso * param(kAxisOpen)), torso);
+    box = shoulder_box(open_disc(comp & pm.own, torso * param(kAxisOpen)), torso);
     box.center += cv::Point2f(float(win.x), float(win.y));
   } else {
     // Labelled at 1/scale (fast); the shoulder axis needs the full-resolution pixels: the
     // component, scaled back up, selects them within its own box.
-    const cv::Rect small_box(stats.at<int>(pick.label, cv::CC_STAT_LEFT), stats.at<int>(pick.label, cv::CC_STAT_TOP),
-                             stats.at<int>(pick.label, cv::CC_STAT_WIDTH), stats.at<int>(pick.label, cv::CC_STAT_HEIGHT));
-    const cv::Rect full_box = cv::Rect(small_box.x * sc, small_box.y * sc, small_box.width * sc, small_box.height * sc) &
-                              cv::Rect(0, 0, win.width, win.height);
-    cv::Mat up, hsv_full, dark_full;
+    const cv::Rect full_box = (bb - win.tl()) & cv::Rect(0, 0, win.width, win.height);
+    cv::Mat up, hsv_full;
     cv::resize(comp(small_box), up, full_box.size(), 0, 0, cv::INTER_NEAREST);
     cv::cvtColor(f.image(win)(full_box), hsv_full, cv::COLOR_BGR2HSV);
-    cv::inRange(hsv_full, cv::Scalar(0, 0, 0), cv::Scalar(180, 255, 70), dark_full);
-    // The head joins the opening (a cap must not cut thin shoulder lobes away) but only
-    // clothes and dark pixels shape the axis.
-    const cv::Mat own = hue_band(hsv_full, model.model_value, param(kThClothes)) | dark_full;
-    cv::Mat joined = own.clone();
-    if (param(kJoinHead) && t.present && t.head.radius > 0)
-      cv::circle(joined, cv::Point(cvRound(t.head.center.x) - win.x - full_box.x, cvRound(t.head.center.y) - win.y - full_box.y),
-                 cvRound(t.head.radius), cv::Scalar(255), cv::FILLED);
-    const cv::Mat full = open_disc(joined, torso * sc * 0.25) & own;
-    box = shoulder_box(open_disc(full & up, torso * sc * param(kAxisOpen)), torso * sc);
+    // The head joins the opening (a cap must not cut thin shoulder lobes away).
+    const PersonMask full = person_mask(hsv_full, model.model_value, param(kThClothes),
+                                        cv::Point(cvRound(t.head.center.x) - win.x - full_box.x, cvRound(t.head.center.y) - win.y - full_box.y),
+                                        join ? cvRound(t.head.radius) : 0, torso * sc * 0.25);
+    box = shoulder_box(open_disc(full.opened & full.own & up, torso * sc * param(kAxisOpen)), torso * sc);
     box.center += cv::Point2f(float(win.x + full_box.x), float(win.y + full_box.y));
   }
   if (box.size.area() > 0) {
