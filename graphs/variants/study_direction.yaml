@@ -1,8 +1,10 @@
-# The direction exactly as the study finds and filters it: the shoulder line's normal only
-# (no head vector blended in), light angle smoothing, no outlier gate
-# (our defaults: head_weight 0.3, heavier smoothing with a 45 deg innovation gate).
+# The direction exactly as the study finds and filters it: the shoulder line of the whole
+# clothes component (arms included), its normal only (no head vector blended in), a
+# constant turn rate, no outlier gate (our defaults: the torso measured inside an ellipse
+# of its size, head_weight 0.15, a decaying turn rate and a 45 deg innovation gate).
 extends: ../sim_tracking.yaml
 graph: sim_tracking_study_direction
 nodes:
+  person: { params: { torso_kernel: false } }
   direction: { params: { head_weight: 0 } }
-  kalman: { params: { q_angle: 4, q_turn: 1, r_angle: 60, gate_angle: 180 } }
+  kalman: { params: { q_angle: 4, q_turn: 1, r_angle: 60, gate_angle: 180, turn_damping: 1 } }

@@ -51,6 +51,7 @@ void KalmanPredictor::process(Context& ctx) {
   // Predict: F = [[I, I], [0, I]] per frame.
   Eigen::Matrix<double, 6, 6> F = Eigen::Matrix<double, 6, 6>::Identity();
   F.block<3, 3>(0, 3) = Eigen::Matrix3d::Identity();
+  F(5, 5) = param(kTurnDamping);
   Eigen::Matrix<double, 6, 6> Q = Eigen::Matrix<double, 6, 6>::Zero();
   Q.diagonal() << param(kQPos), param(kQPos), param(kQAng), param(kQVel), param(kQVel), param(kQTurn);
   const bool extrapolate = in.missing <= param(kMaxPredict);

@@ -19,24 +19,29 @@ class KalmanPredictor : public Node {
   static constexpr Output<Prediction> kPrediction{"prediction", "next position, direction and velocity"};
   static constexpr Param<double> kQPos{"q_pos", 1.0, "process noise, position (px^2)", range(0, 1e6)};
   static constexpr Param<double> kQVel{"q_vel", 0.3, "process noise, velocity (px^2/frame^2)", range(0, 1e6)};
-  static constexpr Param<double> kQAng{"q_angle", 0.1, "process noise, direction (deg^2)", range(0, 1e6)};
+  static constexpr Param<double> kQAng{"q_angle", 4.0, "process noise, direction (deg^2)", range(0, 1e6)};
   static constexpr Param<double> kQTurn{"q_turn", 0.1, "process noise, turn rate (deg^2/frame^2)", range(0, 1e6)};
   static constexpr Param<double> kRPos{"r_pos", 4.0, "measurement noise, position (px^2)", range(1e-6, 1e6)};
-  // The shoulder line swings with the stride (about ±10°): a heavy angle filter averages
-  // that out, at the cost of lag in turns. 300 (not 900) since vision.direction blends in
-  // the head vector, which does not swing; the gate below catches sudden turns.
-  static constexpr Param<double> kRAng{"r_angle", 300.0, "measurement noise, direction (deg^2)", range(1e-6, 1e6)};
+  // vision.direction measures the torso without the arms (they swung the shoulder line
+  // ±10° with the stride) and blends in the head vector: light smoothing is enough, and
+  // turns are followed without lag.
+  static constexpr Param<double> kRAng{"r_angle", 30.0, "measurement noise, direction (deg^2)", range(1e-6, 1e6)};
   static constexpr Param<double> kGateAng{"gate_angle", 45.0,
                                           "direction innovations beyond this are outliers (deg); 180 = off",
                                           range(1, 180)};
   static constexpr Param<int> kGateFrames{"gate_frames", 4,
                                           "this many outliers in a row are a real turn: restart the direction",
                                           range(1, 1000)};
+  // People walk straight or turn for a second, not at a steady rate: a turn rate that
+  // decays each frame follows a turn without carrying on past its end (1: constant rate).
+  static constexpr Param<double> kTurnDamping{"turn_damping", 0.7,
+                                              "turn rate kept from one frame to the next (1: constant, the study's)",
+                                              range(0, 1)};
   static constexpr Param<int> kSeedFrames{"seed_frames", 5, "observations averaged to seed the velocity", range(2, 100)};
   static constexpr Param<int> kMaxPredict{"max_predict", 15, "stop extrapolating after this many lost frames", at_least(0)};
   static NodeSpec spec() {
     return skygraph::spec("predict.kalman", Kind::predictor, "6-state constant-velocity Kalman filter", kTarget, kOut,
-                          kPrediction, kQPos, kQVel, kQAng, kQTurn, kRPos, kRAng, kGateAng, kGateFrames, kSeedFrames,
+                          kPrediction, kQPos, kQVel, kQAng, kQTurn, kRPos, kRAng, kGateAng, kGateFrames, kTurnDamping, kSeedFrames,
                           kMaxPredict);
   }
   void process(Context& ctx) override;

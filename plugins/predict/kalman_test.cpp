@@ -60,11 +60,34 @@ TEST(Kalman, OneWildDirectionIsIgnoredAPersistentOneIsATurn) {
   // Four in a row beyond the gate: the target really turned, adopted at once rather than
   // crawling there through the heavy angle filter.
   EXPECT_LT(std::abs(wrap180(k.last(KalmanPredictor::kOut)->direction_deg - 180)), 2);
-  // Below the gate the filter averages: a 20 deg step moves it only part of the way.
-  for (int n = 0; n < 3; ++n) k.push(KalmanPredictor::kTarget, at(100.f + 3 * i++, 100, 200)).tick();
+  // Below the gate the filter averages: a 20 deg step moves it only part of the way at first.
+  k.push(KalmanPredictor::kTarget, at(100.f + 3 * i++, 100, 200)).tick();
   const double d = k.last(KalmanPredictor::kOut)->direction_deg;
   EXPECT_GT(d, 180.5);
   EXPECT_LT(d, 199);
+}
+
+// A walker turns for a second and walks straight on: the filter follows the turn and stops
+// with it, where a constant turn rate carries on past the end.
+TEST(Kalman, ATurnThatEndsIsNotCarriedOn) {
+  auto run = [](const std::string& params) {
+    Harness<KalmanPredictor> k(params);
+    double lag = 0, overshoot = 0, dir = 90;
+    int i = 0;
+    auto step = [&] {
+      k.push(KalmanPredictor::kTarget, at(100.f + 3 * i++, 100, dir)).tick();
+      return wrap180(k.last(KalmanPredictor::kOut)->direction_deg - dir);
+    };
+    for (int n = 0; n < 20; ++n) step();
+    for (int n = 0; n < 10; ++n) dir += 6, lag = std::max(lag, -step());  // 60 deg in a third of a second
+    for (int n = 0; n < 20; ++n) overshoot = std::max(overshoot, step());
+    return std::pair(lag, overshoot);
+  };
+  const auto [lag, overshoot] = run("");
+  EXPECT_LT(lag, 15);
+  EXPECT_LT(overshoot, 3);
+  const auto [lag_constant, overshoot_constant] = run("turn_damping: 1");
+  EXPECT_GT(overshoot_constant, overshoot + 3) << overshoot_constant << " lag " << lag_constant;
 }
 
 TEST(Kalman, StaysFiniteWhateverComesIn) {

@@ -101,12 +101,20 @@ void AcmClothes::process(Context& ctx) {
       return cv::norm(a.center - c) < cv::norm(b.center - c);
     });
   }
+  bool centred = param(kPick) == "center";  // only the head nearest the centre is retried
   for (const Circle& h : order) {
+    if (&h != &order.front()) centred = false;
     // The first head (in that order) with clothes under it is the target, as in the study.
     const double hue = clothes_hue_around(hsv, h, h.radius + 0.07 * ppm, param(kMinClothes), param(kHueTol));
     if (hue < 0) continue;
     ClothesFit fit = fit_clothes(hsv, h, hue, param(kHueTol), param(kStart) * ppm, 0.24 * ppm, param(kPoints), sp);
-    if (fit.torso.size.area() < 0.25 * (0.44 * 0.24) * ppm * ppm) continue;  // too little clothes: not a person
+    if (fit.torso.size.area() < 0.25 * (0.44 * 0.24) * ppm * ppm) {  // too little clothes: not a person
+      // Unless it is the one the drone started over: clothes under its head, the outline
+      // did not converge this time (noise). Try it again on the next frames before
+      // settling for someone further out.
+      if (centred && ++centre_misses_ <= param(kCentreRetries)) return;
+      continue;
+    }
     BodyRegion body;
     // Centre and shoulder axis from the clothes; the size from the camera model, as
     // the study starts from the body's known thickness (sleeves make measured sizes noisy).

@@ -31,15 +31,20 @@ class AcmClothes : public Node {
   static constexpr Param<double> kBodyDepth{"body_depth", 0.24, "chest depth (m)", range(0.05, 1)};
   static constexpr Param<std::string> kPick{"pick", "center", "several heads with clothes: the one nearest the image centre (the drone starts over its target) or the best-scoring", one_of("center|best")};
   static constexpr Param<int> kReacquire{"reacquire_after", 0, "also re-acquire after this many lost frames (0: only once)", at_least(0)};
+  static constexpr Param<int> kCentreRetries{"centre_retries", 5,
+                                             "pick center: frames the centre head with clothes under it is retried when its "
+                                             "outline does not converge, before a head further out is taken",
+                                             at_least(0)};
   static NodeSpec spec() {
     return skygraph::spec("vision.acm_clothes", Kind::detector, "Active-contour clothes extraction around the head",
                           kFrame, kHeads, kLast, kState, kBody, kHead, kAlpha, kBeta, kGamma, kStart, kPoints, kHueTol,
-                          kMinClothes, kAltitude, kBodyWidth, kBodyDepth, kPick, kReacquire);
+                          kMinClothes, kAltitude, kBodyWidth, kBodyDepth, kPick, kReacquire, kCentreRetries);
   }
   void process(Context& ctx) override;
 
  private:
   bool acquired_ = false;
+  int centre_misses_ = 0;
 };
 
 // The pieces, for tests and for the redetector.

@@ -96,6 +96,28 @@ cv::RotatedRect shoulder_box(const cv::Mat& mask, double torso_px) {
   return box;
 }
 
+cv::RotatedRect torso_pose(const cv::Mat& mask, cv::RotatedRect torso, int iterations) {
+  const cv::Rect all(0, 0, mask.cols, mask.rows);
+  for (int i = 0; i < iterations; ++i) {
+    const cv::Rect roi = torso.boundingRect() & all;
+    if (roi.area() == 0) break;
+    cv::Mat kernel = cv::Mat::zeros(roi.size(), CV_8U);
+    cv::ellipse(kernel, cv::RotatedRect(torso.center - cv::Point2f(roi.tl()), torso.size, torso.angle), cv::Scalar(255),
+                cv::FILLED);
+    const cv::RotatedRect seen = moment_box(mask(roi) & kernel);
+    if (seen.size.area() <= 0) break;
+    const cv::Point2f c = seen.center + cv::Point2f(roi.tl());
+    // The kernel's long side is its width; the moments' major axis may come either way.
+    float a = seen.size.width >= seen.size.height ? seen.angle : seen.angle + 90.f;
+    const float turn = std::remainder(a - torso.angle, 180.f);
+    const bool still = cv::norm(c - torso.center) < 0.05 && std::abs(turn) < 0.1f;
+    torso.center = c;
+    torso.angle += turn;
+    if (still) break;
+  }
+  return torso;
+}
+
 cv::RotatedRect with_model_size(const cv::RotatedRect& m, const cv::RotatedRect& model) {
   const bool wide = m.size.width >= m.size.height;
   const float W = std::max(model.size.width, model.size.height), H = std::min(model.size.width, model.size.height);

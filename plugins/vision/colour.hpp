@@ -38,6 +38,12 @@ cv::RotatedRect moment_box(const cv::Mat& mask);
 // moment_box's centre with the axis from the pixels within 0.85 torso depths of it:
 // the sleeves' swinging ends tilt the second moments with the gait.
 cv::RotatedRect shoulder_box(const cv::Mat& mask, double torso_px);
+// The torso the size of `torso`, seen in `mask` with arms and legs beside it: mean shift
+// of a flat elliptical kernel of that size, its centre and axis moved to the moments of the
+// pixels inside it, started from `torso`. Limbs outside the ellipse do not pull it; on a
+// whole torso it stops at its middle and along its axis (a turned kernel sees a lens whose
+// axis lies between the two: each step halves the error).
+cv::RotatedRect torso_pose(const cv::Mat& mask, cv::RotatedRect torso, int iterations = 6);
 // `measured`'s centre and long axis with the model's size (long side = width).
 cv::RotatedRect with_model_size(const cv::RotatedRect& measured, const cv::RotatedRect& model);
 

@@ -29,7 +29,7 @@ class Direction : public Node {
                                                range(0, 1)};
   // The head sits ahead of the shoulders' centre and does not swing with them: the vector
   // to it points the way the person walks, with noise that is white rather than periodic.
-  static constexpr Param<double> kHeadWeight{"head_weight", 0.3,
+  static constexpr Param<double> kHeadWeight{"head_weight", 0.15,
                                              "weight of the body-centre-to-head vector against the shoulder line (0: the study's)",
                                              range(0, 1)};
   static constexpr Param<int> kMotionFrames{"motion_frames", 6, "frames over which the ground motion is measured",

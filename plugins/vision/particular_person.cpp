@@ -77,14 +77,19 @@ void ParticularPerson::process(Context& ctx) {
     const cv::Point2f c(float(cents.at<double>(i, 0)) * fs + float(win.x), float(cents.at<double>(i, 1)) * fs + float(win.y));
     cands.push_back({i, c, cv::norm(c - ref)});
   }
-  // Seen from above the body is under the head: a body window that slid off the head
-  // (onto a mat in the same colour) is put back under it.
-  auto under_head = [&](Target& x) {
-    if (cv::norm(x.head.center - x.body.center) > 0.5 * size) x.body.center = x.head.center;
-  };
   if (cands.empty()) {
     if (!t.present) return ctx.emit(kOut, t);
-    under_head(t);
+    // No component of a person's size: the shirt merged with something in its colour (a
+    // gym mat) or broke up. Seen from above the body is under the head, where it was
+    // relative to it, shoulders across that offset; the mean-shift window, free in the
+    // merged blob, would slide off.
+    if (has_offset_ && cv::norm(offset_) > 0.5f) {
+      const float across = float(std::atan2(offset_.y, offset_.x) * 180 / CV_PI) + 90.f;
+      const cv::Size2f& m = model.box.size;
+      t.body = cv::RotatedRect(t.head.center - offset_, cv::Size2f(std::max(m.width, m.height), std::min(m.width, m.height)), across);
+    } else if (cv::norm(t.head.center - t.body.center) > 0.5 * size) {
+      t.body.center = t.head.center;
+    }
     return ctx.emit(kOut, t);
   }
   std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) { return a.d < b.d; });
@@ -140,23 +145,38 @@ void ParticularPerson::process(Context& ctx) {
   const cv::Rect bb(small_box.x * sc + win.x, small_box.y * sc + win.y, small_box.width * sc, small_box.height * sc);
   if (bb.x > 1 && bb.y > 1 && bb.br().x < f.image.cols - 1 && bb.br().y < f.image.rows - 1)
     area_ = area_ == 0 ? area : 0.9 * area_ + 0.1 * area;
+  // The torso: clothes plus the target's head disc (the head lies on the shirt and would
+  // leave a hole in it). Dark pixels elsewhere (legs, shadows, a manhole walked over) are
+  // not torso, and an elliptical kernel of the torso's size keeps the arms out: both swing
+  // with the stride and turned the shoulder line with them.
+  auto torso_in = [&](const cv::Mat& clothes, const cv::Mat& component, cv::Point origin, double torso_px,
+                      const cv::Mat& fallback) {
+    if (t.head.radius <= 0 || !param(kTorsoKernel)) return shoulder_box(open_disc(fallback, torso_px * param(kAxisOpen)), torso_px);
+    cv::Mat m = clothes.clone();
+    cv::circle(m, cv::Point(cvRound(t.head.center.x), cvRound(t.head.center.y)) - origin, cvRound(t.head.radius),
+               cv::Scalar(255), cv::FILLED);
+    m &= component;
+    const cv::RotatedRect start = shoulder_box(m, torso_px);
+    return start.size.area() > 0 ? torso_pose(m, with_model_size(start, model.box)) : start;
+  };
   cv::RotatedRect box;
   if (sc == 1) {
-    box = shoulder_box(open_disc(comp & pm.own, torso * param(kAxisOpen)), torso);
+    box = torso_in(pm.clothes, comp, win.tl(), torso, comp & pm.own);
     box.center += cv::Point2f(float(win.x), float(win.y));
   } else {
-    // Labelled at 1/scale (fast); the shoulder axis needs the full-resolution pixels: the
+    // Labelled at 1/scale (fast); the torso needs the full-resolution pixels: the
     // component, scaled back up, selects them within its own box.
     const cv::Rect full_box = (bb - win.tl()) & cv::Rect(0, 0, win.width, win.height);
     cv::Mat up, hsv_full;
     cv::resize(comp(small_box), up, full_box.size(), 0, 0, cv::INTER_NEAREST);
     cv::cvtColor(f.image(win)(full_box), hsv_full, cv::COLOR_BGR2HSV);
     // The head joins the opening (a cap must not cut thin shoulder lobes away).
+    const cv::Point origin = win.tl() + full_box.tl();
     const PersonMask full = person_mask(hsv_full, model.model_value, param(kThClothes),
-                                        cv::Point(cvRound(t.head.center.x) - win.x - full_box.x, cvRound(t.head.center.y) - win.y - full_box.y),
+                                        cv::Point(cvRound(t.head.center.x), cvRound(t.head.center.y)) - origin,
                                         join ? cvRound(t.head.radius) : 0, torso * sc * 0.25);
-    box = shoulder_box(open_disc(full.opened & full.own & up, torso * sc * param(kAxisOpen)), torso * sc);
-    box.center += cv::Point2f(float(win.x + full_box.x), float(win.y + full_box.y));
+    box = torso_in(full.clothes, up, origin, torso * sc, full.opened & full.own & up);
+    box.center += cv::Point2f(origin);
   }
   if (box.size.area() > 0) {
     t.body = with_model_size(box, model.box);

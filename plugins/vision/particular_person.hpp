@@ -26,8 +26,11 @@ class ParticularPerson : public Node {
   // Sleeves are about half the chest depth wide: opening by more than that leaves the
   // torso, whose long axis is the shoulder line even while the arms swing.
   static constexpr Param<double> kAxisOpen{"axis_open", 0.0,
-                                           "shoulder axis from the component opened by this x chest depth (0: as labelled)",
+                                           "no head known: shoulder axis from the component opened by this x chest depth (0: as labelled)",
                                            range(0, 0.5)};
+  static constexpr Param<bool> kTorsoKernel{"torso_kernel", true,
+                                            "measure the torso (clothes + head disc) inside an ellipse of its size, arms "
+                                            "and legs left out (false: the whole component, as the study)"};
   static constexpr Param<double> kTie{"tie", 0.3, "components within this relative distance count as near ties", range(0, 2)};
   static constexpr Param<double> kHeadBody{"head_body", 0.25,
                                            "head and body further apart than this x body length: one was pulled off",
@@ -46,7 +49,7 @@ class ParticularPerson : public Node {
   static NodeSpec spec() {
     return skygraph::spec("vision.particular_person", Kind::utility,
                           "Nearest same-clothes component, direction breaks ties, no jumps", kFrame, kTarget, kBody, kLast,
-                          kPrediction, kState, kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTie, kHeadBody, kMerge, kCoastMax, kHeadGate, kJoinHead);
+                          kPrediction, kState, kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTorsoKernel, kTie, kHeadBody, kMerge, kCoastMax, kHeadGate, kJoinHead);
   }
   void process(Context& ctx) override;
 

@@ -39,7 +39,13 @@ void PfRedetect::process(Context& ctx) {
   }
   // Constant velocity: F = [[1,0,1,0],[0,1,0,1],[0,0,1,0],[0,0,0,1]], plus noise.
   const float s = float(param(kSpread));
+  const double inject = param(kInject);
   for (auto& q : p_) {
+    if (inject > 0 && rng_.uniform(0.0, 1.0) < inject) {
+      q.x = float(rng_.uniform(0.0, double(f.image.cols))), q.y = float(rng_.uniform(0.0, double(f.image.rows)));
+      q.u = q.v = 0;
+      continue;
+    }
     q.x += q.u + float(rng_.gaussian(s));
     q.y += q.v + float(rng_.gaussian(s));
     q.u += float(rng_.gaussian(1.0));

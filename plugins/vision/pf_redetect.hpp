@@ -23,10 +23,14 @@ class PfRedetect : public Node {
   static constexpr Param<double> kKeep{"keep", 0.5, "drop particles below this share of the best likelihood", range(0, 1)};
   static constexpr Param<double> kMinLikelihood{"min_likelihood", 0.3, "best likelihood needed to believe the clothes are seen", range(0, 1)};
   static constexpr Param<double> kHeadDistance{"head_distance", 1.0, "head within this many body sizes of the clothes", range(0, 10)};
+  // The cloud follows the last evidence; a target that comes back into the picture
+  // elsewhere (or a cloud that drifted out of it) needs a few particles everywhere.
+  static constexpr Param<double> kInject{"inject", 0.1,
+                                         "share of particles redrawn anywhere in the image each frame", range(0, 1)};
   static NodeSpec spec() {
     return skygraph::spec("vision.pf_redetect", Kind::redetector, "Particle-filter clothes + Hough head redetection",
                           kFrame, kTarget, kBody, kHeads, kLast, kOut, kParticles, kSpread, kKeep, kMinLikelihood,
-                          kHeadDistance);
+                          kHeadDistance, kInject);
   }
   void open(const RunInfo& run) override { rng_ = cv::RNG(run.seed ? run.seed : 0x5eed); }
   void process(Context& ctx) override;

@@ -157,6 +157,26 @@ TEST(Existence, PresentThenLostWithMissingCount) {
   EXPECT_EQ(e.last(Existence::kTarget)->missing, 3);
 }
 
+// Seen from above the arms swing beside the torso, one forward and one back: the moments
+// of the whole mask turn with them, the torso inside an ellipse of its size does not.
+TEST(TorsoPose, SwingingArmsDoNotTurnTheShoulders) {
+  const cv::Point2f at(320, 240);
+  cv::Mat mask = cv::Mat::zeros(480, 640, CV_8U);
+  cv::ellipse(mask, at, cv::Size(59, 26), 90, 0, 360, cv::Scalar(255), cv::FILLED);  // shoulders along y
+  cv::ellipse(mask, at + cv::Point2f(22, -52), cv::Size(22, 9), 0, 0, 360, cv::Scalar(255), cv::FILLED);  // arm forward
+  cv::ellipse(mask, at + cv::Point2f(-22, 52), cv::Size(22, 9), 0, 0, 360, cv::Scalar(255), cv::FILLED);  // arm back
+  auto off_axis = [](float angle, float width, float height) {
+    const float a = width >= height ? angle : angle + 90;  // the long side's angle
+    return std::abs(std::remainder(a - 90.f, 180.f));
+  };
+  const cv::RotatedRect whole = moment_box(mask);
+  const float whole_off = off_axis(whole.angle, whole.size.width, whole.size.height);
+  EXPECT_GT(whole_off, 4);  // the arms turn it
+  const cv::RotatedRect torso = torso_pose(mask, cv::RotatedRect(whole.center, cv::Size2f(110, 53), whole.angle));
+  EXPECT_LT(off_axis(torso.angle, torso.size.width, torso.size.height), whole_off / 3) << torso.angle << " " << whole_off;
+  EXPECT_LT(cv::norm(torso.center - at), 0.7) << torso.center;
+}
+
 TEST(ParticularPerson, NearestSameClothesPersonAndNoJumps) {
   // Two people in the same shirt; the target was last at the left one.
   cv::Mat img = person({250, 240}, 0);
@@ -206,6 +226,34 @@ TEST(ParticularPerson, ACapDoesNotSplitTheBodyInTwo) {
   const Target* out = pp.last(ParticularPerson::kOut);
   ASSERT_TRUE(out && out->present);
   EXPECT_LT(cv::norm(out->body.center - at), 8) << out->body.center;
+}
+
+// The shirt runs into a gym mat of its colour: no component is a person's size any more,
+// and the body window slides onto the mat. The body stays under the head, where it was
+// relative to it, the shoulders across that offset.
+TEST(ParticularPerson, AShirtMergedWithAMatStaysUnderItsHead) {
+  const cv::Point2f at(320, 240);
+  cv::Mat img = person(at, 0);
+  const BodyRegion model = clothes_model(img, at);
+  Target t;
+  t.present = true;
+  t.head = Circle{at + ahead(0, 11), 22, 1};
+  t.body = cv::RotatedRect(at, {110, 53}, 90);
+  Harness<ParticularPerson> pp;
+  pp.push(ParticularPerson::kFrame, Frame{img, 0}).push(ParticularPerson::kTarget, t).push(ParticularPerson::kBody, model)
+      .push(ParticularPerson::kLast, t).tick();
+  ASSERT_TRUE(pp.last(ParticularPerson::kOut)->present);
+  cv::Mat merged = img.clone();
+  cv::rectangle(merged, cv::Rect(150, 255, 400, 200), kShirt, cv::FILLED);  // the mat, touching the shirt's end
+  draw_person(merged, at, 0);
+  Target slid = t;
+  slid.body.center = at + cv::Point2f(-40, 70);
+  pp.push(ParticularPerson::kFrame, Frame{merged, 1}).push(ParticularPerson::kTarget, slid)
+      .push(ParticularPerson::kBody, model).push(ParticularPerson::kLast, *pp.last(ParticularPerson::kOut)).tick();
+  const Target* out = pp.last(ParticularPerson::kOut);
+  ASSERT_TRUE(out && out->present);
+  EXPECT_LT(cv::norm(out->body.center - at), 3) << out->body.center;
+  EXPECT_LT(std::abs(std::remainder(out->body.angle - 90.f, 180.f)), 3) << out->body.angle;
 }
 
 // A walker in the same shirt crosses over the target, much faster than it: the two shirts
@@ -278,6 +326,37 @@ TEST(PfRedetect, RefindsTheTargetFromClothesAndHeadAndIsSeeded) {
   ASSERT_GE(a.x, 0) << "not redetected";
   EXPECT_LT(cv::norm(a - cv::Point2f(420, 300)), 25);
   EXPECT_EQ(a, b);  // same seed, same answer
+}
+
+// The target left the picture on one side and walks back in far from there: particles
+// redrawn anywhere each frame find it; a cloud that only follows its evidence does not.
+TEST(PfRedetect, FindsATargetThatComesBackElsewhere) {
+  cv::Mat img = person({560, 420}, 0);
+  const BodyRegion model = clothes_model(img, {560, 420});
+  Circles heads;
+  heads.items.push_back(Circle{{571, 420}, 22, 1});
+  Target lost;
+  lost.present = false;
+  lost.missing = 40;
+  lost.body = cv::RotatedRect({30, 30}, {110, 53}, 90);  // left through the top-left corner
+  auto frames_to_find = [&](const std::string& params) {
+    RunInfo info;
+    info.seed = 3;
+    Harness<PfRedetect> pf(params, info);
+    for (int i = 0; i < 40; ++i) {
+      pf.push(PfRedetect::kFrame, Frame{img, i}).push(PfRedetect::kTarget, lost).push(PfRedetect::kBody, model)
+          .push(PfRedetect::kHeads, heads).push(PfRedetect::kLast, lost).tick();
+      const Target* out = pf.last(PfRedetect::kOut);
+      if (out->present) {
+        EXPECT_LT(cv::norm(out->body.center - cv::Point2f(560, 420)), 55) << out->body.center;  // on the person
+        return i;
+      }
+    }
+    return 1000;
+  };
+  const int found = frames_to_find(""), without = frames_to_find("inject: 0");
+  EXPECT_LT(found, 20);
+  EXPECT_EQ(without, 1000) << "found " << found;
 }
 
 // Property: whatever the model, the last position and the picture (NaN, inf, huge, empty

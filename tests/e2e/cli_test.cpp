@@ -246,6 +246,24 @@ TEST(Chain, SimTrackingKeepsTheTarget) {
   EXPECT_GT(fs::file_size(d / "overlay.avi"), 10000u);
 }
 
+// The drone starts over its target; a look-alike in the same shirt stands in a corner. On
+// this seed the target's first outline does not converge: it is tried again on the next
+// frames rather than the look-alike taken (with no retries, the corner person is followed).
+TEST(Chain, TheDroneStartsOverItsTargetAmongLookAlikes) {
+  auto tracking = [](const std::string& retries) {
+    auto d = temp("startover" + retries);
+    auto r = skygraph("run " + (kSource / "graphs" / "sim_tracking.yaml").string() +
+                      " --set camera.scenario=scenarios/outdoors_3m_several.yaml --set camera.seed=4242"
+                      " --set clothes.centre_retries=" + retries + " --frames 40 --out " + d.string());
+    EXPECT_EQ(r.code, 0) << r.out;
+    const auto m = read(d / "metrics.json");
+    const auto p = m.find("\"tracking_sr\": ");
+    return p == std::string::npos ? -1.0 : std::stod(m.substr(p + 15));
+  };
+  EXPECT_GE(tracking("5"), 0.9);
+  EXPECT_LT(tracking("0"), 0.5);
+}
+
 TEST(Chain, OfflineTrackingOnAnUnseenVideo) {
   auto d = temp("offline");
   ASSERT_EQ(skygraph("sim render " + (kSource / "graphs" / "scenarios" / "cluttered_3m_several.yaml").string() +
