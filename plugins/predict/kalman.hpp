@@ -19,17 +19,17 @@ class KalmanPredictor : public Node {
   static constexpr Output<Prediction> kPrediction{"prediction", "next position, direction and velocity"};
   static constexpr Param<double> kQPos{"q_pos", 1.0, "process noise, position (px^2)", range(0, 1e6)};
   static constexpr Param<double> kQVel{"q_vel", 0.3, "process noise, velocity (px^2/frame^2)", range(0, 1e6)};
-  static constexpr Param<double> kQAng{"q_angle", 4.0, "process noise, direction (deg^2)", range(0, 1e6)};
+  static constexpr Param<double> kQAng{"q_angle", 2.0, "process noise, direction (deg^2)", range(0, 1e6)};
   static constexpr Param<double> kQTurn{"q_turn", 0.1, "process noise, turn rate (deg^2/frame^2)", range(0, 1e6)};
   static constexpr Param<double> kRPos{"r_pos", 4.0, "measurement noise, position (px^2)", range(1e-6, 1e6)};
   // vision.direction measures the torso without the arms (they swung the shoulder line
   // ±10° with the stride) and blends in the head vector: light smoothing is enough, and
   // turns are followed without lag.
-  static constexpr Param<double> kRAng{"r_angle", 30.0, "measurement noise, direction (deg^2)", range(1e-6, 1e6)};
-  static constexpr Param<double> kGateAng{"gate_angle", 45.0,
+  static constexpr Param<double> kRAng{"r_angle", 60.0, "measurement noise, direction (deg^2)", range(1e-6, 1e6)};
+  static constexpr Param<double> kGateAng{"gate_angle", 25.0,
                                           "direction innovations beyond this are outliers (deg); 180 = off",
                                           range(1, 180)};
-  static constexpr Param<int> kGateFrames{"gate_frames", 4,
+  static constexpr Param<int> kGateFrames{"gate_frames", 3,
                                           "this many outliers in a row are a real turn: restart the direction",
                                           range(1, 1000)};
   // People walk straight or turn for a second, not at a steady rate: a turn rate that

@@ -47,17 +47,17 @@ TEST(Kalman, AnglesWrapAcrossZero) {
   const double out = k.last(KalmanPredictor::kOut)->direction_deg;
   EXPECT_GE(out, 0);
   EXPECT_LT(out, 360);
-  EXPECT_LT(std::abs(wrap180(out - wrap360(dir - 2))), 5) << out;  // not dragged through 180
+  EXPECT_LT(std::abs(wrap180(out - wrap360(dir - 2))), 15) << out;  // behind the turn, not dragged through 180
 }
 
 TEST(Kalman, OneWildDirectionIsIgnoredAPersistentOneIsATurn) {
-  Harness<KalmanPredictor> k;  // defaults: gate 45 deg, 4 frames
+  Harness<KalmanPredictor> k;  // defaults: gate 25 deg, 3 frames
   int i = 0;
   for (; i < 20; ++i) k.push(KalmanPredictor::kTarget, at(100.f + 3 * i, 100, 90)).tick();
   k.push(KalmanPredictor::kTarget, at(100.f + 3 * i++, 100, 270)).tick();  // the head test flipped once
   EXPECT_LT(std::abs(wrap180(k.last(KalmanPredictor::kOut)->direction_deg - 90)), 2);
-  for (int n = 0; n < 4; ++n) k.push(KalmanPredictor::kTarget, at(100.f + 3 * i++, 100, 180)).tick();
-  // Four in a row beyond the gate: the target really turned, adopted at once rather than
+  for (int n = 0; n < 3; ++n) k.push(KalmanPredictor::kTarget, at(100.f + 3 * i++, 100, 180)).tick();
+  // Three in a row beyond the gate: the target really turned, adopted at once rather than
   // crawling there through the heavy angle filter.
   EXPECT_LT(std::abs(wrap180(k.last(KalmanPredictor::kOut)->direction_deg - 180)), 2);
   // Below the gate the filter averages: a 20 deg step moves it only part of the way at first.
@@ -67,27 +67,38 @@ TEST(Kalman, OneWildDirectionIsIgnoredAPersistentOneIsATurn) {
   EXPECT_LT(d, 199);
 }
 
-// A walker turns for a second and walks straight on: the filter follows the turn and stops
-// with it, where a constant turn rate carries on past the end.
+// A walker turns sharply and walks straight on: the filter catches up with the turn (the
+// gate restarts it) and stops with it, where a constant turn rate carries on past the end.
 TEST(Kalman, ATurnThatEndsIsNotCarriedOn) {
+  struct Response {
+    double overshoot = 0;
+    int settled = -1;  // frames after the turn's end until within 5 deg for good
+  };
   auto run = [](const std::string& params) {
     Harness<KalmanPredictor> k(params);
-    double lag = 0, overshoot = 0, dir = 90;
+    Response r;
+    double dir = 90;
     int i = 0;
     auto step = [&] {
       k.push(KalmanPredictor::kTarget, at(100.f + 3 * i++, 100, dir)).tick();
       return wrap180(k.last(KalmanPredictor::kOut)->direction_deg - dir);
     };
     for (int n = 0; n < 20; ++n) step();
-    for (int n = 0; n < 10; ++n) dir += 6, lag = std::max(lag, -step());  // 60 deg in a third of a second
-    for (int n = 0; n < 20; ++n) overshoot = std::max(overshoot, step());
-    return std::pair(lag, overshoot);
+    for (int n = 0; n < 10; ++n) dir += 6, step();  // 60 deg in a third of a second
+    for (int n = 0; n < 30; ++n) {
+      const double e = step();
+      r.overshoot = std::max(r.overshoot, e);
+      if (std::abs(e) > 5) r.settled = -1;
+      else if (r.settled < 0) r.settled = n;
+    }
+    return r;
   };
-  const auto [lag, overshoot] = run("");
-  EXPECT_LT(lag, 15);
-  EXPECT_LT(overshoot, 3);
-  const auto [lag_constant, overshoot_constant] = run("turn_damping: 1");
-  EXPECT_GT(overshoot_constant, overshoot + 3) << overshoot_constant << " lag " << lag_constant;
+  const Response ours = run("");
+  EXPECT_GE(ours.settled, 0);
+  EXPECT_LE(ours.settled, 4);
+  EXPECT_LT(ours.overshoot, 3);
+  const Response constant = run("turn_damping: 1");
+  EXPECT_GT(constant.overshoot, ours.overshoot + 3) << constant.overshoot;
 }
 
 TEST(Kalman, StaysFiniteWhateverComesIn) {

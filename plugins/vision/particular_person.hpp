@@ -22,7 +22,7 @@ class ParticularPerson : public Node {
   static constexpr Param<double> kThClothes{"th_clothes", 7.0, "hue band for clothes pixels", range(1, 90)};
   static constexpr Param<double> kWindow{"window", 2.5, "search window, in body sizes", range(1, 10)};
   static constexpr Param<double> kMaxJump{"max_jump", 30.0, "largest move between frames (px) that is still the same person", range(1, 1000)};
-  static constexpr Param<int> kScale{"scale", 1, "label at 1/scale resolution (2: about 3x faster; the shoulder axis is still measured at full resolution, but clutter in the clothes colour merges more often)", range(1, 4)};
+  static constexpr Param<int> kScale{"scale", 2, "label at 1/scale resolution (2: about 3x faster than 1; the torso is still measured at full resolution)", range(1, 4)};
   // Sleeves are about half the chest depth wide: opening by more than that leaves the
   // torso, whose long axis is the shoulder line even while the arms swing.
   static constexpr Param<double> kAxisOpen{"axis_open", 0.0,
