@@ -50,16 +50,16 @@ void HoughHeadDetector::process(Context& ctx) {
   else
     cv::HoughCircles(grey, found, cv::HOUGH_GRADIENT, 1, rmin * 1.5, param(kCanny), param(kVotes), rmin, rmax);
 
-  cv::Mat hsv;
-  cv::cvtColor(f.image(roi), hsv, cv::COLOR_BGR2HSV);
+  const cv::Mat bgr = f.image(roi);
   Circles out;
   for (const auto& c : found) {
     const int rr = std::max(2, cvRound(c[2] * 0.8f));  // inner part: no floor at the rim
-    const cv::Rect box = clip(cv::Rect(cvRound(c[0]) - rr, cvRound(c[1]) - rr, 2 * rr + 1, 2 * rr + 1), hsv.size());
+    const cv::Rect box = clip(cv::Rect(cvRound(c[0]) - rr, cvRound(c[1]) - rr, 2 * rr + 1, 2 * rr + 1), bgr.size());
     if (box.area() < 9) continue;
-    cv::Mat mask = cv::Mat::zeros(box.size(), CV_8U);
+    cv::Mat mask = cv::Mat::zeros(box.size(), CV_8U), hsv;
     cv::circle(mask, cv::Point(cvRound(c[0]) - box.x, cvRound(c[1]) - box.y), rr, 255, cv::FILLED);
-    const cv::Mat h = histogram(hsv(box), mask, channel_);
+    cv::cvtColor(bgr(box), hsv, cv::COLOR_BGR2HSV);  // only where a circle is: most of the region has none
+    const cv::Mat h = histogram(hsv, mask, channel_);
     // Similarity: the circle's pixels weighted by the model's likelihood (1 at its mode).
     double mass = 0, sim = 0, qmax = 0;
     cv::minMaxLoc(model_, nullptr, &qmax);

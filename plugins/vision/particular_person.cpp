@@ -149,9 +149,7 @@ void ParticularPerson::process(Context& ctx) {
   // leave a hole in it). Dark pixels elsewhere (legs, shadows, a manhole walked over) are
   // not torso, and an elliptical kernel of the torso's size keeps the arms out: both swing
   // with the stride and turned the shoulder line with them.
-  auto torso_in = [&](const cv::Mat& clothes, const cv::Mat& component, cv::Point origin, double torso_px,
-                      const cv::Mat& fallback) {
-    if (t.head.radius <= 0 || !param(kTorsoKernel)) return shoulder_box(open_disc(fallback, torso_px * param(kAxisOpen)), torso_px);
+  auto torso_in = [&](const cv::Mat& clothes, const cv::Mat& component, cv::Point origin, double torso_px) {
     cv::Mat m = clothes.clone();
     cv::circle(m, cv::Point(cvRound(t.head.center.x), cvRound(t.head.center.y)) - origin, cvRound(t.head.radius),
                cv::Scalar(255), cv::FILLED);
@@ -159,9 +157,11 @@ void ParticularPerson::process(Context& ctx) {
     const cv::RotatedRect start = shoulder_box(m, torso_px);
     return start.size.area() > 0 ? torso_pose(m, with_model_size(start, model.box)) : start;
   };
+  const bool kernel = param(kTorsoKernel) && t.head.radius > 0;
   cv::RotatedRect box;
   if (sc == 1) {
-    box = torso_in(pm.clothes, comp, win.tl(), torso, comp & pm.own);
+    box = kernel ? torso_in(pm.clothes, comp, win.tl(), torso)
+                 : shoulder_box(open_disc(comp & pm.own, torso * param(kAxisOpen)), torso);
     box.center += cv::Point2f(float(win.x), float(win.y));
   } else {
     // Labelled at 1/scale (fast); the torso needs the full-resolution pixels: the
@@ -170,12 +170,16 @@ void ParticularPerson::process(Context& ctx) {
     cv::Mat up, hsv_full;
     cv::resize(comp(small_box), up, full_box.size(), 0, 0, cv::INTER_NEAREST);
     cv::cvtColor(f.image(win)(full_box), hsv_full, cv::COLOR_BGR2HSV);
-    // The head joins the opening (a cap must not cut thin shoulder lobes away).
     const cv::Point origin = win.tl() + full_box.tl();
-    const PersonMask full = person_mask(hsv_full, model.model_value, param(kThClothes),
-                                        cv::Point(cvRound(t.head.center.x), cvRound(t.head.center.y)) - origin,
-                                        join ? cvRound(t.head.radius) : 0, torso * sc * 0.25);
-    box = torso_in(full.clothes, up, origin, torso * sc, full.opened & full.own & up);
+    if (kernel) {
+      box = torso_in(hue_band(hsv_full, model.model_value, param(kThClothes)), up, origin, torso * sc);
+    } else {
+      // The head joins the opening (a cap must not cut thin shoulder lobes away).
+      const PersonMask full = person_mask(hsv_full, model.model_value, param(kThClothes),
+                                          cv::Point(cvRound(t.head.center.x), cvRound(t.head.center.y)) - origin,
+                                          join ? cvRound(t.head.radius) : 0, torso * sc * 0.25);
+      box = shoulder_box(open_disc(full.opened & full.own & up, torso * sc * param(kAxisOpen)), torso * sc);
+    }
     box.center += cv::Point2f(origin);
   }
   if (box.size.area() > 0) {

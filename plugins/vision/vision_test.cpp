@@ -300,63 +300,53 @@ TEST(ParticularPerson, HoldsTheTargetThroughASameClothesCrossing) {
   EXPECT_GT(crossing_worst_error("{ window: 4, merge: 10, head_body: 2 }"), 30);
 }
 
-TEST(PfRedetect, RefindsTheTargetFromClothesAndHeadAndIsSeeded) {
-  cv::Mat img = person({420, 300}, 0);
-  const BodyRegion model = clothes_model(img, {420, 300});
+// A person at `at` on the plain floor; the target was last seen at `last`, `missing` frames ago.
+struct LostScene {
+  cv::Mat img;
+  BodyRegion model;
   Circles heads;
-  heads.items.push_back(Circle{{431, 300}, 22, 1});
   Target lost;
-  lost.present = false;
-  lost.missing = 3;
-  lost.body = cv::RotatedRect({380, 280}, {110, 53}, 90);  // last seen 45 px away
-  auto run = [&](std::uint64_t seed) {
-    RunInfo info;
-    info.seed = seed;
-    Harness<PfRedetect> pf("", info);
-    cv::Point2f found(-1, -1);
-    for (int i = 0; i < 10 && found.x < 0; ++i) {
-      pf.push(PfRedetect::kFrame, Frame{img}).push(PfRedetect::kTarget, lost).push(PfRedetect::kBody, model)
-          .push(PfRedetect::kHeads, heads).push(PfRedetect::kLast, lost).tick();
-      if (pf.last(PfRedetect::kOut)->present) found = pf.last(PfRedetect::kOut)->body.center;
-      for (const auto& p : pf.node().particles()) EXPECT_TRUE(std::isfinite(p.w));
-    }
-    return found;
-  };
-  const cv::Point2f a = run(7), b = run(7);
-  ASSERT_GE(a.x, 0) << "not redetected";
-  EXPECT_LT(cv::norm(a - cv::Point2f(420, 300)), 25);
-  EXPECT_EQ(a, b);  // same seed, same answer
+};
+LostScene lost_scene(cv::Point2f at, cv::Point2f last, int missing) {
+  LostScene s{person(at, 0), {}, {}, {}};
+  s.model = clothes_model(s.img, at);
+  s.heads.items.push_back(Circle{at + ahead(0, 11), 22, 1});
+  s.lost.present = false;
+  s.lost.missing = missing;
+  s.lost.body = cv::RotatedRect(last, {110, 53}, 90);
+  return s;
+}
+// Frames until the redetector finds someone (-1: not within `frames`), and where.
+std::pair<int, cv::Point2f> redetect(const LostScene& s, const std::string& params, std::uint64_t seed, int frames) {
+  RunInfo info;
+  info.seed = seed;
+  Harness<PfRedetect> pf(params, info);
+  for (int i = 0; i < frames; ++i) {
+    pf.push(PfRedetect::kFrame, Frame{s.img, i}).push(PfRedetect::kTarget, s.lost).push(PfRedetect::kBody, s.model)
+        .push(PfRedetect::kHeads, s.heads).push(PfRedetect::kLast, s.lost).tick();
+    for (const auto& p : pf.node().particles()) EXPECT_TRUE(std::isfinite(p.w));
+    if (const Target* out = pf.last(PfRedetect::kOut); out->present) return {i, out->body.center};
+  }
+  return {-1, {}};
+}
+
+TEST(PfRedetect, RefindsTheTargetFromClothesAndHeadAndIsSeeded) {
+  const LostScene scene = lost_scene({420, 300}, {380, 280}, 3);  // last seen 45 px away
+  const auto a = redetect(scene, "", 7, 10), b = redetect(scene, "", 7, 10);
+  ASSERT_GE(a.first, 0) << "not redetected";
+  EXPECT_LT(cv::norm(a.second - cv::Point2f(420, 300)), 25);
+  EXPECT_EQ(a.second, b.second);  // same seed, same answer
 }
 
 // The target left the picture on one side and walks back in far from there: particles
 // redrawn anywhere each frame find it; a cloud that only follows its evidence does not.
 TEST(PfRedetect, FindsATargetThatComesBackElsewhere) {
-  cv::Mat img = person({560, 420}, 0);
-  const BodyRegion model = clothes_model(img, {560, 420});
-  Circles heads;
-  heads.items.push_back(Circle{{571, 420}, 22, 1});
-  Target lost;
-  lost.present = false;
-  lost.missing = 40;
-  lost.body = cv::RotatedRect({30, 30}, {110, 53}, 90);  // left through the top-left corner
-  auto frames_to_find = [&](const std::string& params) {
-    RunInfo info;
-    info.seed = 3;
-    Harness<PfRedetect> pf(params, info);
-    for (int i = 0; i < 40; ++i) {
-      pf.push(PfRedetect::kFrame, Frame{img, i}).push(PfRedetect::kTarget, lost).push(PfRedetect::kBody, model)
-          .push(PfRedetect::kHeads, heads).push(PfRedetect::kLast, lost).tick();
-      const Target* out = pf.last(PfRedetect::kOut);
-      if (out->present) {
-        EXPECT_LT(cv::norm(out->body.center - cv::Point2f(560, 420)), 55) << out->body.center;  // on the person
-        return i;
-      }
-    }
-    return 1000;
-  };
-  const int found = frames_to_find(""), without = frames_to_find("inject: 0");
-  EXPECT_LT(found, 20);
-  EXPECT_EQ(without, 1000) << "found " << found;
+  const LostScene scene = lost_scene({560, 420}, {30, 30}, 40);  // left through the top-left corner
+  const auto found = redetect(scene, "", 3, 40);
+  ASSERT_GE(found.first, 0) << "not found";
+  EXPECT_LT(found.first, 20);
+  EXPECT_LT(cv::norm(found.second - cv::Point2f(560, 420)), 55) << found.second;  // on the person
+  EXPECT_EQ(redetect(scene, "inject: 0", 3, 40).first, -1);
 }
 
 // Property: whatever the model, the last position and the picture (NaN, inf, huge, empty
