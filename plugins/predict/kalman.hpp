@@ -23,8 +23,8 @@ class KalmanPredictor : public Node {
   static constexpr Param<double> kQTurn{"q_turn", 0.1, "process noise, turn rate (deg^2/frame^2)", range(0, 1e6)};
   static constexpr Param<double> kRPos{"r_pos", 4.0, "measurement noise, position (px^2)", range(1e-6, 1e6)};
   // vision.direction measures the torso without the arms (they swung the shoulder line
-  // ±10° with the stride) and blends in the head vector: light smoothing is enough, and
-  // turns are followed without lag.
+  // ±10° with the stride) and blends in the head vector: light smoothing is enough. It
+  // lags a sharp turn; the gate below restarts the direction once the turn persists.
   static constexpr Param<double> kRAng{"r_angle", 60.0, "measurement noise, direction (deg^2)", range(1e-6, 1e6)};
   static constexpr Param<double> kGateAng{"gate_angle", 25.0,
                                           "direction innovations beyond this are outliers (deg); 180 = off",
