@@ -21,7 +21,7 @@ nodes:
   truth:    { type: io.truth_csv, inputs: { truth: simdrone.truth }, thread: sim }
 
   drone:    { type: ardrone.link, params: { host: 127.0.0.1 }, thread: image }
-  heads:    { type: vision.hough_head, inputs: { frame: drone.frame, state: drone.state, around: kalman.prediction@-1 }, thread: image }
+  heads:    { type: vision.hough_head, inputs: { frame: drone.frame, state: drone.state, around: kalman.prediction@-1, target: kalman.target@-1 }, thread: image }
   clothes:  { type: vision.acm_clothes, inputs: { frame: drone.frame, heads: heads.heads, last: kalman.target@-1, state: drone.state }, thread: image }
   head:     { type: vision.meanshift, params: { part: head }, inputs: { frame: drone.frame, init: clothes.head, recenter: kalman.target@-1 }, thread: image }
   body:     { type: vision.meanshift, params: { part: body }, inputs: { frame: drone.frame, init: clothes.body, recenter: kalman.target@-1 }, thread: image }

@@ -2,12 +2,13 @@
 #   skygraph run graphs/offline_tracking.yaml --set source.path=walk.avi --out DIR
 # writes DIR/targets.csv and DIR/overlay.avi. The target is picked as the study
 # does: the first head found with clothes under it (or a learned cap:
-# --set heads.model=cap.yaml). Set heads.altitude / clothes.altitude to the
-# flight height the video was taken at (metres).
+# --set heads.model=cap.yaml). The scale comes from the video itself (altitude: auto:
+# heads seen from 1.5 m to 8 m are searched until a person is confirmed, then the
+# scale locks on that head); heads.altitude / clothes.altitude set a known flight height.
 graph: offline_tracking
 nodes:
   source:   { type: io.video, params: { path: "" } }
-  heads:    { type: vision.hough_head, inputs: { frame: source.frame, around: kalman.prediction@-1 } }
+  heads:    { type: vision.hough_head, inputs: { frame: source.frame, around: kalman.prediction@-1, target: kalman.target@-1 } }
   clothes:  { type: vision.acm_clothes, inputs: { frame: source.frame, heads: heads.heads, last: kalman.target@-1 } }
   head:     { type: vision.meanshift, params: { part: head },
               inputs: { frame: source.frame, init: clothes.head, recenter: kalman.target@-1 } }

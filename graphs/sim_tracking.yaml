@@ -3,7 +3,7 @@
 graph: sim_tracking
 nodes:
   camera:   { type: sim.aerial_camera, params: { scenario: scenarios/cluttered_3m_one.yaml } }
-  heads:    { type: vision.hough_head, inputs: { frame: camera.frame, state: camera.state, around: kalman.prediction@-1 } }
+  heads:    { type: vision.hough_head, inputs: { frame: camera.frame, state: camera.state, around: kalman.prediction@-1, target: kalman.target@-1 } }
   clothes:  { type: vision.acm_clothes, inputs: { frame: camera.frame, heads: heads.heads, last: kalman.target@-1, state: camera.state } }
   head:     { type: vision.meanshift, params: { part: head },
               inputs: { frame: camera.frame, init: clothes.head, recenter: kalman.target@-1 } }
@@ -16,6 +16,9 @@ nodes:
   kalman:   { type: predict.kalman, inputs: { target: direction.target } }
   targets:  { type: io.targets_csv, inputs: { frame: camera.frame, target: kalman.target } }
   tracks:   { type: io.mot_csv, inputs: { frame: camera.frame, target: kalman.target } }
-  score:    { type: eval.truth, inputs: { target: kalman.target, truth: camera.truth } }
+  # The stage inputs are the diagnosis (diagnosis.csv: which stage still had the target).
+  score:    { type: eval.truth, inputs: { target: kalman.target, truth: camera.truth, heads: heads.heads, clothes: clothes.body,
+                                          head_track: head.region, body_track: body.region, exist: exist.target,
+                                          person: person.target, redetect: redetect.target } }
   truth:    { type: io.truth_csv, inputs: { truth: camera.truth } }
   overlay:  { type: io.overlay_video, inputs: { frame: camera.frame, target: kalman.target, prediction: kalman.prediction } }

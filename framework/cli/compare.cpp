@@ -17,6 +17,9 @@
 #include <sstream>
 #include <thread>
 
+#include <skygraph/csv.hpp>
+#include <skygraph/output_file.hpp>
+
 #include "cli/commands.hpp"
 
 extern char** environ;
@@ -40,6 +43,8 @@ struct Sequence {
 struct Cell {
   int exit = -1;
   double frames = 0, head = 0, track = 0, dir = 0, ms50 = 0, ms95 = 0;
+  std::map<std::string, double> lost;  // diagnosis: frames first lost at each stage
+  double diag_frames = 0;
 };
 
 std::string ground_of_name(const std::string& n) {
@@ -115,10 +120,29 @@ int spawn_run(const std::vector<std::string>& args, const fs::path& log) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// diagnosis.csv's lost_at, counted per stage (frames), and the frames it has.
+std::map<std::string, double> read_diagnosis(const fs::path& file, double& frames) {
+  std::map<std::string, double> lost;
+  frames = 0;
+  if (!fs::exists(file)) return lost;
+  const CsvFile t = read_csv(file);
+  const int col = t.require("lost_at");
+  for (const auto& r : t.rows) {
+    ++frames;
+    if (!r.fields[size_t(col)].empty()) lost[r.fields[size_t(col)]] += 1;
+  }
+  return lost;
+}
+
 Cell read_cell(const fs::path& dir, int exit) {
   Cell c;
   c.exit = exit;
   if (exit != 0) return c;
+  try {
+    c.lost = read_diagnosis(dir / "diagnosis.csv", c.diag_frames);
+  } catch (const std::exception& e) {
+    std::cerr << "warning: " << (dir / "diagnosis.csv").string() << ": " << e.what() << "\n";
+  }
   try {
     const YAML::Node m = YAML::LoadFile((dir / "metrics.json").string());
     c.frames = m["frames"].as<double>();
@@ -184,8 +208,18 @@ int compare(const CompareArgs& a) {
     for (size_t j; (j = next++) < jobs.size();) {
       const auto [g, s] = jobs[j];
       const fs::path dir = fs::absolute(out / "runs" / names[g] / seqs[s].name);
-      fs::create_directories(dir, ec);
-      std::ofstream(dir / "graph.yaml") << engine::to_yaml(docs[g]);  // the graph exactly as compared
+      std::error_code dir_ec;  // one per worker: the threads must not share it
+      fs::create_directories(dir, dir_ec);
+      try {
+        OutputFile gy(dir / "graph.yaml");  // the graph exactly as compared
+        gy << engine::to_yaml(docs[g]);
+        gy.close();
+      } catch (const std::exception& e) {
+        cells[j].exit = 2;
+        ++done;
+        std::cerr << "compare: " << names[g] << " on " << seqs[s].name << ": " << e.what() << "\n";
+        continue;
+      }
       std::vector<std::string> args = {"skygraph", "run", (dir / "graph.yaml").string(), "--out", dir.string(), "-q"};
       const std::string& src = sources[g];
       if (seqs[s].recording) {
@@ -258,9 +292,40 @@ int compare(const CompareArgs& a) {
        << std::setprecision(1) << " | " << failed << " |\n";
     csv << "," << dir / f << "," << head / f << "," << median(m50) << "," << median(m95) << "," << failed << "\n";
   }
-  std::ofstream(out / "compare.md") << md.str();
-  std::ofstream(out / "compare.csv") << csv.str();
-  std::ofstream(out / "sequences.csv") << detail.str();
+  // Where the target was lost, per sequence (diagnosis.csv of each run): failures are read, not guessed.
+  std::ostringstream diag;
+  diag << std::fixed << std::setprecision(1);
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const Cell& c = cells[j];
+    if (c.diag_frames <= 0) continue;
+    if (diag.tellp() == 0) diag << "\n## Where the target was lost first (share of its visible frames, from diagnosis.csv)\n\n";
+    diag << "- " << names[jobs[j].g] << " / " << seqs[jobs[j].s].name << ": ";
+    double total = 0;
+    for (const auto& [k, n] : c.lost) total += n;
+    if (total == 0) diag << "never lost";
+    else {
+      diag << "lost first at: ";
+      bool first = true;
+      for (const auto& st : std::vector<std::string>{"head", "clothes", "head_tracker", "body_tracker", "existence", "labelling", "redetection", "final"})
+        if (auto it = c.lost.find(st); it != c.lost.end())
+          diag << (first ? "" : ", ") << st << " " << 100 * it->second / c.diag_frames << " %", first = false;
+    }
+    diag << "\n";
+  }
+  try {
+    OutputFile m(out / "compare.md");
+    m << md.str() << diag.str();
+    m.close();
+    OutputFile c(out / "compare.csv");
+    c << csv.str();
+    c.close();
+    OutputFile d(out / "sequences.csv");
+    d << detail.str();
+    d.close();
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
   std::cout << md.str() << "(" << jobs.size() << " runs of " << seqs.size() << " sequences; SR in %, frame-weighted; "
             << "ms/frame: the method's nodes only, median over sequences; per sequence: " << (out / "sequences.csv").string()
             << ")\n";

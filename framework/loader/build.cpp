@@ -4,6 +4,7 @@
 #include <set>
 #include <functional>
 #include <map>
+#include <optional>
 
 #include <skygraph/detail/yaml_params.hpp>
 
@@ -67,6 +68,20 @@ bool topo_order(const std::vector<std::vector<int>>& deps, std::vector<int>& ord
   return false;
 }
 
+// A file parameter that names nothing: bad input, found before anything runs.
+std::optional<std::string> missing_path(const ParamSpec& ps, const Value& v, const GraphDoc& doc) {
+  if (ps.path == PathCheck::none) return std::nullopt;
+  const auto& s = std::get<std::string>(v);
+  if (s.empty()) return std::nullopt;
+  if (ps.path == PathCheck::existing_or_camera && std::all_of(s.begin(), s.end(), ::isdigit)) return std::nullopt;
+  const fs::path p(s);
+  if (p.is_absolute() ? fs::exists(p) : fs::exists(p) || std::any_of(doc.files.begin(), doc.files.end(), [&](const fs::path& f) {
+        return fs::exists((f.has_parent_path() ? f.parent_path() : fs::path(".")) / p);
+      }))
+    return std::nullopt;
+  return "'" + s + "' does not exist (relative paths: from the current folder or the graph's)";
+}
+
 }  // namespace
 
 Graph build_graph(const GraphDoc& doc, Registry& registry, const BuildOptions& opt) {
@@ -110,6 +125,10 @@ Graph build_graph(const GraphDoc& doc, Registry& registry, const BuildOptions& o
       if (auto bad = detail::parse_param(*ps, p.value, v)) {
         if (p.carried_over) continue;
         err(p.loc, "parameter '" + p.name + "' of " + describe(n) + " " + *bad);
+        continue;
+      }
+      if (auto bad = missing_path(*ps, v, doc)) {
+        err(p.loc, "parameter '" + p.name + "' of " + describe(n) + ": " + *bad);
         continue;
       }
       params[i].set(p.name, std::move(v));

@@ -1,5 +1,6 @@
 #include "truth_eval.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -12,11 +13,56 @@ double iou(const cv::Rect2f& a, const cv::Rect2f& b) {
   return uni > 0 ? inter / uni : 0;
 }
 
+namespace {
+bool on_head(cv::Point2f p, const PersonTruth& t) { return cv::norm(p - t.head.center) <= t.head.radius; }
+bool in_body(cv::Point2f p, const PersonTruth& t) { return t.body.boundingRect2f().contains(p); }
+}  // namespace
+
 void TruthEval::open(const RunInfo& run) {
   run_ = run;
   open_ = true;
   // Fail before the run, not after it, if the output cannot be written.
   OutputFile probe(run.output_file(param(kFile)));
+  if (!param(kDiagnosis).empty()) {
+    diag_.open(run.output_file(param(kDiagnosis)));
+    diag_ << "frame";
+    for (const auto& st : diagnosis_stages()) diag_ << "," << st;
+    diag_ << ",lost_at\n";
+  }
+}
+
+void TruthEval::diagnose(Context& ctx, const GroundTruth& gt, const PersonTruth& truth, bool final_ok) {
+  if (!diag_.is_open()) return;
+  // -1: stage not connected (or silent this frame); 0 lost; 1 has it.
+  auto tracked = [&](const Target* t) {
+    return t ? int(t->present && on_head(t->head.center, truth) &&
+                   iou(t->body.boundingRect2f(), truth.body.boundingRect2f()) >= param(kIou))
+             : -1;
+  };
+  int v[8];
+  const Circles* heads = ctx.try_get(kHeads);
+  v[0] = heads ? int(std::any_of(heads->items.begin(), heads->items.end(), [&](const Circle& c) { return on_head(c.center, truth); })) : -1;
+  v[1] = model_right_ < 0 ? 0 : model_right_;
+  const BodyRegion* ht = ctx.try_get(kHeadTrack);
+  const BodyRegion* bt = ctx.try_get(kBodyTrack);
+  v[2] = ht ? int(on_head(ht->box.center, truth)) : -1;
+  v[3] = bt ? int(in_body(bt->box.center, truth)) : -1;
+  const Target* ex = ctx.try_get(kExist);
+  v[4] = ex ? int(ex->present) : -1;
+  v[5] = tracked(ctx.try_get(kPerson));
+  v[6] = tracked(ctx.try_get(kRedetect));
+  v[7] = int(final_ok);
+  std::string lost;
+  if (!final_ok) {
+    const int from = model_right_ == 1 ? 2 : 0, to = model_right_ == 1 ? 7 : 2;
+    for (int k = from; k < to && lost.empty(); ++k)
+      if (v[k] == 0) lost = diagnosis_stages()[size_t(k)];
+    if (lost.empty()) lost = model_right_ == 1 ? "final" : "clothes";
+  }
+  diag_ << gt.frame;
+  for (int x : v) diag_ << "," << (x < 0 ? "" : std::to_string(x));
+  diag_ << "," << lost << "\n";
+  diag_.check();
 }
 
 void TruthEval::process(Context& ctx) {
@@ -24,6 +70,14 @@ void TruthEval::process(Context& ctx) {
   const PersonTruth* truth = nullptr;
   for (const auto& p : gt.people)
     if (p.is_target) truth = &p;
+  if (const BodyRegion* c = ctx.try_get(kClothes)) {
+    // The model is the target's when it was taken on the target, not on someone in its clothes.
+    const PersonTruth* nearest = nullptr;
+    for (const auto& p : gt.people)
+      if (p.visible && (!nearest || cv::norm(p.body.center - c->box.center) < cv::norm(nearest->body.center - c->box.center)))
+        nearest = &p;
+    model_right_ = nearest && nearest->is_target && in_body(c->box.center, *nearest);
+  }
   const bool airborne = gt.drone_z_m > 0.2;
   if (!truth || !truth->visible) {
     ticks_.push_back({false, false, airborne});
@@ -34,6 +88,7 @@ void TruthEval::process(Context& ctx) {
   if (truth->moving) ++c_.moving;
   if (!t || !t->present) {
     ticks_.push_back({true, false, airborne});
+    diagnose(ctx, gt, *truth, false);
     return;
   }
   ++c_.reported;
@@ -41,6 +96,7 @@ void TruthEval::process(Context& ctx) {
   c_.head += head;
   const bool tracked = head && iou(t->body.boundingRect2f(), truth->body.boundingRect2f()) >= param(kIou);
   c_.tracking += tracked;
+  diagnose(ctx, gt, *truth, tracked);
   ticks_.push_back({true, tracked, airborne});
   if (truth->moving && head) {  // someone else's direction is no success
     double d = std::fmod(std::abs(t->direction_deg - truth->direction_deg), 360.0);
@@ -52,6 +108,7 @@ void TruthEval::process(Context& ctx) {
 void TruthEval::close() {
   if (!open_) return;
   open_ = false;
+  if (diag_.is_open()) diag_.close();
   auto sr = [](std::int64_t a, std::int64_t b) { return b > 0 ? double(a) / double(b) : 0.0; };
   const std::string label = param(kLabel).empty() ? run_.node_name : param(kLabel);
   {

@@ -17,19 +17,37 @@ namespace skygraph::eval {
 // the target in view and tracked over most of the last episode_tail frames (kept in view
 // to the goal, or lost, re-found after rising and followed to the goal).
 // Writes metrics.json and a Markdown table in the shape of the study's at close.
+//
+// Diagnosis (diagnosis.csv, one row per frame with the target visible): which stage of the
+// chain still had the target, from the optional stage inputs that are connected (empty
+// column: not connected), and `lost_at`, the first stage that lost it on a frame the final
+// answer failed. Until a clothes model from the right person exists the loss is `head` (no
+// head candidate on the target) or `clothes`; after that the first of head_tracker,
+// body_tracker, existence, labelling, redetection that failed, else `final` (the stages after
+// redetection: direction, Kalman).
 class TruthEval : public Node {
  public:
   static constexpr OptionalInput<Target> kTarget{"target", "the chain's answer"};
   static constexpr Input<GroundTruth> kTruth{"truth", "ground truth of the frame"};
+  // Diagnosis: the chain's stages, each optional.
+  static constexpr OptionalInput<Circles> kHeads{"heads", "diagnosis: head candidates (one within the true radius: the head stage has it)"};
+  static constexpr OptionalInput<BodyRegion> kClothes{"clothes", "diagnosis: the clothes model when (re)acquired (from the right person?)"};
+  static constexpr OptionalInput<BodyRegion> kHeadTrack{"head_track", "diagnosis: the head tracker's region (centre on the true head?)"};
+  static constexpr OptionalInput<BodyRegion> kBodyTrack{"body_track", "diagnosis: the body tracker's region (centre on the true body?)"};
+  static constexpr OptionalInput<Target> kExist{"exist", "diagnosis: existence judgement (said present?)"};
+  static constexpr OptionalInput<Target> kPerson{"person", "diagnosis: labelling's target (the right person, tracked?)"};
+  static constexpr OptionalInput<Target> kRedetect{"redetect", "diagnosis: after redetection (the right person, tracked?)"};
   static constexpr Param<std::string> kFile{"file", "metrics.json", "metrics (relative to --out)"};
   static constexpr Param<std::string> kTable{"table", "metrics.md", "Markdown table (relative to --out)"};
   static constexpr Param<std::string> kLabel{"label", "", "row label (e.g. the scenario)"};
   static constexpr Param<double> kTolerance{"direction_tolerance", 10.0, "direction success tolerance (deg)", range(0, 180)};
   static constexpr Param<double> kIou{"iou", 0.5, "body IoU for tracking success", range(0, 1)};
+  static constexpr Param<std::string> kDiagnosis{"diagnosis", "diagnosis.csv", "per-frame stage diagnosis (relative to --out; empty: none)"};
   static constexpr Param<int> kEpisodeTail{"episode_tail", 30, "closed loop: the last frames that must show the target tracked", range(1, 100000)};
   static NodeSpec spec() {
     return skygraph::spec("eval.truth", Kind::sink, "Success rates against ground truth (the design's protocol)", kTarget,
-                          kTruth, kFile, kTable, kLabel, kTolerance, kIou, kEpisodeTail);
+                          kTruth, kHeads, kClothes, kHeadTrack, kBodyTrack, kExist, kPerson, kRedetect, kFile, kTable,
+                          kDiagnosis, kLabel, kTolerance, kIou, kEpisodeTail);
   }
   void open(const RunInfo& run) override;
   void process(Context& ctx) override;
@@ -47,10 +65,19 @@ class TruthEval : public Node {
     bool visible, tracked, airborne;
   };
   std::vector<Tick> ticks_;
+  void diagnose(Context& ctx, const GroundTruth& gt, const PersonTruth& truth, bool final_ok);
+  OutputFile diag_;
+  int model_right_ = -1;  // the clothes model: -1 none yet, 0 from someone else, 1 from the target
   RunInfo run_;
   bool open_ = false;
 };
 
 double iou(const cv::Rect2f& a, const cv::Rect2f& b);
+
+// The diagnosis stages in chain order, as diagnosis.csv's columns and lost_at's values.
+inline const std::vector<std::string>& diagnosis_stages() {
+  static const std::vector<std::string> s = {"head", "clothes", "head_tracker", "body_tracker", "existence", "labelling", "redetection", "final"};
+  return s;
+}
 
 }  // namespace skygraph::eval

@@ -157,6 +157,7 @@ void TruthCsv::close() {
 void FlightCsv::open(const RunInfo& run) {
   const auto p = run.output_file(param(kFile));
   out_.open(p);
+  t0_ = std::chrono::steady_clock::now();
   out_ << "frame,time_s,state,action,roll,pitch,gaz,yaw,flying,altitude_m,yaw_deg,vx_mps,vy_mps,battery_pct\n";
 }
 
@@ -168,7 +169,9 @@ void FlightCsv::process(Context& ctx) {
   DroneState s;
   if (const DroneState* st = ctx.try_get(kState)) s = *st;
   std::snprintf(buf, sizeof buf, "%lld,%.4f,%s,%s,%.4f,%.4f,%.4f,%.4f,%d,%.3f,%.2f,%.3f,%.3f,%.1f\n",
-                static_cast<long long>(f ? f->index : n_), f ? f->time_s : 0.0, c.state.empty() ? "-" : c.state.c_str(),
+                static_cast<long long>(f ? f->index : n_),
+                // In a control thread without frames: when the command was logged (real time).
+                f ? f->time_s : std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(), c.state.empty() ? "-" : c.state.c_str(),
                 actions[int(c.action)], c.roll, c.pitch, c.gaz, c.yaw, int(s.flying), s.altitude_m, s.yaw_deg, s.vx_mps,
                 s.vy_mps, s.battery_pct);
   out_ << buf;

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <chrono>
+
 #include <skygraph/skygraph.hpp>
 
 #include <opencv2/videoio.hpp>
@@ -13,7 +15,7 @@ namespace skygraph::io {
 class VideoSource : public Node {
  public:
   static constexpr Output<Frame> kFrame{"frame", "decoded BGR frame"};
-  static constexpr Param<std::string> kPath{"path", "", "video file, image folder, or camera index"};
+  static constexpr Param<std::string> kPath{"path", "", "video file, image folder, or camera index", existing_path_or_camera()};
   static constexpr Param<int> kFrames{"frames", 0, "stop after this many frames (0: to the end)", at_least(0)};
   static constexpr Param<double> kFps{"fps", 0.0, "timestamps at this rate (0: the file's rate, else 30)", at_least(0)};
   static constexpr Param<bool> kProgress{"progress", true, "progress bar on the terminal (frames, fps, ETA; never when stderr is not a TTY)"};
@@ -97,7 +99,7 @@ class FlightCsv : public Node {
  public:
   static constexpr Input<Command> kCommand{"command", "the controller's output"};
   static constexpr OptionalInput<DroneState> kState{"state", "what the drone reported at that tick"};
-  static constexpr OptionalInput<Frame> kFrame{"frame", "frame number and time"};
+  static constexpr OptionalInput<Frame> kFrame{"frame", "frame number and time (without it: row number, seconds since the start)"};
   static constexpr Param<std::string> kFile{"file", "flight.csv", "output CSV (relative to --out)"};
   static NodeSpec spec() {
     return skygraph::spec("io.flight_csv", Kind::sink, "Controller states, commands and navdata to flight.csv",
@@ -110,6 +112,7 @@ class FlightCsv : public Node {
  private:
   OutputFile out_;
   std::int64_t n_ = 0;
+  std::chrono::steady_clock::time_point t0_;
 };
 
 // MOTChallenge rows (frame,id,bb_left,bb_top,bb_width,bb_height,conf,x,y,z; frames

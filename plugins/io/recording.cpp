@@ -10,33 +10,17 @@ namespace skygraph::io {
 namespace fs = std::filesystem;
 
 namespace {
-// Rows of a CSV with a header, each as column -> value; errors name file:line and column.
+// Rows of a CSV with a header, each as column -> value (empty fields left out: read as 0); errors
+// name file:line and column.
 template <class F>
-void read_csv(const fs::path& file, const std::vector<std::string>& need, F&& row) {
-  std::ifstream in(file);
-  if (!in) throw Error("cannot read " + file.string());
-  std::string line;
-  if (!std::getline(in, line)) throw Error(file.string() + ":1: empty file, expected a header");
-  std::vector<std::string> cols;
-  std::stringstream hs(line);
-  for (std::string c; std::getline(hs, c, ',');) cols.push_back(c);
-  for (const auto& n : need)
-    if (std::find(cols.begin(), cols.end(), n) == cols.end())
-      throw Error(file.string() + ":1: missing column '" + n + "'");
+void read_rows(const fs::path& file, const std::vector<std::string>& need, F&& row) {
+  const CsvFile t = read_csv(file);
+  for (const auto& n : need) t.require(n);
   std::map<std::string, double> v;
-  for (int ln = 2; std::getline(in, line); ++ln) {
-    if (line.empty()) continue;
-    std::stringstream ss(line);
-    size_t k = 0;
-    for (std::string c; std::getline(ss, c, ','); ++k) {
-      if (k >= cols.size()) throw Error(file.string() + ":" + std::to_string(ln) + ": more fields than the header has");
-      char* end = nullptr;
-      const double x = std::strtod(c.c_str(), &end);
-      if (end == c.c_str() || *end != '\0' || !std::isfinite(x))
-        throw Error(file.string() + ":" + std::to_string(ln) + ": column '" + cols[k] + "': '" + c + "' is not a number");
-      v[cols[k]] = x;
-    }
-    if (k < cols.size()) throw Error(file.string() + ":" + std::to_string(ln) + ": " + std::to_string(k) + " fields, header has " + std::to_string(cols.size()));
+  for (const auto& r : t.rows) {
+    v.clear();
+    for (size_t k = 0; k < t.header.size(); ++k)
+      if (r.fields[k].find_first_not_of(" \t") != std::string::npos) v[t.header[k]] = t.number(r, int(k));
     row(v);
   }
 }
@@ -52,7 +36,7 @@ void RecordingSource::open(const RunInfo& run) {
   if (video.empty()) throw Error("recording '" + dir.string() + "' has no video.avi, video.mp4 or video.mkv");
   if (!cap_.open(video.string(), cv::CAP_FFMPEG)) throw Error("cannot open video '" + video.string() + "'");
   fps_ = cap_.get(cv::CAP_PROP_FPS) > 0 ? cap_.get(cv::CAP_PROP_FPS) : param(kFps);
-  read_csv(dir / "truth.csv",
+  read_rows(dir / "truth.csv",
            {"frame", "person_id", "is_target", "visible", "head_x", "head_y", "head_r", "body_cx", "body_cy", "body_w",
             "body_h", "body_angle_deg", "direction_deg", "moving"},
            [&](auto& v) {
@@ -70,7 +54,7 @@ void RecordingSource::open(const RunInfo& run) {
              gt.people.push_back(p);
            });
   if (fs::exists(dir / "drone_truth.csv"))
-    read_csv(dir / "drone_truth.csv", {"frame", "z_m", "yaw_deg"}, [&](auto& v) {
+    read_rows(dir / "drone_truth.csv", {"frame", "z_m", "yaw_deg"}, [&](auto& v) {
       DroneState s;
       s.flying = true;
       s.altitude_m = v["z_m"];
@@ -87,11 +71,14 @@ void RecordingSource::process(Context& ctx) {
   if (!cap_.read(img) || img.empty()) return ctx.end_of_stream();
   const double t = double(n_) / fps_;
   ctx.emit(kFrame, Frame{img, n_, t});
-  DroneState s;
-  s.flying = true;
-  s.altitude_m = param(kAltitude);
-  if (auto it = drone_.find(n_); it != drone_.end()) s = it->second;
-  ctx.emit(kState, s);
+  if (auto it = drone_.find(n_); it != drone_.end()) {
+    ctx.emit(kState, it->second);
+  } else if (const double alt = number_or(param(kAltitude), -1); alt > 0) {
+    DroneState s;
+    s.flying = true;
+    s.altitude_m = alt;
+    ctx.emit(kState, s);
+  }
   GroundTruth gt;
   if (auto it = truth_.find(n_); it != truth_.end()) gt = it->second;
   gt.frame = n_, gt.time_s = t;

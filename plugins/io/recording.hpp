@@ -16,10 +16,13 @@ namespace skygraph::io {
 class RecordingSource : public Node {
  public:
   static constexpr Output<Frame> kFrame{"frame", "decoded BGR frame"};
-  static constexpr Output<DroneState> kState{"state", "altitude and heading from drone_truth.csv (else `altitude`)"};
+  static constexpr Output<DroneState> kState{"state", "altitude and heading from drone_truth.csv (else `altitude`; none when unknown)"};
   static constexpr Output<GroundTruth> kTruth{"truth", "the rows of truth.csv for this frame"};
-  static constexpr Param<std::string> kPath{"path", "", "folder with video.avi|video.mp4 and truth.csv"};
-  static constexpr Param<double> kAltitude{"altitude", 3.0, "altitude (m) when there is no drone_truth.csv", range(0.3, 30)};
+  static constexpr Param<std::string> kPath{"path", "", "folder with video.avi|video.mp4 and truth.csv", existing_path()};
+  static constexpr Param<std::string> kAltitude{"altitude", "unknown",
+                                                "altitude (m) when there is no drone_truth.csv; unknown: no state is emitted "
+                                                "(a video carries no altitude: the chain measures its scale)",
+                                                word_or_range("unknown", 0.3, 30)};
   static constexpr Param<double> kFps{"fps", 30.0, "frame rate for timestamps when the file has none", range(1, 1000)};
   static NodeSpec spec() {
     return skygraph::spec("io.recording", Kind::source, "Recorded video with its truth.csv, played like the simulator",

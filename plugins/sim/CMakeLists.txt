@@ -1,4 +1,4 @@
-set(sim_sources scenario.cpp ground.cpp people.cpp drone.cpp world.cpp nodes.cpp ardrone_server.cpp)
+set(sim_sources scenario.cpp randomize.cpp ground.cpp people.cpp drone.cpp world.cpp nodes.cpp ardrone_server.cpp)
 skygraph_add_plugin(skygraph_sim ${sim_sources} LIBRARIES opencv_imgproc opencv_imgcodecs skygraph_ardrone_protocol)
 
 skygraph_add_fuzzer(at at_fuzz.cpp ${sim_sources} LIBRARIES skygraph::sdk opencv_imgproc opencv_imgcodecs skygraph_ardrone_protocol

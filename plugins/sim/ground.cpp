@@ -107,6 +107,19 @@ const cv::Mat& GroundTexture::chunk(int cx, int cy) {
   }
   cv::Mat tex(kChunkPx, kChunkPx, CV_8UC3);
   paint(tex, cx, cy);
+  if (tint_hue_ != 0 || tint_sat_ != 1) {  // another floor of the same kind: other paint, other wood
+    cv::Mat hsv;
+    cv::cvtColor(tex, hsv, cv::COLOR_BGR2HSV);
+    std::vector<cv::Mat> ch;
+    cv::split(hsv, ch);
+    cv::Mat h16;
+    ch[0].convertTo(h16, CV_16S, 1, tint_hue_ + 180);
+    h16.forEach<short>([](short& v, const int*) { v = short(v % 180); });
+    h16.convertTo(ch[0], CV_8U);
+    ch[1].convertTo(ch[1], CV_8U, tint_sat_);
+    cv::merge(ch, hsv);
+    cv::cvtColor(hsv, tex, cv::COLOR_HSV2BGR);
+  }
   lru_.emplace_front(key, tex);
   index_[key] = lru_.begin();
   if (lru_.size() > 32) {  // ~60 MB: enough for the view at 10 m altitude

@@ -27,6 +27,9 @@ class GroundTexture {
   // `img_from_world`, the affine map from world metres to image pixels.
   void render(cv::Mat& img, const cv::Matx23d& img_from_world);
 
+  // Recolours the floor: hue rotation (OpenCV units) and saturation gain, applied to every chunk.
+  void set_tint(double hue_shift, double saturation) { tint_hue_ = hue_shift, tint_sat_ = saturation; }
+
   // The texture of one chunk (cached): world [cx*4, cx*4+4) x [cy*4, cy*4+4).
   const cv::Mat& chunk(int cx, int cy);
 
@@ -38,6 +41,7 @@ class GroundTexture {
   void paint_photo(cv::Mat& tex, int cx, int cy) const;
 
   Ground kind_;
+  double tint_hue_ = 0, tint_sat_ = 1;
   std::uint64_t seed_;
   cv::Mat photo_;
   double photo_px_per_m_ = 0;

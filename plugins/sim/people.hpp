@@ -41,5 +41,7 @@ class Walker {
 
 // Draws one walker into an image through the affine image ← world map.
 void draw_walker(cv::Mat& img, const Walker& w, const cv::Matx23d& img_from_world);
+// The walker's outline moved by `offset` metres on the floor, in 255 on a CV_8U mask: its cast shadow.
+void draw_silhouette(cv::Mat& mask, const Walker& w, const cv::Matx23d& img_from_world, cv::Point2d offset);
 
 }  // namespace skygraph::sim

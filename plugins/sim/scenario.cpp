@@ -121,7 +121,7 @@ Scenario parse_scenario(const std::string& text, const std::string& name) {
   }
   if (!root.IsMap()) throw Error(name + ":1:1: a scenario must be a YAML map");
   r.only(root, {"scenario", "description", "seed", "ground", "ground_photo", "altitude", "frames", "fps", "camera", "wind",
-                "exposure_drift", "noise", "drone", "goal", "people"},
+                "exposure_drift", "noise", "drone", "goal", "people", "randomize"},
          "scenario");
   Scenario s;
   s.name = root["scenario"] ? r.text(root["scenario"], "scenario") : std::filesystem::path(name).stem().string();
@@ -176,6 +176,29 @@ Scenario parse_scenario(const std::string& text, const std::string& name) {
   }
   if (targets > 1) r.fail(root["people"], "people", "at most one person can be target: true");
   if (targets == 0 && !s.people.empty()) s.people.front().target = true;
+  if (auto z = root["randomize"]) {
+    r.only(z, {"seed", "factors", "except"}, "randomize");
+    s.randomize.on = true;
+    s.randomize.seed = z["seed"] ? std::uint64_t(r.num(z["seed"], "randomize.seed", 0, 4e9)) : s.seed;
+    auto names = [&](const YAML::Node& n, const std::string& key) {
+      std::vector<std::string> v;
+      if (!n.IsSequence()) r.fail(n, key, "expects a list of factor names");
+      for (const auto& f : n) {
+        const std::string name = r.text(f, key);
+        const auto& all = randomize_factors();
+        if (std::find(all.begin(), all.end(), name) == all.end())
+          r.fail(f, key, "unknown factor '" + name + "'" + detail::did_you_mean(name, all));
+        v.push_back(name);
+      }
+      return v;
+    };
+    s.randomize.factors = z["factors"] ? names(z["factors"], "randomize.factors") : randomize_factors();
+    if (z["except"]) {
+      const auto out = names(z["except"], "randomize.except");
+      std::erase_if(s.randomize.factors, [&](const std::string& f) { return std::find(out.begin(), out.end(), f) != out.end(); });
+    }
+    apply_randomize(s);
+  }
   return s;
 }
 

@@ -11,6 +11,8 @@
 //   exposure_drift: 0.08         # relative gain swing
 //   drone: { start: [0, 0], yaw: 90 }                  # default: over the target
 //   goal: [10, 0]                # closed-loop courses
+//   randomize: { seed: 3, except: [camera] }   # draw every appearance factor from seed 3
+//                                # (factors: [..] lists which; except: [..] leaves some out)
 //   people:
 //     - { id: 1, target: true, start: [-1, 0], heading: 0, clothes: [40, 60, 200],
 //         path: [ { for: 4, speed: 1.2 }, { turn: 90 }, { for: 3, speed: 1.2, turn_rate: 15 },
@@ -37,6 +39,23 @@ struct PathSegment {
   double period = 2;         // zigzag period (s)
 };
 
+// How a person looks from above. The defaults are the figure every hand-written scenario
+// has always had: black hair, long sleeves in the shirt colour, plain shirt, adult size.
+enum class Sleeves { long_sleeves, short_sleeves, bare_arms };
+enum class Pattern { plain, stripes, checks, print };
+struct Look {
+  cv::Scalar hair{24, 22, 26};        // BGR; bald: the skin colour
+  bool bald = false;
+  cv::Scalar skin{135, 165, 215};
+  Sleeves sleeves = Sleeves::long_sleeves;
+  Pattern pattern = Pattern::plain;
+  cv::Scalar pattern_colour{255, 255, 255};
+  double pattern_scale_m = 0.06;      // stripe / check width
+  std::optional<cv::Scalar> bag;      // backpack (or shoulder bag) colour
+  bool backpack = true;
+  double scale = 1;                   // body size: 0.7 a child, 1.1 a tall adult
+};
+
 struct PersonSpec {
   int id = 0;
   bool target = false;
@@ -45,6 +64,7 @@ struct PersonSpec {
   cv::Scalar clothes{40, 60, 200};   // BGR
   std::optional<cv::Scalar> cap;      // BGR cap colour; none: dark hair
   double head_radius_m = 0.1;
+  Look look;
   double start_s = 0;       // enters the world at this time
   std::vector<PathSegment> path;
 };
@@ -54,6 +74,35 @@ struct Wind {
   double gust = 0;    // m/s standard deviation of gusts
   double shake = 0;   // camera shake amplitude, degrees
 };
+
+// The picture's making beyond the world: sun and shadows, light, camera processing.
+struct Imaging {
+  double shadow_strength = 0;        // 0: overcast (no cast shadows), up to ~0.6
+  double sun_azimuth_deg = 0;        // where shadows fall (world CCW from +x)
+  double shadow_length = 0.6;        // shadow offset per metre of height... in metres at body height
+  double shadow_softness_m = 0.05;   // penumbra blur
+  cv::Vec3d white_balance{1, 1, 1};  // per-channel gains (B, G, R)
+  double gain = 1;                   // overall light level
+  double light_gradient = 0;         // brightness falling off across the view (vignette / uneven light)
+  double exposure_step = 0;          // auto-exposure jumps: relative size
+  double exposure_period_s = 3;      // how often it may jump
+  int jpeg_quality = 0;              // 0: no compression; else MJPEG-like artefacts at that quality
+  double blur_px = 0;                // motion blur length (px) and direction
+  double blur_angle_deg = 0;
+  double ground_hue_shift = 0;       // floor recoloured: hue rotation (OpenCV units), saturation gain
+  double ground_saturation = 1;
+  bool square_pixels = false;        // a 16:9 sensor with square pixels (else the study's 4:3 view)
+};
+
+// The randomize: block: appearance factors drawn from a seed, so one file stands for many scenes.
+struct Randomize {
+  bool on = false;
+  std::uint64_t seed = 0;
+  std::vector<std::string> factors;  // which were drawn
+};
+
+// Every factor randomize: knows, in the order they are drawn.
+const std::vector<std::string>& randomize_factors();
 
 struct Scenario {
   std::filesystem::path file;
@@ -73,7 +122,12 @@ struct Scenario {
   double drone_yaw_deg = 90;
   std::optional<cv::Point2d> goal;
   std::vector<PersonSpec> people;
+  Imaging imaging;
+  Randomize randomize;
 };
+
+// Draws the factors of s.randomize into s (people's looks, imaging, noise, camera format).
+void apply_randomize(Scenario& s);
 
 // Throws skygraph::Error "file:line:col: key: what is wrong" for anything invalid.
 Scenario load_scenario(const std::filesystem::path& file);

@@ -1,5 +1,6 @@
 #include "world.hpp"
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
@@ -24,11 +25,11 @@ DronePose start_pose(const Scenario& s) {
 double wrap360(double a) { return std::fmod(std::fmod(a, 360) + 360, 360); }
 }  // namespace
 
-CameraModel CameraModel::study(int w, int h) {
+CameraModel CameraModel::study(int w, int h, bool square) {
   CameraModel c;
   c.width = w, c.height = h;
   c.fx = w * 3.0 / 2.91;
-  c.fy = h * 3.0 / 2.1;
+  c.fy = square ? c.fx : h * 3.0 / 2.1;
   c.cx = w / 2.0, c.cy = h / 2.0;
   return c;
 }
@@ -86,13 +87,33 @@ Command ScriptedOperator::decide(double t, const DronePose& d, std::optional<cv:
 World::World(Scenario s, std::uint64_t seed)
     : scenario_(std::move(s)),
       seed_(seed ? seed : scenario_.seed),
-      camera_(CameraModel::study(scenario_.width, scenario_.height)),
+      camera_(CameraModel::study(scenario_.width, scenario_.height, scenario_.imaging.square_pixels)),
       ground_(scenario_.ground_photo.empty() ? GroundTexture(scenario_.ground, seed_)
                                              : GroundTexture(scenario_.ground_photo, scenario_.ground_photo_width_m)),
       drone_(start_pose(scenario_), scenario_.wind, seed_),
       operator_(seed_, scenario_.altitude_m),
       rng_(seed_ * 2654435761u + 1) {
   for (const auto& p : scenario_.people) people_.emplace_back(p);
+  ground_.set_tint(scenario_.imaging.ground_hue_shift, scenario_.imaging.ground_saturation);
+  const Imaging& im = scenario_.imaging;
+  if (im.light_gradient > 0) {  // light falling off towards one side and the corners
+    light_ = cv::Mat(scenario_.height, scenario_.width, CV_32FC3);
+    const double a = double(seed_ % 360) * kDeg;
+    for (int y = 0; y < light_.rows; ++y)
+      for (int x = 0; x < light_.cols; ++x) {
+        const double u = (x - light_.cols / 2.0) / light_.cols, v = (y - light_.rows / 2.0) / light_.rows;
+        const float g = float(1 - im.light_gradient * (0.5 + u * std::cos(a) + v * std::sin(a) + 0.8 * (u * u + v * v)) / 1.5);
+        light_.at<cv::Vec3f>(y, x) = cv::Vec3f(g, g, g);
+      }
+  }
+  if (im.blur_px >= 1) {  // a line kernel: motion blur along one direction
+    const int n = int(std::ceil(im.blur_px)) | 1;
+    blur_kernel_ = cv::Mat::zeros(n, n, CV_32F);
+    const double a = im.blur_angle_deg * kDeg;
+    cv::line(blur_kernel_, cv::Point2d(n / 2.0 - std::cos(a) * im.blur_px / 2, n / 2.0 - std::sin(a) * im.blur_px / 2),
+             cv::Point2d(n / 2.0 + std::cos(a) * im.blur_px / 2, n / 2.0 + std::sin(a) * im.blur_px / 2), cv::Scalar(1), 1, cv::LINE_AA);
+    blur_kernel_ /= std::max(1e-6, cv::sum(blur_kernel_)[0]);
+  }
   // Sensor noise: two precomputed planes (positive / negative part) sampled at a
   // random offset each frame, instead of drawing 900k Gaussians per frame.
   const int W = scenario_.width + 64, H = scenario_.height + 64;
@@ -150,8 +171,37 @@ cv::Mat World::render() {
   cv::Mat img(scenario_.height, scenario_.width, CV_8UC3);
   const cv::Matx23d A = view();
   ground_.render(img, A);
+  const Imaging& im = scenario_.imaging;
+  if (im.shadow_strength > 0) {  // cast shadows on the floor, soft at the edge
+    cv::Mat sh = cv::Mat::zeros(img.size(), CV_8U);
+    const double az = im.sun_azimuth_deg * kDeg;
+    for (const auto& w : people_)
+      draw_silhouette(sh, w, A, cv::Point2d(std::cos(az), std::sin(az)) * (im.shadow_length * w.spec().look.scale));
+    const double soft = im.shadow_softness_m * camera_.fx / std::max(drone_.pose().z, 0.3);
+    if (soft >= 0.5) cv::GaussianBlur(sh, sh, cv::Size(0, 0), soft);
+    cv::Mat keep;
+    sh.convertTo(keep, CV_8U, -im.shadow_strength, 255);  // 255 - strength * shadow
+    cv::Mat keep3;
+    cv::cvtColor(keep, keep3, cv::COLOR_GRAY2BGR);
+    cv::multiply(img, keep3, img, 1.0 / 255);
+  }
   for (const auto& w : people_) draw_walker(img, w, A);
   const double t = time_s();
+  // Light and camera: level, white balance, auto-exposure steps, uneven light.
+  double level = im.gain;
+  if (im.exposure_step > 0) {
+    const auto slot = std::uint64_t(t / im.exposure_period_s);
+    cv::RNG step(seed_ * 31 + slot * 977 + 5);
+    level *= 1 + im.exposure_step * step.uniform(-1.0, 1.0);
+  }
+  if (level != 1 || im.white_balance != cv::Vec3d(1, 1, 1))
+    cv::multiply(img, cv::Scalar(level * im.white_balance[0], level * im.white_balance[1], level * im.white_balance[2]), img);
+  if (!light_.empty()) {
+    cv::Mat f;
+    img.convertTo(f, CV_32FC3);
+    cv::multiply(f, light_, f);
+    f.convertTo(img, CV_8UC3);
+  }
   if (scenario_.exposure_drift > 0) {
     const double g = 1 + scenario_.exposure_drift * (0.7 * std::sin(2 * CV_PI * t / 20 + double(seed_ % 7)) +
                                                      0.3 * std::sin(2 * CV_PI * t / 3.7));
@@ -162,11 +212,17 @@ cv::Mat World::render() {
   const double bx = std::abs(rate.x) * kDeg * camera_.fx / 60, by = std::abs(rate.y) * kDeg * camera_.fy / 60;
   const int k = int(std::round(std::max(bx, by)));
   if (k >= 2) cv::blur(img, img, bx > by ? cv::Size(k + 1, 1) : cv::Size(1, k + 1));
+  if (!blur_kernel_.empty()) cv::filter2D(img, img, -1, blur_kernel_);
   if (scenario_.noise > 0) {
     const int ox = rng_.uniform(0, 64), oy = rng_.uniform(0, 64);
     const cv::Rect r(ox, oy, img.cols, img.rows);
     cv::add(img, noise_pos_(r), img);
     cv::subtract(img, noise_neg_(r), img);
+  }
+  if (im.jpeg_quality > 0) {  // what an MJPEG / low-bitrate stream leaves: blocks, ringing, colour bleeding
+    std::vector<uchar> buf;
+    cv::imencode(".jpg", img, buf, {cv::IMWRITE_JPEG_QUALITY, im.jpeg_quality});
+    img = cv::imdecode(buf, cv::IMREAD_COLOR);
   }
   return img;
 }
@@ -197,8 +253,9 @@ GroundTruth World::truth() const {
     // Body: the clothes' rotated rectangle (shoulders with upper arms x chest depth; the
     // shoulder line is the width), OpenCV angle convention.
     const cv::Point2d left(-std::sin(h), std::cos(h));
-    const cv::Point2f sh = px(w.position() + left * Figure::kBodyHalf);
-    const cv::Point2f fr = px(w.position() + cv::Point2d(std::cos(h), std::sin(h)) * Figure::kTorsoHalf);
+    const double k = w.spec().look.scale;
+    const cv::Point2f sh = px(w.position() + left * (Figure::kBodyHalf * k));
+    const cv::Point2f fr = px(w.position() + cv::Point2d(std::cos(h), std::sin(h)) * (Figure::kTorsoHalf * k));
     const float bw = float(2 * cv::norm(sh - c)), bh = float(2 * cv::norm(fr - c));
     p.body = cv::RotatedRect(c, cv::Size2f(bw, bh), float(std::atan2(sh.y - c.y, sh.x - c.x) / kDeg));
     gt.people.push_back(p);

@@ -26,7 +26,8 @@ namespace skygraph::sim {
 struct CameraModel {
   int width = 640, height = 480;
   double fx = 0, fy = 0, cx = 0, cy = 0;
-  static CameraModel study(int width, int height);
+  // square: a sensor with square pixels (a 16:9 camera), else the study's view stretched to the size.
+  static CameraModel study(int width, int height, bool square = false);
   // Image pixels ← world metres for a camera `h` metres above the floor whose
   // optical axis meets the floor at `centre`, image "up" along `yaw_deg`.
   cv::Matx23d img_from_world(cv::Point2d centre, double yaw_deg, double h) const;
@@ -83,6 +84,8 @@ class World {
   std::int64_t frame_ = 0;
   cv::RNG rng_;
   cv::Mat noise_pos_, noise_neg_;
+  cv::Mat light_;        // uneven light: per-pixel gain (CV_32FC3), empty: even
+  cv::Mat blur_kernel_;  // motion blur, empty: none
   std::mutex cmd_mu_;
   std::optional<Command> pending_;
 };

@@ -19,7 +19,7 @@ endif()
 
 if(SKYGRAPH_BUILD_TESTS)
   set(sim_dir ${PROJECT_SOURCE_DIR}/plugins/sim)
-  add_executable(vision_bench vision_bench.cpp ${vision_sources} ${sim_dir}/scenario.cpp ${sim_dir}/ground.cpp
+  add_executable(vision_bench vision_bench.cpp ${vision_sources} ${sim_dir}/scenario.cpp ${sim_dir}/randomize.cpp ${sim_dir}/ground.cpp
                  ${sim_dir}/people.cpp ${sim_dir}/drone.cpp ${sim_dir}/world.cpp)
   target_link_libraries(vision_bench PRIVATE skygraph::sdk skygraph_colour opencv_imgproc opencv_video opencv_imgcodecs benchmark::benchmark)
   target_compile_definitions(vision_bench PRIVATE SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -80,6 +80,19 @@ ClothesFit fit_clothes(const cv::Mat& hsv, const Circle& head, double hue, doubl
   return fit;
 }
 
+double AcmClothes::px_per_m_at(const Circle& head, const DroneState* st, int width) const {
+  const double fixed = number_or(param(kAltitude), -1);
+  const double alt = (st && st->altitude_m > 0.3) ? st->altitude_m : 0;
+  if (fixed > 0) return px_per_m(alt > 0 ? alt : fixed, width);
+  // Auto: the head is the yardstick; a drone state's altitude is steadier while it agrees.
+  const double from_head = head.radius / param(kHeadRadius);
+  if (alt > 0) {
+    const double from_alt = px_per_m(alt, width);
+    if (std::abs(from_head / from_alt - 1) <= param(kScaleTol)) return from_alt;
+  }
+  return from_head;
+}
+
 void AcmClothes::process(Context& ctx) {
   const Target* last = ctx.try_get(kLast);
   const bool lost_long = last && !last->present && param(kReacquire) > 0 && last->missing >= param(kReacquire);
@@ -88,8 +101,6 @@ void AcmClothes::process(Context& ctx) {
   const Circles& heads = ctx.get(kHeads);
   if (heads.items.empty() || f.image.empty()) return;  // nothing to acquire from
   const DroneState* st = ctx.try_get(kState);
-  const double alt = (st && st->altitude_m > 0.3) ? st->altitude_m : param(kAltitude);
-  const double ppm = px_per_m(alt, f.image.cols);
   cv::Mat hsv;
   cv::cvtColor(f.image, hsv, cv::COLOR_BGR2HSV);
   SnakeParams sp;
@@ -104,10 +115,11 @@ void AcmClothes::process(Context& ctx) {
   bool centred = param(kPick) == "center";  // only the head nearest the centre is retried
   for (const Circle& h : order) {
     if (&h != &order.front()) centred = false;
+    const double ppm = px_per_m_at(h, st, f.image.cols);
     // The first head (in that order) with clothes under it is the target, as in the study.
     const double hue = clothes_hue_around(hsv, h, h.radius + 0.07 * ppm, param(kMinClothes), param(kHueTol));
     if (hue < 0) continue;
-    ClothesFit fit = fit_clothes(hsv, h, hue, param(kHueTol), param(kStart) * ppm, 0.24 * ppm, param(kPoints), sp);
+    ClothesFit fit = fit_clothes(hsv, h, hue, param(kHueTol), param(kStart) * ppm, param(kBodyDepth) * ppm, param(kPoints), sp);
     if (fit.torso.size.area() < 0.25 * (0.44 * 0.24) * ppm * ppm) {  // too little clothes: not a person
       // Unless it is the one the drone started over: clothes under its head, the outline
       // did not converge this time (noise). Try it again on the next frames before
@@ -119,6 +131,9 @@ void AcmClothes::process(Context& ctx) {
     // Centre and shoulder axis from the clothes; the size from the camera model, as
     // the study starts from the body's known thickness (sleeves make measured sizes noisy).
     const cv::Size2f size(float(param(kBodyWidth) * ppm), float(param(kBodyDepth) * ppm));
+    // A body model wider than most of the picture is no model of a person to track (a
+    // mis-measured scale, or a drone too low): refused, the next frames try again.
+    if (size.width > 0.8f * float(std::min(f.image.cols, f.image.rows))) continue;
     body.box = with_model_size(fit.torso, cv::RotatedRect({}, size, 0));
     body.contour = fit.contour;
     describe(body, f.image, hsv, fit.mask, 0);

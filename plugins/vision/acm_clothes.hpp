@@ -26,7 +26,16 @@ class AcmClothes : public Node {
   static constexpr Param<int> kPoints{"points", 48, "snake points", range(8, 400)};
   static constexpr Param<double> kHueTol{"hue_tolerance", 7.0, "clothes hue band (OpenCV hue units)", range(1, 90)};
   static constexpr Param<double> kMinClothes{"min_clothes", 0.35, "share of the ring around the head in one hue to count as clothes", range(0, 1)};
-  static constexpr Param<double> kAltitude{"altitude", 3.0, "altitude (m) when no state input", range(0.3, 30)};
+  static constexpr Param<std::string> kAltitude{"altitude", "auto",
+                                                "flight height (m) for body sizes when no state input, or auto: the scale is "
+                                                "each head's image radius over head_radius (and over a drone state's altitude "
+                                                "when the two disagree by more than scale_tolerance)",
+                                                word_or_range("auto", 0.3, 30)};
+  static constexpr Param<double> kHeadRadius{"head_radius", 0.105, "auto: a head's radius (m), the scale's yardstick", range(0.05, 0.3)};
+  static constexpr Param<double> kScaleTol{"scale_tolerance", 0.2,
+                                           "auto with a drone state: a head this much larger or smaller (relative) than the "
+                                           "altitude implies sets the scale instead (a wrong altimeter)",
+                                           range(0, 5)};
   static constexpr Param<double> kBodyWidth{"body_width", 0.5, "shoulder width with upper arms (m): the body box's size", range(0.1, 2)};
   static constexpr Param<double> kBodyDepth{"body_depth", 0.24, "chest depth (m)", range(0.05, 1)};
   static constexpr Param<std::string> kPick{"pick", "center", "several heads with clothes: the one nearest the image centre (the drone starts over its target) or the best-scoring", one_of("center|best")};
@@ -38,11 +47,12 @@ class AcmClothes : public Node {
   static NodeSpec spec() {
     return skygraph::spec("vision.acm_clothes", Kind::detector, "Active-contour clothes extraction around the head",
                           kFrame, kHeads, kLast, kState, kBody, kHead, kAlpha, kBeta, kGamma, kStart, kPoints, kHueTol,
-                          kMinClothes, kAltitude, kBodyWidth, kBodyDepth, kPick, kReacquire, kCentreRetries);
+                          kMinClothes, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kPick, kReacquire, kCentreRetries);
   }
   void process(Context& ctx) override;
 
  private:
+  double px_per_m_at(const Circle& head, const DroneState* st, int image_width) const;
   bool acquired_ = false;
   int centre_misses_ = 0;
 };

@@ -25,13 +25,51 @@ void HoughHeadDetector::open(const RunInfo& run) {
   }
 }
 
+std::pair<double, double> HoughHeadDetector::radius_range(const DroneState* st, const Target* target, int width) {
+  const double m = param(kMargin);
+  const double fixed = number_or(param(kAltitude), -1);
+  const double alt = (st && st->altitude_m > 0.3) ? st->altitude_m : 0;
+  if (fixed > 0) {  // the study's way: the altitude sets the range
+    const double r = head_radius_px(param(kHeadRadius), alt > 0 ? alt : fixed, width);
+    return {r * (1 - m), r * (1 + m)};
+  }
+  if (target && target->present && target->head.radius > 0) {
+    if (locked_r_ <= 0) locked_r_ = target->head.radius, locked_alt_ = alt;  // confirmed: lock the scale
+    lost_ = 0;
+  } else if (locked_r_ > 0 && ++lost_ > param(kRelock)) {
+    locked_r_ = 0, unconfirmed_ = 0;  // lost too long: it may be seen at any size now
+  }
+  if (locked_r_ > 0) {
+    // The altimeter's ratio, not its value: a biased altimeter still says "twice as high".
+    const double r = locked_r_ * (locked_alt_ > 0 && alt > 0 ? locked_alt_ / alt : 1);
+    return {r * (1 - m), r * (1 + m)};
+  }
+  if (alt > 0 && unconfirmed_++ < param(kSeedFrames)) {
+    const double r = head_radius_px(param(kHeadRadius), alt, width);
+    return {r * (1 - m), r * (1 + m)};
+  }
+  return {head_radius_px(param(kHeadRadius), param(kAutoMax), width) * (1 - m),
+          head_radius_px(param(kHeadRadius), param(kAutoMin), width) * (1 + m)};
+}
+
+void HoughHeadDetector::follow_scale(const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset) {
+  // The circle on the target's head says how large heads are now: a slow average follows a
+  // climb or a person seen larger without one bad circle moving the range.
+  if (locked_r_ <= 0 || !target || !target->present) return;
+  for (const auto& c : found)
+    if (cv::norm(cv::Point2f(c[0], c[1]) + offset - target->head.center) < 0.5 * locked_r_) {
+      locked_r_ = 0.9 * locked_r_ + 0.1 * c[2];
+      return;
+    }
+}
+
 void HoughHeadDetector::process(Context& ctx) {
   const Frame& f = ctx.get(kFrame);
   if (f.image.empty()) return;  // a frame of no size holds no head: no candidates this tick
-  const DroneState* st = ctx.try_get(kState);
-  const double alt = (st && st->altitude_m > 0.3) ? st->altitude_m : param(kAltitude);
-  const double r = head_radius_px(param(kHeadRadius), alt, f.image.cols);
-  const int rmin = std::max(3, int(r * (1 - param(kMargin)))), rmax = int(std::ceil(r * (1 + param(kMargin))));
+  const Target* target = ctx.try_get(kTarget);
+  const auto [lo, hi] = radius_range(ctx.try_get(kState), target, f.image.cols);
+  const double r = (lo + hi) / 2;
+  const int rmin = std::max(3, int(lo)), rmax = std::max(rmin + 1, int(std::ceil(hi)));
 
   cv::Rect roi(0, 0, f.image.cols, f.image.rows);
   // Near a prediction while the target is seen; the whole frame once it is only extrapolated.
@@ -50,6 +88,7 @@ void HoughHeadDetector::process(Context& ctx) {
   else
     cv::HoughCircles(grey, found, cv::HOUGH_GRADIENT, 1, rmin * 1.5, param(kCanny), param(kVotes), rmin, rmax);
 
+  follow_scale(target, found, cv::Point2f(float(roi.x), float(roi.y)));
   const cv::Mat bgr = f.image(roi);
   Circles out;
   for (const auto& c : found) {
@@ -70,6 +109,12 @@ void HoughHeadDetector::process(Context& ctx) {
     out.items.push_back(Circle{cv::Point2f(c[0] + roi.x, c[1] + roi.y), c[2], float(sim)});
   }
   std::sort(out.items.begin(), out.items.end(), [](const Circle& a, const Circle& b) { return a.score > b.score; });
+  // One head, one candidate: a wide radius range finds circles inside circles.
+  std::vector<Circle> kept;
+  for (const auto& c : out.items)
+    if (std::none_of(kept.begin(), kept.end(), [&](const Circle& k) { return cv::norm(k.center - c.center) < 0.9 * std::max(k.radius, c.radius); }))
+      kept.push_back(c);
+  out.items = std::move(kept);
   if (int(out.items.size()) > param(kMax)) out.items.resize(size_t(param(kMax)));
   ctx.emit(kHeads, std::move(out));
 }

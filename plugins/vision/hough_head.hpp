@@ -8,6 +8,14 @@ namespace skygraph::vision {
 // implies, each scored by how much its brightness histogram looks like the head
 // model (black hair by default, or a learned cap). Full frame until there is a
 // prediction, then a search region around it.
+//
+// altitude: auto (the default) measures the scale from the video: until a person is
+// confirmed (the final target, `target@-1`, present with a head) heads are searched
+// over the radii seen from auto_min..auto_max metres (a drone state's altitude narrows
+// that for the first seed_frames frames, so a wrong altimeter cannot blind it); then the
+// range is locked on the confirmed head's radius, which follows the circles found on
+// the target (a drone climbing or a person seen larger) and, with a drone state, the
+// altitude's ratio since the lock. Lost for relock_after frames: the wide search again.
 class HoughHeadDetector : public Node {
  public:
   static constexpr Input<Frame> kFrame{"frame", "BGR image"};
@@ -16,7 +24,18 @@ class HoughHeadDetector : public Node {
   static constexpr Output<Circles> kHeads{"heads", "candidates, best first (score = similarity to the head model)"};
   static constexpr Param<double> kHeadRadius{"head_radius", 0.105, "head radius (m)", range(0.05, 0.3)};
   static constexpr Param<double> kMargin{"margin", 0.25, "radius range = head_radius * (1 -/+ margin)", range(0, 0.9)};
-  static constexpr Param<double> kAltitude{"altitude", 3.0, "altitude (m) when no state input", range(0.3, 30)};
+  static constexpr OptionalInput<Target> kTarget{"target", "the final target of the previous tick (@-1): locks the scale (altitude auto)"};
+  static constexpr Param<std::string> kAltitude{"altitude", "auto",
+                                                "flight height (m) for the radius range when no state input, or auto: "
+                                                "measured from the heads of the video",
+                                                word_or_range("auto", 0.3, 30)};
+  static constexpr Param<double> kAutoMin{"auto_min", 1.5, "auto: lowest flight height searched (m)", range(0.3, 30)};
+  static constexpr Param<double> kAutoMax{"auto_max", 8.0, "auto: highest flight height searched (m)", range(0.3, 60)};
+  static constexpr Param<int> kSeedFrames{"seed_frames", 30,
+                                          "auto with a drone state: frames its altitude alone sets the range before the wide search",
+                                          at_least(0)};
+  static constexpr Param<int> kRelock{"relock_after", 90, "auto: frames without the target before the scale is searched again",
+                                      at_least(1)};
   static constexpr Param<double> kCanny{"canny", 90.0, "Canny high threshold for the edge image", range(1, 500)};
   static constexpr Param<double> kVotes{"votes", 14.0, "accumulator threshold", range(1, 500)};
   static constexpr Param<double> kMinScore{"min_score", 0.6, "drop candidates less similar than this", range(0, 1)};
@@ -29,15 +48,23 @@ class HoughHeadDetector : public Node {
   static constexpr Param<int> kMax{"max", 8, "at most this many candidates", range(1, 100)};
   static NodeSpec spec() {
     return skygraph::spec("vision.hough_head", Kind::detector, "Hough-circle heads scored against a head colour model",
-                          kFrame, kState, kAround, kHeads, kHeadRadius, kMargin, kAltitude, kCanny, kVotes, kMinScore,
-                          kSearch, kModel, kMethod, kPerfectness, kMax);
+                          kFrame, kState, kAround, kTarget, kHeads, kHeadRadius, kMargin, kAltitude, kAutoMin, kAutoMax,
+                          kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kMethod, kPerfectness, kMax);
   }
   void open(const RunInfo& run) override;
   void process(Context& ctx) override;
 
  private:
+  // The radius range [lo, hi] in px for this frame (and, auto, the scale bookkeeping).
+  std::pair<double, double> radius_range(const DroneState* st, const Target* target, int image_width);
+  void follow_scale(const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset);
+
   cv::Mat model_;  // value histogram (black) or hue histogram (cap)
   int channel_ = 2;
+  double locked_r_ = 0;    // auto: the confirmed person's head radius (px); 0 = searching
+  double locked_alt_ = 0;  // the drone's altitude when it was locked (0: no state)
+  int unconfirmed_ = 0;    // frames searched without a confirmed person
+  int lost_ = 0;           // frames since the locked target was last present
 };
 
 }  // namespace skygraph::vision

@@ -8,6 +8,41 @@
 
 namespace skygraph::vision {
 
+namespace {
+// A region cut by the image border: Mean Shift settles on the centroid of its visible part,
+// inside the picture, off its true centre (half a head at low altitude). Along a cut axis
+// the far edge of the mass is still seen: the centre is half the window back from it.
+cv::Point2f uncut_centre(const cv::Mat& bp, const cv::Rect& w, cv::Rect search, cv::Size image, cv::Point2f c) {
+  const bool top = search.y + w.y <= 1, bottom = search.y + w.br().y >= image.height - 1;
+  const bool left = search.x + w.x <= 1, right = search.x + w.br().x >= image.width - 1;
+  if (!(top || bottom || left || right)) return c;
+  // The mass profile across the window, walked from its middle outwards on the far side
+  // until it fades: one body's extent, not the next person's.
+  auto far_edge = [&](bool rows, bool towards_high) {
+    cv::Mat prof;
+    cv::reduce(rows ? bp(cv::Rect(w.x, 0, w.width, bp.rows)) : bp(cv::Rect(0, w.y, bp.cols, w.height)), prof,
+               rows ? 1 : 0, cv::REDUCE_SUM, CV_32F);
+    if (!rows) prof = prof.t();
+    const int from = rows ? w.y + w.height / 2 : w.x + w.width / 2, n = prof.rows;
+    double mx = 0;
+    cv::minMaxLoc(prof(cv::Range(rows ? w.y : w.x, rows ? w.br().y : w.br().x), cv::Range::all()), nullptr, &mx);
+    int k = std::clamp(from, 0, n - 1);
+    while (k + (towards_high ? 1 : -1) >= 0 && k + (towards_high ? 1 : -1) < n && prof.at<float>(k) > 0.25 * mx)
+      k += towards_high ? 1 : -1;
+    return mx > 0 ? k : -1;
+  };
+  if ((top || bottom) && !(top && bottom)) {
+    const int e = far_edge(true, top);
+    if (e >= 0) c.y = float(search.y + (top ? e - w.height / 2.0 : e + w.height / 2.0));
+  }
+  if ((left || right) && !(left && right)) {
+    const int e = far_edge(false, left);
+    if (e >= 0) c.x = float(search.x + (left ? e - w.width / 2.0 : e + w.width / 2.0));
+  }
+  return c;
+}
+}  // namespace
+
 void MeanShiftTracker::process(Context& ctx) {
   const Frame& f = ctx.get(kFrame);
   if (const BodyRegion* init = ctx.try_get(kInit)) {
@@ -43,7 +78,7 @@ void MeanShiftTracker::process(Context& ctx) {
   window_.y = float(w.y + search.y);
   BodyRegion out = model_;
   out.contour.clear();
-  const cv::Point2f c(window_.x + window_.width / 2, window_.y + window_.height / 2);
+  const cv::Point2f c = uncut_centre(bp, w, search, size, {window_.x + window_.width / 2, window_.y + window_.height / 2});
   if (model_.channel == 0) {
     // The clothes: the torso's rotated rectangle within the window.
     // Only the window can hold the torso: fit it there (plus a margin), not over the search area.

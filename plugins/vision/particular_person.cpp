@@ -143,8 +143,8 @@ void ParticularPerson::process(Context& ctx) {
   const cv::Rect small_box(stats.at<int>(pick.label, cv::CC_STAT_LEFT), stats.at<int>(pick.label, cv::CC_STAT_TOP),
                            stats.at<int>(pick.label, cv::CC_STAT_WIDTH), stats.at<int>(pick.label, cv::CC_STAT_HEIGHT));
   const cv::Rect bb(small_box.x * sc + win.x, small_box.y * sc + win.y, small_box.width * sc, small_box.height * sc);
-  if (bb.x > 1 && bb.y > 1 && bb.br().x < f.image.cols - 1 && bb.br().y < f.image.rows - 1)
-    area_ = area_ == 0 ? area : 0.9 * area_ + 0.1 * area;
+  const bool cut = !(bb.x > 1 && bb.y > 1 && bb.br().x < f.image.cols - 1 && bb.br().y < f.image.rows - 1);
+  if (!cut) area_ = area_ == 0 ? area : 0.9 * area_ + 0.1 * area;
   // The torso: clothes plus the target's head disc (the head lies on the shirt and would
   // leave a hole in it). Dark pixels elsewhere (legs, shadows, a manhole walked over) are
   // not torso, and an elliptical kernel of the torso's size keeps the arms out: both swing
@@ -182,15 +182,23 @@ void ParticularPerson::process(Context& ctx) {
     }
     box.center += cv::Point2f(origin);
   }
-  if (box.size.area() > 0) {
+  if (box.size.area() > 0 && cut && has_offset_) {
+    // Cut by the image border, the component's moments sit inside the picture, off the body's
+    // middle (by half a body at low altitude). The head, smaller, is still whole: the body is
+    // where it usually is from the head; the visible part still shows the shoulder line's turn.
+    t.body = with_model_size(box, model.box);
+    t.body.center = t.head.center - offset_;
+  } else if (box.size.area() > 0) {
     t.body = with_model_size(box, model.box);
     // Seen from above the head sits on the shoulders. When head and body part, one of them
     // was pulled onto someone else (a same-clothes walker crossing merges the two shirts
     // into one component; heads stay apart): keep the one that moved least since the last
     // frame and put the other back on it.
-    if (!has_offset_) offset_ = t.head.center - t.body.center, has_offset_ = true;
+    // Only a whole body (not cut by the border) teaches where the head sits on it.
+    if (!has_offset_ && !cut) offset_ = t.head.center - t.body.center, has_offset_ = true;
     const double gap = cv::norm(t.head.center - t.body.center - offset_);
-    if (gap > param(kHeadBody) * size) {
+    if (!has_offset_) {
+    } else if (gap > param(kHeadBody) * size) {
       const bool trust_head = last && last->present &&
                               cv::norm(t.head.center - last->head.center) < cv::norm(t.body.center - last->body.center);
       if (trust_head)

@@ -1,6 +1,7 @@
 #include "skygraph/spec.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "skygraph/node.hpp"
@@ -49,7 +50,20 @@ std::string to_string(const Value& v) {
   return std::visit(V{}, v);
 }
 
+double number_or(const std::string& value, double fallback) {
+  char* end = nullptr;
+  const double x = std::strtod(value.c_str(), &end);
+  return (end == value.c_str() || *end != '\0' || !std::isfinite(x)) ? fallback : x;
+}
+
 std::string ParamSpec::describe_limits() const {
+  if (path == PathCheck::existing) return "an existing file or folder";
+  if (path == PathCheck::existing_or_camera) return "an existing file or folder, or a camera index";
+  if (type == ParamType::string && !choices.empty() && lo && hi) {
+    std::string r;
+    for (size_t i = 0; i < choices.size(); ++i) r += (i ? "|" : "") + choices[i];
+    return r + " or a number in [" + number(*lo) + ", " + number(*hi) + "]";
+  }
   if (!choices.empty()) {
     std::string r = "one of ";
     for (size_t i = 0; i < choices.size(); ++i) r += (i ? "|" : "") + choices[i];
@@ -66,6 +80,10 @@ std::optional<std::string> ParamSpec::check(const Value& v) const {
     const auto& s = std::get<std::string>(v);
     for (const auto& c : choices)
       if (c == s) return std::nullopt;
+    if (lo && hi) {  // word_or_range
+      const double x = number_or(s, std::nan(""));
+      if (!std::isnan(x) && x >= *lo && x <= *hi) return std::nullopt;
+    }
     return "must be " + describe_limits() + ", got '" + s + "'";
   }
   double x = 0;
@@ -120,6 +138,7 @@ ParamSpec param_spec(const ParamDecl& d) {
   }
   if (std::isfinite(d.limits.lo)) p.lo = d.limits.lo;
   if (std::isfinite(d.limits.hi)) p.hi = d.limits.hi;
+  p.path = d.limits.path;
   if (d.limits.choices) {
     std::string all = d.limits.choices;
     size_t start = 0;

@@ -281,11 +281,37 @@ TEST(Chain, OfflineTrackingOnAnUnseenVideo) {
   std::getline(ss, line);
   while (std::getline(ss, line)) present += line.find(",1,") != std::string::npos;
   EXPECT_GE(present, 80);
-  // No video: a clear error naming the parameter, exit 1, nothing half-written.
+  // No video: bad input, exit 2 before anything runs, naming the parameter and the file; no output folder.
   auto bad = skygraph("run " + (kSource / "graphs" / "offline_tracking.yaml").string() + " --set source.path=" +
                       (d / "nope.avi").string() + " --out " + (d / "bad").string());
-  EXPECT_EQ(bad.code, 1);
-  EXPECT_NE(bad.out.find("nope.avi' does not exist"), std::string::npos) << bad.out;
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("parameter 'path' of source (io.video): '" + (d / "nope.avi").string() + "' does not exist"),
+            std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(d / "bad"));
+  auto validate = skygraph("validate " + (kSource / "graphs" / "offline_tracking.yaml").string() + " --set source.path=nope.avi");
+  EXPECT_EQ(validate.code, 2) << validate.out;
+}
+
+// A video carries no altitude: with none given, the chain measures its scale from the heads
+// it sees. One scene, flown at five heights, played as recordings without drone_truth.csv.
+TEST(Chain, ScaleFromTheVideoAtEveryAltitude) {
+  auto d = temp("altitudes");
+  for (const char* alt : {"1.5", "2", "3", "4", "6"}) {
+    const fs::path dir = d / alt;
+    std::ofstream(d / "scene.yaml") << "scenario: heights\nseed: 77\nground: cluttered\naltitude: " << alt
+                                    << "\nframes: 120\nnoise: 3\npeople:\n"
+                                       "  - { id: 1, target: true, start: [0, 0], heading: 30, clothes: [50, 60, 200],\n"
+                                       "      path: [ { for: 4, speed: 0.5, zigzag: 30, period: 3 } ] }\n";
+    ASSERT_EQ(skygraph("sim render " + (d / "scene.yaml").string() + " --out " + dir.string()).code, 0);
+    fs::remove(dir / "drone_truth.csv");  // no altitude anywhere
+    auto r = skygraph("run " + (kSource / "graphs" / "sim_tracking.yaml").string() + " --set camera.type=io.recording --set camera.path=" +
+                      dir.string() + " --out " + (dir / "out").string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    const auto m = read(dir / "out" / "metrics.json");
+    const auto p = m.find("\"tracking_sr\": ");
+    ASSERT_NE(p, std::string::npos) << m;
+    EXPECT_GE(std::stod(m.substr(p + 15)), 0.95) << "at " << alt << " m: " << m;
+  }
 }
 
 // One rendered clip for every swap below.

@@ -65,16 +65,35 @@ std::string_view to_string(ParamType t);
 using Value = std::variant<bool, std::int64_t, double, std::string>;
 std::string to_string(const Value& v);
 
+// What a file-name parameter must name, checked when the graph loads (exit 2, file:line of
+// the key), relative to the graph's folder as RunInfo::input_file resolves it. Empty values
+// are left to the node (it says what it needs).
+enum class PathCheck { none, existing, existing_or_camera /* or a camera index: digits */ };
+
 struct Limits {
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
   const char* choices = nullptr;  // "a|b|c" for string parameters
+  PathCheck path = PathCheck::none;
 };
 constexpr Limits range(double lo, double hi) { return {lo, hi, nullptr}; }
 constexpr Limits at_least(double lo) { return {lo, std::numeric_limits<double>::infinity(), nullptr}; }
 constexpr Limits one_of(const char* choices) {
   return {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(), choices};
 }
+// A string parameter that is one of the words or a number in [lo, hi]:
+//   sg::Param<std::string> kAltitude{"altitude", "auto", "metres, or auto", sg::word_or_range("auto", 0.3, 30)};
+// Read it with sg::number_or(param(kAltitude), -1).
+constexpr Limits word_or_range(const char* words, double lo, double hi) { return {lo, hi, words}; }
+constexpr Limits existing_path() {
+  return {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(), nullptr, PathCheck::existing};
+}
+constexpr Limits existing_path_or_camera() {
+  return {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(), nullptr,
+          PathCheck::existing_or_camera};
+}
+// The number a word_or_range parameter holds, or `fallback` when it holds a word.
+double number_or(const std::string& value, double fallback);
 
 struct ParamDecl {
   const char* name;
@@ -129,7 +148,8 @@ struct ParamSpec {
   ParamType type = ParamType::real;
   Value default_value;
   std::optional<double> lo, hi;
-  std::vector<std::string> choices;
+  std::vector<std::string> choices;  // with lo/hi on a string: the words allowed besides a number
+  PathCheck path = PathCheck::none;
   std::string doc;
   const ParamDecl* decl = nullptr;
 
