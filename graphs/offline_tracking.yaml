@@ -11,7 +11,7 @@ nodes:
   heads:    { type: vision.hough_head, inputs: { frame: source.frame, around: kalman.prediction@-1, target: kalman.target@-1 } }
   clothes:  { type: vision.acm_clothes, inputs: { frame: source.frame, heads: heads.heads, last: kalman.target@-1 } }
   head:     { type: vision.meanshift, params: { part: head },
-              inputs: { frame: source.frame, init: clothes.head, recenter: kalman.target@-1 } }
+              inputs: { frame: source.frame, init: clothes.head, recenter: kalman.target@-1, detections: heads.heads } }
   body:     { type: vision.meanshift, params: { part: body },
               inputs: { frame: source.frame, init: clothes.body, recenter: kalman.target@-1 } }
   exist:    { type: vision.existence, inputs: { frame: source.frame, head: head.region, body: body.region } }

@@ -6,7 +6,7 @@ nodes:
   heads:    { type: vision.hough_head, inputs: { frame: camera.frame, state: camera.state, around: kalman.prediction@-1, target: kalman.target@-1 } }
   clothes:  { type: vision.acm_clothes, inputs: { frame: camera.frame, heads: heads.heads, last: kalman.target@-1, state: camera.state } }
   head:     { type: vision.meanshift, params: { part: head },
-              inputs: { frame: camera.frame, init: clothes.head, recenter: kalman.target@-1 } }
+              inputs: { frame: camera.frame, init: clothes.head, recenter: kalman.target@-1, detections: heads.heads } }
   body:     { type: vision.meanshift, params: { part: body },
               inputs: { frame: camera.frame, init: clothes.body, recenter: kalman.target@-1 } }
   exist:    { type: vision.existence, inputs: { frame: camera.frame, head: head.region, body: body.region } }

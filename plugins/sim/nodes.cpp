@@ -7,6 +7,11 @@ namespace skygraph::sim {
 void AerialCamera::open(const RunInfo& run) {
   if (param(kScenario).empty()) throw Error("param 'scenario' is required (a file in graphs/scenarios/)");
   Scenario s = load_scenario(run.input_file(param(kScenario)));
+  if (s.randomize.on) {  // which scene this draw is: read with the failures, not guessed
+    OutputFile o(run.output_file("scene.yaml"));
+    o << describe_draws(s);
+    o.close();
+  }
   world_ = std::make_shared<World>(std::move(s), std::uint64_t(param(kSeed)));
   frames_ = param(kFrames) > 0 ? param(kFrames) : world_->scenario().frames;
   slot_ = world_slot(param(kWorld));

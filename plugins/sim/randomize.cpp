@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <sstream>
 
 #include "scenario.hpp"
 
@@ -196,6 +197,36 @@ void apply_randomize(Scenario& s) {
     im.ground_hue_shift = r.uniform(-25.0, 25.0);
     im.ground_saturation = r.uniform(0.6, 1.3);
   }
+}
+
+std::string describe_draws(const Scenario& s) {
+  std::ostringstream os;
+  auto bgr = [](const cv::Scalar& c) {
+    std::ostringstream o;
+    o << "[" << int(c[0]) << ", " << int(c[1]) << ", " << int(c[2]) << "]";
+    return o.str();
+  };
+  static const char* sleeves[] = {"long", "short", "bare"};
+  static const char* patterns[] = {"plain", "stripes", "checks", "print"};
+  const Imaging& im = s.imaging;
+  os << "# what randomize: drew (seed " << s.randomize.seed << ")\nscenario: " << s.name << "\nfactors: [";
+  for (size_t i = 0; i < s.randomize.factors.size(); ++i) os << (i ? ", " : "") << s.randomize.factors[i];
+  os << "]\ncamera: " << s.width << "x" << s.height << (im.square_pixels ? " square pixels" : "") << "\nnoise: " << s.noise
+     << "\nshadows: { strength: " << im.shadow_strength << ", azimuth: " << im.sun_azimuth_deg << ", length: " << im.shadow_length
+     << ", softness: " << im.shadow_softness_m << " }\nlight: { gain: " << im.gain << ", gradient: " << im.light_gradient
+     << ", white_balance: [" << im.white_balance[0] << ", 1, " << im.white_balance[2] << "], exposure_step: " << im.exposure_step
+     << " }\njpeg_quality: " << im.jpeg_quality << "\nblur_px: " << im.blur_px << "\nground_tint: { hue: " << im.ground_hue_shift
+     << ", saturation: " << im.ground_saturation << " }\npeople:\n";
+  for (const auto& p : s.people) {
+    const Look& l = p.look;
+    os << "  - { id: " << p.id << (p.target ? ", target: true" : "") << ", clothes: " << bgr(p.clothes)
+       << ", hair: " << (p.cap ? "cap " + bgr(*p.cap) : l.bald ? std::string("bald") : bgr(l.hair)) << ", skin: " << bgr(l.skin)
+       << ", sleeves: " << sleeves[int(l.sleeves)] << ", pattern: " << patterns[int(l.pattern)]
+       << (l.pattern != Pattern::plain ? " " + bgr(l.pattern_colour) : std::string()) << ", bag: "
+       << (l.bag ? (l.backpack ? "backpack " : "shoulder bag ") + bgr(*l.bag) : std::string("none")) << ", size: " << l.scale
+       << ", head_radius: " << p.head_radius_m << " }\n";
+  }
+  return os.str();
 }
 
 }  // namespace skygraph::sim

@@ -128,6 +128,8 @@ struct Scenario {
 
 // Draws the factors of s.randomize into s (people's looks, imaging, noise, camera format).
 void apply_randomize(Scenario& s);
+// What was drawn, as YAML for a person reading a failure (sim.aerial_camera writes it to scene.yaml).
+std::string describe_draws(const Scenario& s);
 
 // Throws skygraph::Error "file:line:col: key: what is wrong" for anything invalid.
 Scenario load_scenario(const std::filesystem::path& file);

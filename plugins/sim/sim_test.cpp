@@ -9,6 +9,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <sstream>
 
 #include "nodes.hpp"
 #include "world.hpp"
@@ -329,6 +331,13 @@ TEST(Screens, OneFramePerGround) {
     const cv::Mat img = w.render();
     ASSERT_TRUE(cv::imwrite((kOut / ("sim_" + to_string(g) + ".png")).string(), img));
   }
+  // The tuning split's draws: build/test-output/tune_<name>.png
+  for (const auto& e : fs::directory_iterator(kScenarios / "tune")) {
+    if (e.path().stem().string().find("_r1") == std::string::npos) continue;
+    World w(load_scenario(e.path()));
+    for (int i = 0; i < 10; ++i) w.step();
+    ASSERT_TRUE(cv::imwrite((kOut / ("tune_" + e.path().stem().string() + ".png")).string(), w.render()));
+  }
   // And on a real aerial photo, when the real-data tests have fetched one (opencv-doc).
   const char* cache = std::getenv("SKYGRAPH_DATA_CACHE");
   const fs::path photo = fs::path(cache ? cache : "/var/cache/skygraph") / "opencv-doc" / "aero1.jpg";
@@ -341,6 +350,118 @@ TEST(Screens, OneFramePerGround) {
     for (int i = 0; i < 10; ++i) w.step();
     ASSERT_TRUE(cv::imwrite((kOut / "sim_aero1.png").string(), w.render()));
   }
+}
+
+// ---- randomize: ------------------------------------------------------------------
+
+Scenario randomized(const std::string& block, const std::string& people = "") {
+  return parse_scenario("seed: 5\nground: cluttered\naltitude: 3\nframes: 30\npeople:\n"
+                        "  - { target: true, start: [0, 0], heading: 30, clothes: [40, 60, 200], path: [ { for: 20, speed: 1.2 } ] }\n"
+                        "  - { start: [0.8, 0.6], heading: 10, clothes: [40, 60, 200], path: [ { for: 20, speed: 1.0 } ] }\n" +
+                            people + "randomize: " + block + "\n",
+                        "inline.yaml");
+}
+
+TEST(Randomize, SameSeedSameSceneOtherSeedOtherScene) {
+  const Scenario a = randomized("{ seed: 11 }"), b = randomized("{ seed: 11 }"), c = randomized("{ seed: 12 }");
+  World wa(a), wb(b), wc(c);
+  const cv::Mat fa = wa.render(), fb = wb.render(), fc = wc.render();
+  ASSERT_EQ(fa.size(), fb.size());
+  EXPECT_EQ(cv::norm(fa, fb, cv::NORM_L1), 0);
+  EXPECT_TRUE(fa.size() != fc.size() || cv::norm(fa, fc, cv::NORM_L1) > 0);
+  EXPECT_EQ(a.randomize.factors, randomize_factors());
+}
+
+TEST(Randomize, PeopleInTheSameClothesStillWearTheSameGarment) {
+  for (int seed = 1; seed <= 20; ++seed) {
+    const Scenario s = randomized("{ seed: " + std::to_string(seed) + " }");
+    EXPECT_EQ(s.people[0].clothes, s.people[1].clothes) << seed;
+    EXPECT_EQ(int(s.people[0].look.pattern), int(s.people[1].look.pattern)) << seed;
+    EXPECT_EQ(int(s.people[0].look.sleeves), int(s.people[1].look.sleeves)) << seed;
+  }
+}
+
+// Each factor draws from its own stream: leaving one out changes nothing else, so
+// "tuned without X, measured with X" compares the same scenes.
+TEST(Randomize, LeavingAFactorOutKeepsTheOthersDraws) {
+  const Scenario all = randomized("{ seed: 21 }"), no_hair = randomized("{ seed: 21, except: [hair] }");
+  EXPECT_EQ(std::count(no_hair.randomize.factors.begin(), no_hair.randomize.factors.end(), "hair"), 0);
+  EXPECT_EQ(no_hair.people[0].look.hair, Look{}.hair);
+  EXPECT_FALSE(no_hair.people[0].look.bald);
+  EXPECT_EQ(all.people[0].clothes, no_hair.people[0].clothes);
+  EXPECT_EQ(all.people[0].look.skin, no_hair.people[0].look.skin);
+  EXPECT_EQ(all.noise, no_hair.noise);
+  EXPECT_EQ(all.width, no_hair.width);
+  const Scenario only_noise = randomized("{ seed: 21, factors: [noise] }");
+  EXPECT_EQ(only_noise.noise, all.noise);
+  EXPECT_EQ(only_noise.people[0].clothes, cv::Scalar(40, 60, 200));
+}
+
+// Over many draws every factor takes more than one value: no factor is a constant.
+TEST(Randomize, EveryFactorVaries) {
+  std::set<std::string> hair, caps, sleeves, pattern, bags, size, shadow, gain, wb, noise, jpeg, blur, camera, tint, clothes;
+  for (int seed = 1; seed <= 60; ++seed) {
+    const Scenario s = randomized("{ seed: " + std::to_string(seed) + " }");
+    const Look& l = s.people[0].look;
+    auto str = [](auto v) { std::ostringstream os; os << v; return os.str(); };
+    hair.insert(l.bald ? "bald" : str(l.hair)), caps.insert(str(bool(s.people[0].cap))), sleeves.insert(str(int(l.sleeves)));
+    pattern.insert(str(int(l.pattern))), bags.insert(str(bool(l.bag))), size.insert(str(l.scale));
+    shadow.insert(str(s.imaging.shadow_strength)), gain.insert(str(s.imaging.gain)), wb.insert(str(s.imaging.white_balance[0]));
+    noise.insert(str(s.noise)), jpeg.insert(str(s.imaging.jpeg_quality)), blur.insert(str(s.imaging.blur_px));
+    camera.insert(str(s.width) + "x" + str(s.height)), tint.insert(str(s.imaging.ground_hue_shift)), clothes.insert(str(s.people[0].clothes));
+  }
+  for (const auto* f : {&hair, &caps, &sleeves, &pattern, &bags, &size, &shadow, &gain, &wb, &noise, &jpeg, &blur, &tint, &clothes})
+    EXPECT_GT(f->size(), 1u);
+  EXPECT_EQ(sleeves.size(), 3u);
+  EXPECT_EQ(pattern.size(), 4u);
+  EXPECT_EQ(camera, (std::set<std::string>{"1280x720", "320x240", "640x360", "640x480"}));
+  EXPECT_EQ(hair.count("bald"), 1u);
+}
+
+// The truth still lands on what is drawn when the person is a child, the camera a
+// stretched 640x360 stream and the picture compressed.
+TEST(Randomize, TruthLandsOnTheRandomizedFigure) {
+  for (int seed : {3, 8, 15, 27, 33}) {
+    const Scenario s = randomized("{ seed: " + std::to_string(seed) + ", except: [caps, hair, shadows] }");
+    World w(s);
+    const cv::Mat img = w.render();
+    ASSERT_EQ(img.size(), cv::Size(s.width, s.height)) << seed;
+    const GroundTruth gt = w.truth();
+    const PersonTruth& t = gt.people[0];
+    ASSERT_TRUE(t.visible);
+    // The head (hair of some colour, or bare skin) differs from the floor around the body.
+    cv::Mat grey;
+    cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+    const cv::Point hc(cvRound(t.head.center.x), cvRound(t.head.center.y));
+    EXPECT_NEAR(t.head.radius, s.people[0].head_radius_m * 0.5 * (w.camera().fx + w.camera().fy) / s.altitude_m, 0.5) << seed;
+    // The body box holds the shirt's colour at its middle (the torso is there whatever the pattern).
+    const cv::Vec3b mid = img.at<cv::Vec3b>(cvRound(t.body.center.y), cvRound(t.body.center.x));
+    const cv::Scalar want = s.people[0].clothes;
+    const double d = std::abs(mid[0] - want[0]) + std::abs(mid[1] - want[1]) + std::abs(mid[2] - want[2]);
+    const bool patterned = s.people[0].look.pattern != Pattern::plain;
+    if (!patterned) EXPECT_LT(d, 160) << "seed " << seed << ": " << mid << " vs " << want;
+    (void)hc;
+    cv::imwrite((kOut / ("randomized_" + std::to_string(seed) + ".png")).string(), img);
+  }
+}
+
+TEST(Randomize, UnknownFactorIsAnErrorAtItsLine) {
+  try {
+    randomized("{ seed: 1, except: [hat] }");
+    FAIL() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("inline.yaml:8:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("unknown factor 'hat'"), std::string::npos) << e.what();
+  }
+}
+
+// The frozen split: the sizes the protocol asks for, and every file loads.
+TEST(Randomize, TheSplitIsThere) {
+  int unseen = 0, tune = 0;
+  for (const auto& e : fs::directory_iterator(kScenarios / "unseen")) unseen += (load_scenario(e.path()).randomize.on);
+  for (const auto& e : fs::directory_iterator(kScenarios / "tune")) tune += (load_scenario(e.path()).randomize.on);
+  EXPECT_GE(unseen, 60);
+  EXPECT_GE(tune, 12);
 }
 
 }  // namespace

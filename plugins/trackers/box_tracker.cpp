@@ -1,5 +1,7 @@
 #include "box_tracker.hpp"
 
+#include "colour.hpp"
+
 #include <algorithm>
 
 namespace skygraph::trackers {
@@ -42,6 +44,14 @@ void BoxTracker::process(Context& ctx) {
   }
   cv::Rect next = box_;
   if (!moved && step(f.image, next)) box_ = centred(centre(next), next.size(), size);
+  if (param(kPart) == "head") {  // the detector measured the head this frame: restart on it when apart
+    const float r = float(std::max(box_.width, box_.height)) / 2;
+    const Circle* k = vision::head_detection_near(ctx.try_get(kDetections), centre(box_), r, param(kSnap));
+    if (k && cv::norm(k->center - centre(box_)) > 1.5) {
+      box_ = centred(k->center, box_.size(), size);
+      start(f.image, box_);
+    }
+  }
   // Report even when lost: vision.existence decides, and redetection needs the chance.
   BodyRegion out = model_;
   out.contour.clear();

@@ -21,12 +21,17 @@ class BoxTracker : public Node {
   static constexpr Input<Frame> kFrame{"frame", "BGR image"};
   static constexpr OptionalInput<BodyRegion> kInit{"init", "a new model and window (from vision.acm_clothes)"};
   static constexpr OptionalInput<Target> kRecenter{"recenter", "the final target of the previous tick (@-1)"};
+  static constexpr OptionalInput<Circles> kDetections{"detections", "head candidates of this frame (vision.hough_head): the head snaps to one on it"};
   static constexpr Output<BodyRegion> kRegion{"region", "tracked region with its model"};
   static constexpr Param<std::string> kPart{"part", "body", "which part of a Target re-centres this tracker", one_of("body|head")};
   static constexpr Param<int> kRecenterMax{"recenter_max_missing", 45, "follow the target's prediction for at most this many lost frames", at_least(0)};
   static constexpr Param<double> kRestart{"restart", 0.25,
                                           "re-centred further than this x region size from the tracker: restart it there",
                                           range(0, 10)};
+  static constexpr Param<double> kSnap{"snap", 0.6,
+                                       "head: a detected circle within this x the head's radius of the tracked centre is the "
+                                       "head's position (the tracker restarts there); 0: never",
+                                       range(0, 3)};
 
   void process(Context& ctx) final;
 
@@ -34,8 +39,8 @@ class BoxTracker : public Node {
   // The common ports and params first, then the method's own.
   template <class... Own>
   static NodeSpec tracker_spec(const char* type, const char* doc, const Own&... own) {
-    return skygraph::spec(type, Kind::tracker, doc, kFrame, kInit, kRecenter, kRegion, kPart, kRecenterMax, kRestart,
-                          own...);
+    return skygraph::spec(type, Kind::tracker, doc, kFrame, kInit, kRecenter, kDetections, kRegion, kPart, kRecenterMax,
+                          kRestart, kSnap, own...);
   }
   // (Re)start on `box` (inside the image); `model_` holds the colour model.
   virtual void start(const cv::Mat& bgr, const cv::Rect& box) = 0;

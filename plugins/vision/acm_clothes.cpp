@@ -146,6 +146,23 @@ void AcmClothes::process(Context& ctx) {
     const int sat = cv::countNonZero(hue_mask(hsv) & hm);
     describe(head, f.image, hsv, sat > 0.5 * cv::countNonZero(hm) ? hm & hue_mask(hsv) : hm,
              sat > 0.5 * cv::countNonZero(hm) ? 0 : 2);
+    if (param(kDiscriminative)) {
+      // The head against its shoulders and the floor beside them; the shirt against the floor
+      // around the outline (the snake's contour, grown by a chest depth).
+      cv::Mat ring = cv::Mat::zeros(hsv.size(), CV_8U);
+      cv::circle(ring, h.center, cvRound(2.2 * h.radius), 255, cv::FILLED);
+      cv::circle(ring, h.center, cvRound(1.3 * h.radius), 0, cv::FILLED);
+      discriminate(head, hsv, ring);
+      cv::Mat inside = cv::Mat::zeros(hsv.size(), CV_8U), outside;
+      std::vector<cv::Point> poly;
+      for (auto& p : body.contour) poly.emplace_back(cvRound(p.x), cvRound(p.y));
+      cv::fillPoly(inside, std::vector<std::vector<cv::Point>>{poly}, 255);
+      const int grow = std::max(3, cvRound(param(kBodyDepth) * ppm));
+      cv::dilate(inside, outside, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
+      outside &= ~inside;
+      cv::circle(outside, h.center, cvRound(1.3 * h.radius), 0, cv::FILLED);
+      discriminate(body, hsv, outside);
+    }
     ctx.emit(kBody, std::move(body));
     ctx.emit(kHead, std::move(head));
     acquired_ = true;

@@ -38,6 +38,9 @@ class AcmClothes : public Node {
                                            range(0, 5)};
   static constexpr Param<double> kBodyWidth{"body_width", 0.5, "shoulder width with upper arms (m): the body box's size", range(0.1, 2)};
   static constexpr Param<double> kBodyDepth{"body_depth", 0.24, "chest depth (m)", range(0.05, 1)};
+  static constexpr Param<bool> kDiscriminative{"discriminative", true,
+                                               "weight the trackers' histograms by how unlike the surroundings each colour "
+                                               "is (false: the plain histograms, as the study)"};
   static constexpr Param<std::string> kPick{"pick", "center", "several heads with clothes: the one nearest the image centre (the drone starts over its target) or the best-scoring", one_of("center|best")};
   static constexpr Param<int> kReacquire{"reacquire_after", 0, "also re-acquire after this many lost frames (0: only once)", at_least(0)};
   static constexpr Param<int> kCentreRetries{"centre_retries", 5,
@@ -47,7 +50,7 @@ class AcmClothes : public Node {
   static NodeSpec spec() {
     return skygraph::spec("vision.acm_clothes", Kind::detector, "Active-contour clothes extraction around the head",
                           kFrame, kHeads, kLast, kState, kBody, kHead, kAlpha, kBeta, kGamma, kStart, kPoints, kHueTol,
-                          kMinClothes, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kPick, kReacquire, kCentreRetries);
+                          kMinClothes, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kPick, kReacquire, kCentreRetries);
   }
   void process(Context& ctx) override;
 

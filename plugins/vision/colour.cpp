@@ -38,6 +38,32 @@ cv::Mat back_project(const cv::Mat& hsv, const cv::Mat& hist, int channel) {
   return bp;
 }
 
+void discriminate(BodyRegion& r, const cv::Mat& hsv, const cv::Mat& around) {
+  if (r.histogram.empty() || cv::countNonZero(around) < 16) return;
+  cv::Mat bg = histogram(hsv, around, r.channel), obj = r.histogram.clone();
+  // As probabilities, then P(object | colour) with equal priors; a colour the surroundings
+  // never show keeps its full weight.
+  obj /= std::max(1e-6, cv::sum(obj)[0]);
+  bg /= std::max(1e-6, cv::sum(bg)[0]);
+  cv::Mat post = obj / (obj + bg + 1e-9);
+  post.setTo(0, obj <= 1e-9);
+  // Colours of the object only, weighted: the object's own mass still matters (a rare
+  // stray bin must not outweigh its main colour).
+  cv::Mat w = post.mul(r.histogram);
+  double mx = 0;
+  cv::minMaxLoc(w, nullptr, &mx);
+  if (mx > 0) r.histogram = w * (255.0 / mx);
+}
+
+const Circle* head_detection_near(const Circles* det, cv::Point2f centre, float radius, double snap) {
+  if (!det || snap <= 0) return nullptr;
+  const Circle* best = nullptr;
+  for (const auto& k : det->items)
+    if (cv::norm(k.center - centre) < snap * radius && (!best || cv::norm(k.center - centre) < cv::norm(best->center - centre)))
+      best = &k;
+  return best;
+}
+
 double main_mode(const cv::Mat& hist, int channel) {
   cv::Point mx;
   cv::minMaxLoc(hist, nullptr, nullptr, nullptr, &mx);

@@ -47,6 +47,14 @@ cv::RotatedRect torso_pose(const cv::Mat& mask, cv::RotatedRect torso, int itera
 // `measured`'s centre and long axis with the model's size (long side = width).
 cv::RotatedRect with_model_size(const cv::RotatedRect& measured, const cv::RotatedRect& model);
 
+// Weights a region's histogram by how unlike its surroundings (`around`, a mask) each colour
+// is: P(object | colour) times the object's own share. A shirt near the floor's hue, hair like
+// the shirt: the tracker follows what tells them apart. model_value is left as it was.
+void discriminate(BodyRegion& r, const cv::Mat& hsv, const cv::Mat& around);
+// A head tracker's answer checked against the head detector of the same frame: the circle
+// nearest `centre` within snap x radius, or nullptr. Trackers of heads follow colour and
+// drift on hair like the shirt; the detector measures the head itself.
+const Circle* head_detection_near(const Circles* detections, cv::Point2f centre, float radius, double snap);
 // Fills mean_bgr / sigma_bgr / histogram / model_value of a region from the pixels under mask.
 void describe(BodyRegion& r, const cv::Mat& bgr, const cv::Mat& hsv, const cv::Mat& mask, int channel);
 

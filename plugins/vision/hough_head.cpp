@@ -9,8 +9,66 @@
 
 namespace skygraph::vision {
 
+namespace {
+// A circle's disc (inner 0.75 r: no floor at the rim) and the ring around it (1.25..1.7 r:
+// shoulders and floor), as Lab means and the disc's spread.
+struct DiscRing {
+  cv::Vec3d disc, ring;
+  double spread = 0;
+  bool ok = false;
+};
+DiscRing disc_ring(const cv::Mat& bgr, cv::Point2f c, float r) {
+  DiscRing d;
+  const int R = cvCeil(1.7f * r);
+  const cv::Rect box = clip(cv::Rect(cvRound(c.x) - R, cvRound(c.y) - R, 2 * R + 1, 2 * R + 1), bgr.size());
+  if (box.area() < 9) return d;
+  cv::Mat lab, disc = cv::Mat::zeros(box.size(), CV_8U), ring = cv::Mat::zeros(box.size(), CV_8U);
+  cv::cvtColor(bgr(box), lab, cv::COLOR_BGR2Lab);
+  const cv::Point o(cvRound(c.x) - box.x, cvRound(c.y) - box.y);
+  cv::circle(disc, o, std::max(2, cvRound(0.75f * r)), 255, cv::FILLED);
+  cv::circle(ring, o, R, 255, cv::FILLED);
+  cv::circle(ring, o, cvRound(1.25f * r), 0, cv::FILLED);
+  if (cv::countNonZero(disc) < 9 || cv::countNonZero(ring) < 9) return d;
+  cv::Scalar m, sd;
+  cv::meanStdDev(lab, m, sd, disc);
+  d.disc = {m[0], m[1], m[2]};
+  d.spread = std::sqrt(sd[0] * sd[0] + sd[1] * sd[1] + sd[2] * sd[2]);
+  const cv::Scalar mr = cv::mean(lab, ring);
+  d.ring = {mr[0], mr[1], mr[2]};
+  d.ok = true;
+  return d;
+}
+}  // namespace
+
+double HoughHeadDetector::auto_score(const cv::Mat& bgr, const Circle& c) const {
+  // No prior on hair or cap: a head from above is a round patch of one colour unlike what
+  // is around it. Once the target is confirmed, its own head's colour is the model.
+  const DiscRing d = disc_ring(bgr, c.center, c.radius);
+  if (!d.ok) return 0;
+  const double uniform = std::clamp(1 - d.spread / 40.0, 0.0, 1.0);
+  const double contrast = std::clamp(cv::norm(d.disc - d.ring) / 45.0, 0.0, 1.0);
+  if (!learned_) return std::sqrt(uniform * contrast);
+  const double like = std::exp(-std::pow(cv::norm(d.disc - head_lab_), 2) / (2 * std::pow(head_spread_ + 8, 2)));
+  return std::sqrt(uniform * std::max(like, 0.5 * contrast));
+}
+
+void HoughHeadDetector::learn(const cv::Mat& bgr, const Target* target) {
+  // The confirmed target's head, whatever it is made of: learned once, refreshed slowly while
+  // the circle on it agrees (a redetection then looks for this head, not for black hair).
+  if (param(kModel) != "auto" || !target || !target->present || target->head.radius <= 0 || target->missing > 0) return;
+  const DiscRing d = disc_ring(bgr, target->head.center, target->head.radius);
+  if (!d.ok || d.spread > 40) return;
+  if (!learned_) {
+    head_lab_ = d.disc, head_spread_ = d.spread, learned_ = true;
+  } else if (cv::norm(d.disc - head_lab_) < 2 * (head_spread_ + 8)) {
+    head_lab_ = 0.95 * head_lab_ + 0.05 * d.disc, head_spread_ = 0.95 * head_spread_ + 0.05 * d.spread;
+  }
+}
+
 void HoughHeadDetector::open(const RunInfo& run) {
-  if (param(kModel) == "black") {
+  if (param(kModel) == "auto") {
+    channel_ = -1;
+  } else if (param(kModel) == "black") {
     // Black hair: brightness concentrated in the darkest quarter.
     model_ = cv::Mat::zeros(kValueBins, 1, CV_32F);
     for (int i = 0; i < kValueBins; ++i) {  // 1 up to V 64, fading to 0 at V 104
@@ -89,9 +147,16 @@ void HoughHeadDetector::process(Context& ctx) {
     cv::HoughCircles(grey, found, cv::HOUGH_GRADIENT, 1, rmin * 1.5, param(kCanny), param(kVotes), rmin, rmax);
 
   follow_scale(target, found, cv::Point2f(float(roi.x), float(roi.y)));
+  learn(f.image, target);
   const cv::Mat bgr = f.image(roi);
   Circles out;
   for (const auto& c : found) {
+    if (channel_ < 0) {
+      const Circle cand{cv::Point2f(c[0] + roi.x, c[1] + roi.y), c[2], 0};
+      const double sim = auto_score(f.image, cand);
+      if (sim >= param(kMinScore)) out.items.push_back(Circle{cand.center, cand.radius, float(sim)});
+      continue;
+    }
     const int rr = std::max(2, cvRound(c[2] * 0.8f));  // inner part: no floor at the rim
     const cv::Rect box = clip(cv::Rect(cvRound(c[0]) - rr, cvRound(c[1]) - rr, 2 * rr + 1, 2 * rr + 1), bgr.size());
     if (box.area() < 9) continue;

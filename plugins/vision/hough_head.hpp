@@ -40,7 +40,10 @@ class HoughHeadDetector : public Node {
   static constexpr Param<double> kVotes{"votes", 14.0, "accumulator threshold", range(1, 500)};
   static constexpr Param<double> kMinScore{"min_score", 0.6, "drop candidates less similar than this", range(0, 1)};
   static constexpr Param<double> kSearch{"search", 1.5, "search region half-size in head radii x 4 around a prediction", range(0.5, 20)};
-  static constexpr Param<std::string> kModel{"model", "black", "head model: black hair, or a cap YAML from skygraph learn-cap"};
+  static constexpr Param<std::string> kModel{"model", "auto",
+                                             "head model: auto (a round patch of one colour unlike its surroundings, then "
+                                             "the confirmed target's own head colour), black (hair, as the study), or a "
+                                             "cap YAML from skygraph learn-cap"};
   // HOUGH_GRADIENT_ALT (OpenCV 4.3+), a second detector to compare with: sub-pixel
   // edges, and a circle-perfectness threshold in place of the accumulator count.
   static constexpr Param<std::string> kMethod{"method", "gradient", "Hough variant", one_of("gradient|gradient_alt")};
@@ -59,8 +62,14 @@ class HoughHeadDetector : public Node {
   std::pair<double, double> radius_range(const DroneState* st, const Target* target, int image_width);
   void follow_scale(const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset);
 
+  double auto_score(const cv::Mat& bgr, const Circle& c) const;
+  void learn(const cv::Mat& bgr, const Target* target);
+
   cv::Mat model_;  // value histogram (black) or hue histogram (cap)
-  int channel_ = 2;
+  int channel_ = 2;  // -1: model auto
+  bool learned_ = false;     // auto: the target's head colour is known
+  cv::Vec3d head_lab_;       // its mean (8-bit Lab) and spread
+  double head_spread_ = 0;
   double locked_r_ = 0;    // auto: the confirmed person's head radius (px); 0 = searching
   double locked_alt_ = 0;  // the drone's altitude when it was locked (0: no state)
   int unconfirmed_ = 0;    // frames searched without a confirmed person

@@ -17,10 +17,10 @@ namespace {
 struct PersonMask {
   cv::Mat clothes, own, opened;
 };
-PersonMask person_mask(const cv::Mat& hsv, double hue, double band, cv::Point head, int head_r, double open_r) {
+PersonMask person_mask(const cv::Mat& hsv, double hue, double band, cv::Point head, int head_r, double open_r, int dark_v) {
   PersonMask m;
   cv::Mat dark;
-  cv::inRange(hsv, cv::Scalar(0, 0, 0), cv::Scalar(180, 255, 70), dark);
+  cv::inRange(hsv, cv::Scalar(0, 0, 0), cv::Scalar(180, 255, dark_v), dark);
   m.clothes = hue_band(hsv, hue, band);
   m.own = m.clothes | dark;
   cv::Mat joined = m.own;
@@ -62,10 +62,20 @@ void ParticularPerson::process(Context& ctx) {
   const double torso = std::min(model.box.size.width, model.box.size.height) / sc;
   // With join_head the target's own head joins its shoulders whatever it looks like (a cap
   // is neither shirt nor dark hair).
-  const bool join = param(kJoinHead) && t.present && t.head.radius > 0;
+  bool join = param(kJoinHead) == "true";
+  if (param(kJoinHead) == "auto" && t.present && t.head.radius > 0) {
+    // Is the target's head dark (then the dark mask already holds it)? Its middle tells.
+    const cv::Rect hb = around(t.head.center, t.head.radius * 0.6f, t.head.radius * 0.6f, f.image.size());
+    if (hb.area() > 0) {
+      cv::Mat hh;
+      cv::cvtColor(f.image(hb), hh, cv::COLOR_BGR2HSV);
+      join = cv::mean(hh)[2] > param(kDarkV);
+    }
+  }
+  join = join && t.present && t.head.radius > 0;
   const PersonMask pm = person_mask(hsv, model.model_value, param(kThClothes),
                                     cv::Point(cvRound((t.head.center.x - float(win.x)) / fs), cvRound((t.head.center.y - float(win.y)) / fs)),
-                                    join ? cvRound(t.head.radius * 1.1 / fs) : 0, torso * 0.25);
+                                    join ? cvRound(t.head.radius * 1.1 / fs) : 0, torso * 0.25, param(kDarkV));
   cv::Mat labels, stats, cents;
   const int n = cv::connectedComponentsWithStats(pm.opened, labels, stats, cents, 8, CV_32S);
   struct Cand { int label; cv::Point2f c; double d; };
@@ -177,7 +187,7 @@ void ParticularPerson::process(Context& ctx) {
       // The head joins the opening (a cap must not cut thin shoulder lobes away).
       const PersonMask full = person_mask(hsv_full, model.model_value, param(kThClothes),
                                           cv::Point(cvRound(t.head.center.x), cvRound(t.head.center.y)) - origin,
-                                          join ? cvRound(t.head.radius) : 0, torso * sc * 0.25);
+                                          join ? cvRound(t.head.radius) : 0, torso * sc * 0.25, param(kDarkV));
       box = shoulder_box(open_disc(full.opened & full.own & up, torso * sc * param(kAxisOpen)), torso * sc);
     }
     box.center += cv::Point2f(origin);

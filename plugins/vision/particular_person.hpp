@@ -42,14 +42,19 @@ class ParticularPerson : public Node {
   static constexpr Param<double> kHeadGate{"head_gate", 0.08,
                                            "while coasting, a head this near (x body length) its predicted place is the target's",
                                            range(0, 2)};
-  // Off by default: with dark hair it moves the body centre towards the head (direction
-  // 93.0 -> 89.9 % over the 12 cells); with a cap it is what keeps the body whole.
-  static constexpr Param<bool> kJoinHead{"join_head", false,
-                                         "join the target's head to its shoulders (set it with a cap model: a cap splits the shirt)"};
+  // auto joins it when the head is not dark (blond, grey, bald, a cap: neither shirt nor the
+  // dark mask, it splits the shirt into two shoulder lobes); with dark hair joining moved the
+  // body centre towards the head (direction 93.0 -> 89.9 % over the 12 cells).
+  static constexpr Param<std::string> kJoinHead{"join_head", "auto",
+                                                "join the target's head to its shoulders: auto (when the head is not dark), "
+                                                "true (always, e.g. with a cap model) or false",
+                                                one_of("auto|true|false")};
+  static constexpr Param<int> kDarkV{"dark_value", 70, "pixels this dark (HSV value) count as hair or shade in the person mask",
+                                     range(0, 255)};
   static NodeSpec spec() {
     return skygraph::spec("vision.particular_person", Kind::utility,
                           "Nearest same-clothes component, direction breaks ties, no jumps", kFrame, kTarget, kBody, kLast,
-                          kPrediction, kState, kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTorsoKernel, kTie, kHeadBody, kMerge, kCoastMax, kHeadGate, kJoinHead);
+                          kPrediction, kState, kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTorsoKernel, kTie, kHeadBody, kMerge, kCoastMax, kHeadGate, kJoinHead, kDarkV);
   }
   void process(Context& ctx) override;
 
