@@ -68,6 +68,56 @@ TEST(TruthEval, TheDesignsProtocol) {
   std::filesystem::remove_all(d);
 }
 
+// diagnosis.csv: which stage still had the target, and the first that lost it.
+TEST(TruthEval, DiagnosisNamesTheFirstStageThatLostTheTarget) {
+  const auto d = std::filesystem::temp_directory_path() / ("skygraph_diag_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  RunInfo run;
+  run.out_dir = d;
+  auto region = [](cv::Point2f c) {
+    BodyRegion r;
+    r.box = cv::RotatedRect(c, {40, 40}, 0);
+    return r;
+  };
+  Circles on, off;
+  on.items.push_back(Circle{{111, 100}, 20, 1});
+  off.items.push_back(Circle{{400, 300}, 20, 1});
+  const Target lost;  // present = false
+  {
+    Harness<TruthEval> e("", run);
+    // 1: no head candidate on the target, no model yet: lost at the head detector.
+    e.push(TruthEval::kTruth, truth(100)).push(TruthEval::kHeads, off).tick();
+    // 2: a head, but no clothes model yet: clothes.
+    e.push(TruthEval::kTruth, truth(100)).push(TruthEval::kHeads, on).tick();
+    // 3: the model is taken from the look-alike 200 px away: clothes, even with a head on the target.
+    e.push(TruthEval::kTruth, truth(100)).push(TruthEval::kHeads, on).push(TruthEval::kClothes, region({300, 100})).tick();
+    // 4: a model from the target; the trackers hold it, labelling picks someone else, redetection too: labelling.
+    e.push(TruthEval::kTruth, truth(100)).push(TruthEval::kClothes, region({100, 100}))
+        .push(TruthEval::kHeadTrack, region({111, 100})).push(TruthEval::kBodyTrack, region({100, 100}))
+        .push(TruthEval::kExist, answer(100)).push(TruthEval::kPerson, answer(300)).push(TruthEval::kRedetect, answer(300)).tick();
+    // 5: the head tracker slid off: head_tracker, whatever came after.
+    e.push(TruthEval::kTruth, truth(100)).push(TruthEval::kHeadTrack, region({160, 100})).push(TruthEval::kBodyTrack, region({100, 100}))
+        .push(TruthEval::kExist, lost).push(TruthEval::kPerson, lost).push(TruthEval::kRedetect, lost).tick();
+    // 6: everything right up to redetection, the final answer wrong: final.
+    e.push(TruthEval::kTruth, truth(100)).push(TruthEval::kHeadTrack, region({111, 100})).push(TruthEval::kBodyTrack, region({100, 100}))
+        .push(TruthEval::kExist, answer(100)).push(TruthEval::kPerson, answer(100)).push(TruthEval::kRedetect, answer(100))
+        .push(TruthEval::kTarget, answer(300)).tick();
+    // 7: all good.
+    e.push(TruthEval::kTruth, truth(100)).push(TruthEval::kTarget, answer(100)).tick();
+  }
+  const CsvFile t = read_csv(d / "diagnosis.csv");
+  ASSERT_EQ(t.header, (std::vector<std::string>{"frame", "head", "clothes", "head_tracker", "body_tracker", "existence",
+                                                 "labelling", "redetection", "final", "lost_at"}));
+  ASSERT_EQ(t.rows.size(), 7u);
+  std::vector<std::string> lost_at;
+  for (const auto& r : t.rows) lost_at.push_back(r.fields[9]);
+  EXPECT_EQ(lost_at, (std::vector<std::string>{"head", "clothes", "clothes", "labelling", "head_tracker", "final", ""}));
+  EXPECT_EQ(t.rows[3].fields[1], "");   // heads not connected that frame
+  EXPECT_EQ(t.rows[3].fields[2], "1");  // the model is the target's
+  EXPECT_EQ(t.rows[3].fields[6], "0");
+  std::filesystem::remove_all(d);
+}
+
 TEST(TruthEval, Iou) {
   EXPECT_DOUBLE_EQ(iou({0, 0, 10, 10}, {0, 0, 10, 10}), 1);
   EXPECT_NEAR(iou({0, 0, 10, 10}, {5, 0, 10, 10}), 50.0 / 150.0, 1e-6);

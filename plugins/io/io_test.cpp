@@ -7,7 +7,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include <thread>
+
 #include "io_nodes.hpp"
+#include "recording.hpp"
 
 namespace skygraph::io {
 namespace {
@@ -107,6 +110,76 @@ TEST(Video, TruncatedFileGivesTheFramesItHasAndSaysSo) {
   EXPECT_NE(err.find("v.avi: the stream ended after " + std::to_string(frames) + " of 40 frames (file truncated?)"),
             std::string::npos)
       << err;
+}
+
+// ---- CSV as any CSV reader writes it -----------------------------------------------
+
+TEST(Csv, CrlfBomQuotesAndBlankLines) {
+  const CsvFile t = parse_csv("\xEF\xBB\xBF" "frame,name,x\r\n1,\"a, \"\"quoted\"\" one\",2.5\r\n2,\"two\r\nlines\",-1\r\n\r\n  \r\n", "t.csv");
+  ASSERT_EQ(t.header, (std::vector<std::string>{"frame", "name", "x"}));
+  ASSERT_EQ(t.rows.size(), 2u);
+  EXPECT_EQ(t.rows[0].fields[1], "a, \"quoted\" one");
+  EXPECT_EQ(t.rows[1].fields[1], "two\r\nlines");
+  EXPECT_EQ(t.number(t.rows[0], t.require("x")), 2.5);
+  EXPECT_EQ(t.rows[1].line, 3);
+  EXPECT_EQ(t.number_or(parse_csv("a,b\n1,\n", "e.csv").rows[0], 1, -7), -7);
+}
+
+TEST(Csv, ErrorsNameFileLineAndColumn) {
+  EXPECT_EQ(error_of([] { parse_csv("a,b\n1,2\n3\n", "t.csv"); }), "t.csv:3: 1 fields, header has 2");
+  EXPECT_EQ(error_of([] { parse_csv("a,b\n1,2,3\n", "t.csv"); }), "t.csv:2: 3 fields, more than the header's 2");
+  EXPECT_EQ(error_of([] { parse_csv("a,b\n1,\"open\n", "t.csv"); }), "t.csv:2: a quoted field is not closed");
+  EXPECT_EQ(error_of([] { parse_csv("", "t.csv"); }), "t.csv:1: empty file, expected a header");
+  const CsvFile t = parse_csv("a,b\r\n1,x2\r\n", "t.csv");
+  EXPECT_EQ(error_of([&] { t.number(t.rows[0], t.require("b")); }), "t.csv:2: column 'b': 'x2' is not a number");
+  EXPECT_EQ(error_of([&] { t.require("c"); }), "t.csv:1: missing column 'c'");
+}
+
+// A recording whose truth.csv came from Python's csv module (CRLF), with a BOM and a blank
+// line at the end, plays like one skygraph wrote; without drone_truth.csv and no altitude
+// given, no drone state is invented.
+TEST(Recording, ReadsTruthLikeAnyCsvReaderAndInventsNoAltitude) {
+  const auto d = temp("rec_crlf");
+  write_video(d, 3, false);
+  fs::rename(d / "v.avi", d / "video.avi");
+  {
+    std::ofstream t(d / "truth.csv", std::ios::binary);
+    t << "\xEF\xBB\xBF" "frame,person_id,is_target,visible,head_x,head_y,head_r,body_cx,body_cy,body_w,body_h,body_angle_deg,direction_deg,moving\r\n"
+         "0,1,1,1,10,20,5,12,22,30,15,0,90,1\r\n"
+         "1,1,1,1,\"11\",20,5,12,22,30,15,0,90,1\r\n\r\n";
+  }
+  RunInfo run;
+  run.graph_dirs = {d};
+  Harness<RecordingSource> r("{ path: " + d.string() + " }", run);
+  r.tick();
+  ASSERT_NE(r.last(RecordingSource::kTruth), nullptr);
+  ASSERT_EQ(r.last(RecordingSource::kTruth)->people.size(), 1u);
+  EXPECT_EQ(r.last(RecordingSource::kTruth)->people[0].head.center, cv::Point2f(10, 20));
+  EXPECT_EQ(r.last(RecordingSource::kState), nullptr);
+  r.tick();
+  EXPECT_EQ(r.last(RecordingSource::kTruth)->people[0].head.center, cv::Point2f(11, 20));
+  // With a known flight height, that is what the state says.
+  Harness<RecordingSource> given("{ path: " + d.string() + ", altitude: 4 }", run);
+  given.tick();
+  ASSERT_NE(given.last(RecordingSource::kState), nullptr);
+  EXPECT_EQ(given.last(RecordingSource::kState)->altitude_m, 4);
+}
+
+// In a control thread there is no frame: the rows carry the time they were logged.
+TEST(FlightCsv, RealTimesWithoutFrames) {
+  const auto d = temp("flight");
+  RunInfo run;
+  run.out_dir = d;
+  {
+    Harness<FlightCsv> h("", run);
+    h.push(FlightCsv::kCommand, Command{}).tick();
+    std::this_thread::sleep_for(std::chrono::milliseconds(60));
+    h.push(FlightCsv::kCommand, Command{}).tick();
+  }
+  const CsvFile t = read_csv(d / "flight.csv");
+  ASSERT_EQ(t.rows.size(), 2u);
+  const int c = t.require("time_s");
+  EXPECT_GE(t.number(t.rows[1], c) - t.number(t.rows[0], c), 0.05);
 }
 
 TEST(TruthCsv, DesignColumns) {

@@ -4,6 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <fstream>
 #include <limits>
 #include <random>
@@ -70,7 +71,7 @@ TEST(HoughHead, FindsTheDarkHeadAndIgnoresABrightCircle) {
   cv::Mat img = person({300, 240}, 0);
   cv::circle(img, cv::Point(500, 100), 22, cv::Scalar(230, 230, 230), cv::FILLED, cv::LINE_AA);  // a white ball
   for (const char* method : {"gradient", "gradient_alt"}) {
-    Harness<HoughHeadDetector> h(std::string("{ altitude: 3.0, method: ") + method + " }");
+    Harness<HoughHeadDetector> h(std::string("{ altitude: 3.0, model: black, method: ") + method + " }");
     h.push(HoughHeadDetector::kFrame, Frame{img}).tick();
     const Circles* c = h.last(HoughHeadDetector::kHeads);
     ASSERT_NE(c, nullptr);
@@ -85,9 +86,100 @@ TEST(HoughHead, RadiusRangeFollowsAltitude) {
   EXPECT_NEAR(head_radius_px(0.105, 3.0, 640), 23.1, 0.1);
   EXPECT_NEAR(head_radius_px(0.105, 4.0, 640), 17.3, 0.1);
   cv::Mat img = person({300, 240}, 0);
-  Harness<HoughHeadDetector> high("{ altitude: 8.0 }");  // expects ~8 px heads: a 22 px one is out of range
+  Harness<HoughHeadDetector> high("{ altitude: 8.0, model: black }");  // expects ~8 px heads: a 22 px one is out of range
   high.push(HoughHeadDetector::kFrame, Frame{img}).tick();
   for (const auto& x : high.last(HoughHeadDetector::kHeads)->items) EXPECT_LT(x.radius, 12);
+}
+
+// altitude auto and model auto (the defaults): no flight height, no hair colour known. Heads
+// of every colour on a shirt are found at any size from 1.5 m to 8 m.
+TEST(HoughHead, AutoFindsHeadsOfAnyColourAtAnySize) {
+  const std::vector<cv::Scalar> hair = {kHair, {30, 52, 85}, {95, 165, 205}, {150, 150, 155}, {135, 165, 215}};
+  for (float scale : {0.55f, 1.0f, 1.8f}) {  // heads of 12, 22 and 40 px: about 5.5, 3 and 1.7 m
+    for (const auto& h : hair) {
+      cv::Mat img(480, 640, CV_8UC3, kFloor);
+      const cv::Point2f body(300, 240), head = body + ahead(0, 11 * scale);
+      cv::ellipse(img, body, cv::Size(cvRound(55 * scale), cvRound(26 * scale)), 90, 0, 360, kShirt, cv::FILLED, cv::LINE_AA);
+      cv::circle(img, head, cvRound(22 * scale), h, cv::FILLED, cv::LINE_AA);
+      Harness<HoughHeadDetector> hd;
+      hd.push(HoughHeadDetector::kFrame, Frame{img}).tick();
+      const Circles* c = hd.last(HoughHeadDetector::kHeads);
+      ASSERT_NE(c, nullptr);
+      const bool found = std::any_of(c->items.begin(), c->items.end(), [&](const Circle& x) {
+        return cv::norm(x.center - head) < 0.25 * 22 * scale && std::abs(x.radius - 22 * scale) < 0.3 * 22 * scale;
+      });
+      EXPECT_TRUE(found) << "hair " << h << " at scale " << scale;
+    }
+  }
+}
+
+// Once the target is confirmed (the final target @-1, with its head), the range locks on its
+// head: a circle twice its size is no longer a candidate; the learned colour ranks its head first.
+TEST(HoughHead, AutoLocksTheScaleOnTheConfirmedHead) {
+  cv::Mat img = person({300, 240}, 0);
+  cv::circle(img, cv::Point(520, 120), 45, cv::Scalar(30, 30, 30), cv::FILLED, cv::LINE_AA);  // a large dark disc
+  Harness<HoughHeadDetector> hd;
+  auto big = [&] {
+    const Circles* c = hd.last(HoughHeadDetector::kHeads);
+    return std::any_of(c->items.begin(), c->items.end(), [](const Circle& x) { return cv::norm(x.center - cv::Point2f(520, 120)) < 8; });
+  };
+  hd.push(HoughHeadDetector::kFrame, Frame{img}).tick();
+  EXPECT_TRUE(big()) << "searching: every size is a candidate";
+  Target t;
+  t.present = true;
+  t.head = Circle{{311, 240}, 22, 1};
+  for (int i = 0; i < 3; ++i) hd.push(HoughHeadDetector::kFrame, Frame{img}).push(HoughHeadDetector::kTarget, t).tick();
+  EXPECT_FALSE(big()) << "locked on a 22 px head";
+  const Circles* c = hd.last(HoughHeadDetector::kHeads);
+  ASSERT_FALSE(c->items.empty());
+  EXPECT_LT(cv::norm(c->items[0].center - cv::Point2f(311, 240)), 3);
+  for (const auto& x : c->items) EXPECT_NEAR(x.radius, 22, 22 * 0.26);
+}
+
+// A head tracker drifts on hair like the shirt; the detector's circle on the head is where it is.
+TEST(MeanShift, HeadSnapsToTheDetectedCircle) {
+  cv::Mat img = person({300, 240}, 0);
+  BodyRegion head;
+  head.box = cv::RotatedRect({311, 240}, {44, 44}, 0);
+  cv::Mat hsv, m = cv::Mat::zeros(img.size(), CV_8U);
+  cv::cvtColor(img, hsv, cv::COLOR_BGR2HSV);
+  cv::circle(m, cv::Point(311, 240), 17, 255, cv::FILLED);
+  describe(head, img, hsv, m, 2);
+  cv::Mat moved = person({330, 240}, 0);  // the person stepped 19 px
+  Circles det;
+  det.items.push_back(Circle{{345, 244}, 22, 1});  // the detector's measure of the head
+  det.items.push_back(Circle{{500, 100}, 22, 1});  // far: not this head
+  Target off;
+  off.present = true;
+  off.head.center = {300, 250};  // the previous answer, 11 px off the old head
+  for (double snap : {0.6, 0.0}) {
+    Harness<MeanShiftTracker> ms("{ part: head, snap: " + std::to_string(snap) + " }");
+    ms.push(MeanShiftTracker::kInit, head).push(MeanShiftTracker::kFrame, Frame{img}).tick();
+    ms.push(MeanShiftTracker::kFrame, Frame{moved}).push(MeanShiftTracker::kRecenter, off).push(MeanShiftTracker::kDetections, det).tick();
+    const BodyRegion* r = ms.last(MeanShiftTracker::kRegion);
+    ASSERT_NE(r, nullptr);
+    if (snap > 0) EXPECT_LT(cv::norm(r->box.center - cv::Point2f(345, 244)), 0.01);
+    else EXPECT_GT(cv::norm(r->box.center - cv::Point2f(345, 244)), 2);  // Mean Shift's own answer
+  }
+}
+
+// The shirt's histogram against the floor: a colour both share loses its weight, the
+// shirt's own keeps it.
+TEST(Colour, DiscriminateKeepsWhatTellsTheObjectApart) {
+  cv::Mat img(100, 200, CV_8UC3, kFloor);
+  cv::rectangle(img, cv::Rect(60, 30, 40, 40), kShirt, cv::FILLED);
+  cv::rectangle(img, cv::Rect(100, 30, 40, 40), kFloor * 0.9, cv::FILLED);  // half the "shirt" is floor-coloured
+  cv::Mat hsv, obj = cv::Mat::zeros(img.size(), CV_8U), around;
+  cv::cvtColor(img, hsv, cv::COLOR_BGR2HSV);
+  cv::rectangle(obj, cv::Rect(60, 30, 80, 40), 255, cv::FILLED);
+  around = 255 - obj;
+  BodyRegion r;
+  describe(r, img, hsv, obj, 0);
+  const int shirt = hsv.at<cv::Vec3b>(50, 80)[0] * kHueBins / 180, floor = hsv.at<cv::Vec3b>(50, 120)[0] * kHueBins / 180;
+  const float before = r.histogram.at<float>(floor);
+  discriminate(r, hsv, around);
+  EXPECT_NEAR(r.histogram.at<float>(shirt), 255, 1);
+  EXPECT_LT(r.histogram.at<float>(floor), 0.7 * before);
 }
 
 TEST(AcmClothes, AcquiresTheClothesModelUnderTheHead) {

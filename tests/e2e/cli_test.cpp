@@ -290,6 +290,11 @@ TEST(Chain, OfflineTrackingOnAnUnseenVideo) {
   EXPECT_FALSE(fs::exists(d / "bad"));
   auto validate = skygraph("validate " + (kSource / "graphs" / "offline_tracking.yaml").string() + " --set source.path=nope.avi");
   EXPECT_EQ(validate.code, 2) << validate.out;
+  // altitude is auto or a flight height, nothing else.
+  auto high = skygraph("validate " + (kSource / "graphs" / "offline_tracking.yaml").string() + " --set heads.altitude=high");
+  EXPECT_EQ(high.code, 2);
+  EXPECT_NE(high.out.find("must be auto or a number in [0.3, 30], got 'high'"), std::string::npos) << high.out;
+  EXPECT_EQ(skygraph("validate " + (kSource / "graphs" / "offline_tracking.yaml").string() + " --set heads.altitude=4").code, 0);
 }
 
 // A video carries no altitude: with none given, the chain measures its scale from the heads
@@ -387,7 +392,11 @@ TEST(Compare, TwoVariantsTwoScenariosOneTable) {
   EXPECT_GE(track["sim_tracking"], 95);
   EXPECT_LT(track["deaf"], track["sim_tracking"] - 20);
   EXPECT_EQ(lines(read(d / "out" / "sequences.csv")), 5);  // header + 2 graphs x 2 sequences
-  EXPECT_TRUE(fs::exists(d / "out" / "compare.md"));
+  // The diagnosis, summed per sequence: the deaf detector never had a head on the target.
+  const auto md = read(d / "out" / "compare.md");
+  EXPECT_NE(md.find("- deaf / simple_3m_one: lost first at: head 100.0 %"), std::string::npos) << md;
+  EXPECT_NE(md.find("- sim_tracking / simple_3m_one: "), std::string::npos) << md;
+  EXPECT_EQ(lines(read(d / "out" / "runs" / "deaf" / "simple_3m_one" / "diagnosis.csv")), 61);
   // A missing scenario or a graph with nothing to score: exit 2 before anything runs, naming it.
   auto bad = skygraph("compare " + (kSource / "graphs" / "sim_tracking.yaml").string() + " --scenarios " +
                       (d / "nope.yaml").string() + " --out " + (d / "bad").string());
