@@ -41,6 +41,19 @@ double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px
   return (floor_n > 0 && floor_same > 0.6 * floor_n) ? -1 : best;
 }
 
+double hue_share_on_circle(const cv::Mat& hsv, cv::Point2f c, double radius, double hue, double tol) {
+  int n = 0, same = 0;
+  for (int k = 0; k < 72; ++k) {
+    const double a = k * CV_PI / 36;
+    const int x = cvRound(c.x + radius * std::cos(a)), y = cvRound(c.y + radius * std::sin(a));
+    if (x < 0 || y < 0 || x >= hsv.cols || y >= hsv.rows) continue;
+    ++n;
+    const cv::Vec3b p = hsv.at<cv::Vec3b>(y, x);
+    same += p[1] >= 60 && p[2] >= 50 && hue_distance(p[0], hue) <= tol;
+  }
+  return n > 0 ? double(same) / n : 0;
+}
+
 cv::RotatedRect torso_box(const cv::Mat& clothes, double torso_px) {
   // A disc wider than a swinging arm, narrower than the chest.
   const cv::Mat opened = open_disc(clothes, torso_px * 0.3);
@@ -119,6 +132,10 @@ void AcmClothes::process(Context& ctx) {
     // The first head (in that order) with clothes under it is the target, as in the study.
     const double hue = clothes_hue_around(hsv, h, h.radius + 0.07 * ppm, param(kMinClothes), param(kHueTol));
     if (hue < 0) continue;
+    // Head and clothes must agree on the scale: a whole person reaches less than start_radius
+    // from the head. Clothes all round that far out mean this "head" is too small for them
+    // (a circle inside a head, a button): not this person's head.
+    if (hue_share_on_circle(hsv, h.center, param(kStart) * ppm, hue, param(kHueTol)) > param(kMaxReach)) continue;
     ClothesFit fit = fit_clothes(hsv, h, hue, param(kHueTol), param(kStart) * ppm, param(kBodyDepth) * ppm, param(kPoints), sp);
     if (fit.torso.size.area() < 0.25 * (0.44 * 0.24) * ppm * ppm) {  // too little clothes: not a person
       // Unless it is the one the drone started over: clothes under its head, the outline
@@ -136,7 +153,22 @@ void AcmClothes::process(Context& ctx) {
     if (size.width > 0.8f * float(std::min(f.image.cols, f.image.rows))) continue;
     body.box = with_model_size(fit.torso, cv::RotatedRect({}, size, 0));
     body.contour = fit.contour;
-    describe(body, f.image, hsv, fit.mask, 0);
+    cv::Mat shirt = fit.mask;
+    if (param(kWholeShirt)) {
+      // The chest inside the outline (shoulder line minus the upper arms, the head left out):
+      // every colour whose hue can be trusted there. Arms (skin) and floor stay out.
+      shirt = cv::Mat::zeros(hsv.size(), CV_8U);
+      std::vector<cv::Point> poly;
+      for (auto& p : fit.contour) poly.emplace_back(cvRound(p.x), cvRound(p.y));
+      cv::fillPoly(shirt, std::vector<std::vector<cv::Point>>{poly}, 255);
+      cv::Mat chest = cv::Mat::zeros(hsv.size(), CV_8U);
+      const cv::RotatedRect core = with_model_size(fit.torso, cv::RotatedRect({}, cv::Size2f(float(0.36 * ppm), float(param(kBodyDepth) * ppm * 0.8)), 0));
+      cv::ellipse(chest, core, cv::Scalar(255), cv::FILLED);
+      shirt &= chest & hue_mask(hsv);
+      cv::circle(shirt, h.center, cvRound(1.2 * h.radius), 0, cv::FILLED);
+      if (cv::countNonZero(shirt) < cv::countNonZero(fit.mask)) shirt = fit.mask;
+    }
+    describe(body, f.image, hsv, shirt, 0);
     body.model_value = hue;
     BodyRegion head;
     head.box = cv::RotatedRect(h.center, cv::Size2f(2 * h.radius, 2 * h.radius), 0);

@@ -41,6 +41,13 @@ class AcmClothes : public Node {
   static constexpr Param<bool> kDiscriminative{"discriminative", true,
                                                "weight the trackers' histograms by how unlike the surroundings each colour "
                                                "is (false: the plain histograms, as the study)"};
+  static constexpr Param<double> kMaxReach{"max_reach", 0.35,
+                                           "a head with more than this share of clothes on the snake's start circle is too "
+                                           "small for the clothes around it (wrong scale): skipped",
+                                           range(0, 1)};
+  static constexpr Param<bool> kWholeShirt{"whole_shirt", false,
+                                           "the clothes model takes every colour inside the outline (stripes, checks, "
+                                           "prints), not only the main hue (off: on the tuning set it lost more than it gained)"};
   static constexpr Param<std::string> kPick{"pick", "center", "several heads with clothes: the one nearest the image centre (the drone starts over its target) or the best-scoring", one_of("center|best")};
   static constexpr Param<int> kReacquire{"reacquire_after", 0, "also re-acquire after this many lost frames (0: only once)", at_least(0)};
   static constexpr Param<int> kCentreRetries{"centre_retries", 5,
@@ -50,7 +57,7 @@ class AcmClothes : public Node {
   static NodeSpec spec() {
     return skygraph::spec("vision.acm_clothes", Kind::detector, "Active-contour clothes extraction around the head",
                           kFrame, kHeads, kLast, kState, kBody, kHead, kAlpha, kBeta, kGamma, kStart, kPoints, kHueTol,
-                          kMinClothes, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kPick, kReacquire, kCentreRetries);
+                          kMinClothes, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kWholeShirt, kMaxReach, kPick, kReacquire, kCentreRetries);
   }
   void process(Context& ctx) override;
 
@@ -71,6 +78,8 @@ struct ClothesFit {
 double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px, double min_share, double tol);
 ClothesFit fit_clothes(const cv::Mat& hsv, const Circle& head, double hue, double hue_tol,
                        double start_radius_px, double torso_px, int points, const SnakeParams& sp);
+// Share of the points on a circle whose hue is within tol of `hue` (and trustworthy).
+double hue_share_on_circle(const cv::Mat& hsv, cv::Point2f centre, double radius, double hue, double tol);
 // Torso only: clothes pixels opened with a disc that removes arms.
 cv::RotatedRect torso_box(const cv::Mat& clothes_mask, double torso_px);
 

@@ -55,6 +55,12 @@ void discriminate(BodyRegion& r, const cv::Mat& hsv, const cv::Mat& around) {
   if (mx > 0) r.histogram = w * (255.0 / mx);
 }
 
+cv::Mat clothes_pixels(const cv::Mat& hsv, const BodyRegion& model, double tol) {
+  cv::Mat m = hue_band(hsv, model.model_value, tol);
+  if (!model.histogram.empty() && model.channel == 0) m |= back_project(hsv, model.histogram, 0) >= 128;
+  return m;
+}
+
 const Circle* head_detection_near(const Circles* det, cv::Point2f centre, float radius, double snap) {
   if (!det || snap <= 0) return nullptr;
   const Circle* best = nullptr;

@@ -29,6 +29,9 @@ double hue_distance(double a, double b);  // on the 180-step OpenCV hue circle
 
 // Pixels of hue within tol of `hue` (wrapping), saturated and bright enough to trust.
 cv::Mat hue_band(const cv::Mat& hsv, double hue, double tol);
+// The shirt's pixels: its main hue within tol, and every colour its histogram holds strongly
+// (at least half its peak): the second colour of stripes, checks or a print.
+cv::Mat clothes_pixels(const cv::Mat& hsv, const BodyRegion& model, double tol);
 // Morphological opening with a disc of `radius` px, by two distance transforms:
 // the cost does not grow with the radius (an arm-removing disc is ~20 px).
 cv::Mat open_disc(const cv::Mat& mask, double radius);

@@ -121,6 +121,19 @@ void HoughHeadDetector::follow_scale(const Target* target, const std::vector<cv:
     }
 }
 
+double HoughHeadDetector::pixel_aspect(const Target* target) {
+  const double fixed = number_or(param(kAspect), -1);
+  if (fixed > 0) return fixed;
+  // auto: square pixels and the stretched 4:3 stream are both tried, a frame each, until a
+  // person is confirmed; the one that found that person's head is kept.
+  const bool confirmed = target && target->present && target->head.radius > 0;
+  if (confirmed && !aspect_locked_) aspect_locked_ = true, aspect_ = last_aspect_;
+  if (!confirmed && locked_r_ <= 0) aspect_locked_ = false;
+  if (!aspect_locked_) aspect_ = (++aspect_turn_ % 2) ? 1.0 : 0.75;
+  last_aspect_ = aspect_;
+  return aspect_;
+}
+
 void HoughHeadDetector::process(Context& ctx) {
   const Frame& f = ctx.get(kFrame);
   if (f.image.empty()) return;  // a frame of no size holds no head: no candidates this tick
@@ -138,6 +151,10 @@ void HoughHeadDetector::process(Context& ctx) {
   }
   cv::Mat grey;
   cv::cvtColor(f.image(roi), grey, cv::COLOR_BGR2GRAY);
+  // Pixels that are not square (the AR.Drone 2's 4:3 bottom camera stretched into 640x360)
+  // make heads ellipses: the circles are sought in the picture stretched back.
+  const double aspect = pixel_aspect(target);
+  if (aspect != 1) cv::resize(grey, grey, cv::Size(grey.cols, cvRound(grey.rows / aspect)), 0, 0, cv::INTER_LINEAR);
   cv::GaussianBlur(grey, grey, cv::Size(5, 5), 1.2);
   std::vector<cv::Vec3f> found;
   if (param(kMethod) == "gradient_alt")
@@ -146,6 +163,8 @@ void HoughHeadDetector::process(Context& ctx) {
   else
     cv::HoughCircles(grey, found, cv::HOUGH_GRADIENT, 1, rmin * 1.5, param(kCanny), param(kVotes), rmin, rmax);
 
+  if (aspect != 1)
+    for (auto& c : found) c[1] *= float(aspect);
   follow_scale(target, found, cv::Point2f(float(roi.x), float(roi.y)));
   learn(f.image, target);
   const cv::Mat bgr = f.image(roi);

@@ -49,10 +49,14 @@ class HoughHeadDetector : public Node {
   static constexpr Param<std::string> kMethod{"method", "gradient", "Hough variant", one_of("gradient|gradient_alt")};
   static constexpr Param<double> kPerfectness{"perfectness", 0.7, "gradient_alt: how round a circle must be", range(0.01, 1)};
   static constexpr Param<int> kMax{"max", 8, "at most this many candidates", range(1, 100)};
+  static constexpr Param<std::string> kAspect{"pixel_aspect", "auto",
+                                              "pixel height / width: 1 square, 0.75 a 4:3 camera stretched into 16:9 "
+                                              "(the AR.Drone 2 bottom stream), auto: both tried until a person is confirmed",
+                                              word_or_range("auto", 0.3, 3)};
   static NodeSpec spec() {
     return skygraph::spec("vision.hough_head", Kind::detector, "Hough-circle heads scored against a head colour model",
                           kFrame, kState, kAround, kTarget, kHeads, kHeadRadius, kMargin, kAltitude, kAutoMin, kAutoMax,
-                          kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kMethod, kPerfectness, kMax);
+                          kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kMethod, kPerfectness, kMax, kAspect);
   }
   void open(const RunInfo& run) override;
   void process(Context& ctx) override;
@@ -60,6 +64,7 @@ class HoughHeadDetector : public Node {
  private:
   // The radius range [lo, hi] in px for this frame (and, auto, the scale bookkeeping).
   std::pair<double, double> radius_range(const DroneState* st, const Target* target, int image_width);
+  double pixel_aspect(const Target* target);
   void follow_scale(const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset);
 
   double auto_score(const cv::Mat& bgr, const Circle& c) const;
@@ -74,6 +79,9 @@ class HoughHeadDetector : public Node {
   double locked_alt_ = 0;  // the drone's altitude when it was locked (0: no state)
   int unconfirmed_ = 0;    // frames searched without a confirmed person
   int lost_ = 0;           // frames since the locked target was last present
+  double aspect_ = 1, last_aspect_ = 1;  // pixel aspect in use, and the one of the last frame
+  bool aspect_locked_ = false;
+  int aspect_turn_ = 0;
 };
 
 }  // namespace skygraph::vision

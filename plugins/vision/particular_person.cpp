@@ -17,11 +17,11 @@ namespace {
 struct PersonMask {
   cv::Mat clothes, own, opened;
 };
-PersonMask person_mask(const cv::Mat& hsv, double hue, double band, cv::Point head, int head_r, double open_r, int dark_v) {
+PersonMask person_mask(const cv::Mat& hsv, const BodyRegion& model, double band, cv::Point head, int head_r, double open_r, int dark_v) {
   PersonMask m;
   cv::Mat dark;
   cv::inRange(hsv, cv::Scalar(0, 0, 0), cv::Scalar(180, 255, dark_v), dark);
-  m.clothes = hue_band(hsv, hue, band);
+  m.clothes = clothes_pixels(hsv, model, band);
   m.own = m.clothes | dark;
   cv::Mat joined = m.own;
   if (head_r > 0) {
@@ -73,7 +73,7 @@ void ParticularPerson::process(Context& ctx) {
     }
   }
   join = join && t.present && t.head.radius > 0;
-  const PersonMask pm = person_mask(hsv, model.model_value, param(kThClothes),
+  const PersonMask pm = person_mask(hsv, model, param(kThClothes),
                                     cv::Point(cvRound((t.head.center.x - float(win.x)) / fs), cvRound((t.head.center.y - float(win.y)) / fs)),
                                     join ? cvRound(t.head.radius * 1.1 / fs) : 0, torso * 0.25, param(kDarkV));
   cv::Mat labels, stats, cents;
@@ -182,10 +182,10 @@ void ParticularPerson::process(Context& ctx) {
     cv::cvtColor(f.image(win)(full_box), hsv_full, cv::COLOR_BGR2HSV);
     const cv::Point origin = win.tl() + full_box.tl();
     if (kernel) {
-      box = torso_in(hue_band(hsv_full, model.model_value, param(kThClothes)), up, origin, torso * sc);
+      box = torso_in(clothes_pixels(hsv_full, model, param(kThClothes)), up, origin, torso * sc);
     } else {
       // The head joins the opening (a cap must not cut thin shoulder lobes away).
-      const PersonMask full = person_mask(hsv_full, model.model_value, param(kThClothes),
+      const PersonMask full = person_mask(hsv_full, model, param(kThClothes),
                                           cv::Point(cvRound(t.head.center.x), cvRound(t.head.center.y)) - origin,
                                           join ? cvRound(t.head.radius) : 0, torso * sc * 0.25, param(kDarkV));
       box = shoulder_box(open_disc(full.opened & full.own & up, torso * sc * param(kAxisOpen)), torso * sc);
