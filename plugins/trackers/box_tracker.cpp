@@ -42,11 +42,12 @@ void BoxTracker::process(Context& ctx) {
       moved = true;
     }
   }
+  const cv::Point2f from = centre(box_);  // where this frame starts
   cv::Rect next = box_;
   if (!moved && step(f.image, next)) box_ = centred(centre(next), next.size(), size);
   if (param(kPart) == "head") {  // the detector measured the head this frame: restart on it when apart
     const float r = float(std::max(box_.width, box_.height)) / 2;
-    const Circle* k = vision::head_detection_near(ctx.try_get(kDetections), centre(box_), r, param(kSnap));
+    const Circle* k = vision::head_detection_near(ctx.try_get(kDetections), centre(box_), r, param(kSnap), from);
     if (k && cv::norm(k->center - centre(box_)) > 1.5) {
       box_ = centred(k->center, box_.size(), size);
       start(f.image, box_);

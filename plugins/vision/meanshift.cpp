@@ -64,7 +64,7 @@ void MeanShiftTracker::process(Context& ctx) {
   window_.x = std::clamp(window_.x, 0.f, float(size.width) - window_.width - 1);
   window_.y = std::clamp(window_.y, 0.f, float(size.height) - window_.height - 1);
   const float s = float(param(kSearch));
-  const cv::Point2f centre(window_.x + window_.width / 2, window_.y + window_.height / 2);
+  const cv::Point2f centre(window_.x + window_.width / 2, window_.y + window_.height / 2);  // where this frame starts
   const cv::Rect search = around(centre, window_.width * s / 2, window_.height * s / 2, size);
   if (search.width < 4 || search.height < 4) return;  // wandered off the image
   cv::Mat hsv;
@@ -99,7 +99,7 @@ void MeanShiftTracker::process(Context& ctx) {
   }
   if (param(kPart) == "head") {  // the detector measured the head this frame
     const float r = std::max(model_.box.size.width, model_.box.size.height) / 2;
-    if (const Circle* k = head_detection_near(ctx.try_get(kDetections), out.box.center, r, param(kSnap))) {
+    if (const Circle* k = head_detection_near(ctx.try_get(kDetections), out.box.center, r, param(kSnap), centre)) {
       out.box.center = k->center;
       window_.x = k->center.x - window_.width / 2, window_.y = k->center.y - window_.height / 2;
     }

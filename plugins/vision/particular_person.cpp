@@ -204,19 +204,25 @@ void ParticularPerson::process(Context& ctx) {
     // was pulled onto someone else (a same-clothes walker crossing merges the two shirts
     // into one component; heads stay apart): keep the one that moved least since the last
     // frame and put the other back on it.
-    // Only a whole body (not cut by the border) teaches where the head sits on it.
-    if (!has_offset_ && !cut) offset_ = t.head.center - t.body.center, has_offset_ = true;
-    const double gap = cv::norm(t.head.center - t.body.center - offset_);
-    if (!has_offset_) {
-    } else if (gap > param(kHeadBody) * size) {
-      const bool trust_head = last && last->present &&
-                              cv::norm(t.head.center - last->head.center) < cv::norm(t.body.center - last->body.center);
-      if (trust_head)
-        t.body.center = t.head.center - offset_;
-      else
-        t.head.center = t.body.center + offset_;
-    } else {
-      offset_ = 0.9f * offset_ + 0.1f * (t.head.center - t.body.center);
+    // Only a whole body (not cut by the border) teaches where the head sits on it, and it sits
+    // near the shoulders' middle: an offset learned beyond head_reach is a head tracker that
+    // slid off, step by step, onto the shirt or the floor.
+    const float reach = float(param(kHeadReach) * size);
+    auto bounded = [&](cv::Point2f o) { const float n = float(cv::norm(o)); return n > reach ? o * (reach / n) : o; };
+    if (!has_offset_ && !cut) offset_ = bounded(t.head.center - t.body.center), has_offset_ = true;
+    if (has_offset_) {
+      const double gap = cv::norm(t.head.center - t.body.center - offset_);
+      if (gap > param(kHeadBody) * size || cv::norm(t.head.center - t.body.center) > reach) {
+        const bool trust_head = last && last->present &&
+                                cv::norm(t.head.center - last->head.center) < cv::norm(t.body.center - last->body.center) &&
+                                cv::norm(t.head.center - t.body.center) <= reach;
+        if (trust_head)
+          t.body.center = t.head.center - offset_;
+        else
+          t.head.center = t.body.center + offset_;
+      } else {
+        offset_ = bounded(0.9f * offset_ + 0.1f * (t.head.center - t.body.center));
+      }
     }
   }
   ctx.emit(kOut, t);

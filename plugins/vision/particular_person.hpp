@@ -35,6 +35,10 @@ class ParticularPerson : public Node {
   static constexpr Param<double> kHeadBody{"head_body", 0.25,
                                            "head and body further apart than this x body length: one was pulled off",
                                            range(0.05, 2)};
+  static constexpr Param<double> kHeadReach{"head_reach", 0.2,
+                                            "the head sits at most this x body length from the body's centre (seen from above "
+                                            "it is on the shoulders): further, the head tracker slid off and is put back",
+                                            range(0.02, 2)};
   static constexpr Param<double> kMerge{"merge", 1.3,
                                         "a component this x the target's usual area is two people touching: coast on the prediction",
                                         range(1.1, 10)};
@@ -54,7 +58,7 @@ class ParticularPerson : public Node {
   static NodeSpec spec() {
     return skygraph::spec("vision.particular_person", Kind::utility,
                           "Nearest same-clothes component, direction breaks ties, no jumps", kFrame, kTarget, kBody, kLast,
-                          kPrediction, kState, kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTorsoKernel, kTie, kHeadBody, kMerge, kCoastMax, kHeadGate, kJoinHead, kDarkV);
+                          kPrediction, kState, kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTorsoKernel, kTie, kHeadBody, kMerge, kCoastMax, kHeadGate, kJoinHead, kDarkV, kHeadReach);
   }
   void process(Context& ctx) override;
 
