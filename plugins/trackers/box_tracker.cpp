@@ -47,7 +47,7 @@ void BoxTracker::process(Context& ctx) {
   if (!moved && step(f.image, next)) box_ = centred(centre(next), next.size(), size);
   if (param(kPart) == "head") {  // the detector measured the head this frame: restart on it when apart
     const float r = float(std::max(box_.width, box_.height)) / 2;
-    const Circle* k = vision::head_detection_near(ctx.try_get(kDetections), centre(box_), r, param(kSnap), from);
+    const Circle* k = vision::head_detection_near(ctx.try_get(kDetections), centre(box_), r, param(kSnap), from, param(kSnapScore));
     if (k && cv::norm(k->center - centre(box_)) > 1.5) {
       box_ = centred(k->center, box_.size(), size);
       start(f.image, box_);

@@ -32,6 +32,10 @@ class BoxTracker : public Node {
                                        "head: a detected circle within this x the head's radius of the tracked centre is the "
                                        "head's position (the tracker restarts there); 0: never",
                                        range(0, 3)};
+  static constexpr Param<double> kSnapScore{"snap_score", 0.0,
+                                            "head: only a circle this like the head model is snapped to (hough_head's "
+                                            "score; auto: a round patch alone scores at most 0.71 once the head is learned; 0.75 measured worse on the tuning set)",
+                                            range(0, 1)};
 
   void process(Context& ctx) final;
 
@@ -40,7 +44,7 @@ class BoxTracker : public Node {
   template <class... Own>
   static NodeSpec tracker_spec(const char* type, const char* doc, const Own&... own) {
     return skygraph::spec(type, Kind::tracker, doc, kFrame, kInit, kRecenter, kDetections, kRegion, kPart, kRecenterMax,
-                          kRestart, kSnap, own...);
+                          kRestart, kSnap, kSnapScore, own...);
   }
   // (Re)start on `box` (inside the image); `model_` holds the colour model.
   virtual void start(const cv::Mat& bgr, const cv::Rect& box) = 0;

@@ -61,11 +61,12 @@ cv::Mat clothes_pixels(const cv::Mat& hsv, const BodyRegion& model, double tol) 
   return m;
 }
 
-const Circle* head_detection_near(const Circles* det, cv::Point2f centre, float radius, double snap, cv::Point2f start) {
+const Circle* head_detection_near(const Circles* det, cv::Point2f centre, float radius, double snap, cv::Point2f start,
+                                  double min_score) {
   if (!det || snap <= 0) return nullptr;
   const Circle* best = nullptr;
   for (const auto& k : det->items)
-    if (cv::norm(k.center - centre) < snap * radius && cv::norm(k.center - start) < radius &&
+    if (k.score >= min_score && cv::norm(k.center - centre) < snap * radius && cv::norm(k.center - start) < radius &&
         (!best || cv::norm(k.center - centre) < cv::norm(best->center - centre)))
       best = &k;
   return best;

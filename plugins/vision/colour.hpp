@@ -59,7 +59,9 @@ void discriminate(BodyRegion& r, const cv::Mat& hsv, const cv::Mat& around);
 // drift on hair like the shirt; the detector measures the head itself.
 // `start`: where the tracker began this frame (the last answer); a circle further than one
 // radius from it is a jump to someone else's head (a look-alike crossing), not a correction.
-const Circle* head_detection_near(const Circles* detections, cv::Point2f centre, float radius, double snap, cv::Point2f start);
+// Only circles scoring at least min_score (a head-model likeness) count.
+const Circle* head_detection_near(const Circles* detections, cv::Point2f centre, float radius, double snap, cv::Point2f start,
+                                  double min_score);
 // Fills mean_bgr / sigma_bgr / histogram / model_value of a region from the pixels under mask.
 void describe(BodyRegion& r, const cv::Mat& bgr, const cv::Mat& hsv, const cv::Mat& mask, int channel);
 

@@ -99,7 +99,7 @@ void MeanShiftTracker::process(Context& ctx) {
   }
   if (param(kPart) == "head") {  // the detector measured the head this frame
     const float r = std::max(model_.box.size.width, model_.box.size.height) / 2;
-    if (const Circle* k = head_detection_near(ctx.try_get(kDetections), out.box.center, r, param(kSnap), centre)) {
+    if (const Circle* k = head_detection_near(ctx.try_get(kDetections), out.box.center, r, param(kSnap), centre, param(kSnapScore))) {
       out.box.center = k->center;
       window_.x = k->center.x - window_.width / 2, window_.y = k->center.y - window_.height / 2;
     }

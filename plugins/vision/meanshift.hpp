@@ -23,9 +23,13 @@ class MeanShiftTracker : public Node {
                                         "head: a detected circle within this x the head's radius of the tracked centre is "
                                         "the head's position (its colour model alone drifts on hair like the shirt); 0: never",
                                         range(0, 3)};
+  static constexpr Param<double> kSnapScore{"snap_score", 0.0,
+                                            "head: only a circle this like the head model is snapped to (hough_head's "
+                                            "score; auto: a round patch alone scores at most 0.71 once the head is learned; 0.75 measured worse on the tuning set)",
+                                            range(0, 1)};
   static NodeSpec spec() {
     return skygraph::spec("vision.meanshift", Kind::tracker, "Mean Shift on a colour back-projection", kFrame, kInit,
-                          kRecenter, kDetections, kRegion, kPart, kIterations, kSearch, kRecenterMax, kSnap);
+                          kRecenter, kDetections, kRegion, kPart, kIterations, kSearch, kRecenterMax, kSnap, kSnapScore);
   }
   void process(Context& ctx) override;
 

@@ -77,7 +77,9 @@ void TrackingFrame(benchmark::State& state, const std::string& scenario) {
       const auto t0 = std::chrono::steady_clock::now();
       Prediction p;
       p.position = last.head.center;
-      heads.push(vision::HoughHeadDetector::kFrame, f).push(vision::HoughHeadDetector::kAround, p).tick();
+      // The final target @-1 as the graph wires it: the detector's scale is locked on it.
+      heads.push(vision::HoughHeadDetector::kFrame, f).push(vision::HoughHeadDetector::kAround, p)
+          .push(vision::HoughHeadDetector::kTarget, last).tick();
       if (i == 0) {
         acm.push(vision::AcmClothes::kFrame, f).push(vision::AcmClothes::kHeads, *heads.last(vision::HoughHeadDetector::kHeads)).tick();
         if (!acm.last(vision::AcmClothes::kBody)) {
@@ -87,7 +89,8 @@ void TrackingFrame(benchmark::State& state, const std::string& scenario) {
         head.push(vision::MeanShiftTracker::kInit, *acm.last(vision::AcmClothes::kHead));
         body.push(vision::MeanShiftTracker::kInit, *acm.last(vision::AcmClothes::kBody));
       }
-      head.push(vision::MeanShiftTracker::kFrame, f).push(vision::MeanShiftTracker::kRecenter, last).tick();
+      head.push(vision::MeanShiftTracker::kFrame, f).push(vision::MeanShiftTracker::kRecenter, last)
+          .push(vision::MeanShiftTracker::kDetections, *heads.last(vision::HoughHeadDetector::kHeads)).tick();
       body.push(vision::MeanShiftTracker::kFrame, f).push(vision::MeanShiftTracker::kRecenter, last).tick();
       const BodyRegion& hr = *head.last(vision::MeanShiftTracker::kRegion);
       const BodyRegion& br = *body.last(vision::MeanShiftTracker::kRegion);
@@ -125,13 +128,15 @@ void RedetectionFrame(benchmark::State& state, const std::string& scenario) {
     heads.push(vision::HoughHeadDetector::kFrame, rec.frames[0]).tick();
     acm.push(vision::AcmClothes::kFrame, rec.frames[0]).push(vision::AcmClothes::kHeads, *heads.last(vision::HoughHeadDetector::kHeads)).tick();
     const BodyRegion model = *acm.last(vision::AcmClothes::kBody);
+    // The target was confirmed before it was lost: the detector's scale is locked on it.
+    heads.push(vision::HoughHeadDetector::kFrame, rec.frames[0]).push(vision::HoughHeadDetector::kTarget, truth_target(rec.truth[0])).tick();
     for (size_t i = 1; i < rec.frames.size(); ++i) {
       Target lost = truth_target(rec.truth[i]);
       lost.present = false;
       lost.missing = 5;
       lost.body.center += cv::Point2f(60, 40);  // last seen elsewhere
       const auto t0 = std::chrono::steady_clock::now();
-      heads.push(vision::HoughHeadDetector::kFrame, rec.frames[i]).tick();  // full frame: no prediction
+      heads.push(vision::HoughHeadDetector::kFrame, rec.frames[i]).push(vision::HoughHeadDetector::kTarget, lost).tick();  // full frame: no prediction
       pf.push(vision::PfRedetect::kFrame, rec.frames[i]).push(vision::PfRedetect::kTarget, lost)
           .push(vision::PfRedetect::kBody, model).push(vision::PfRedetect::kHeads, *heads.last(vision::HoughHeadDetector::kHeads))
           .push(vision::PfRedetect::kLast, lost).tick();

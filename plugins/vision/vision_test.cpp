@@ -149,18 +149,26 @@ TEST(MeanShift, HeadSnapsToTheDetectedCircle) {
   Circles det;
   det.items.push_back(Circle{{345, 244}, 22, 1});  // the detector's measure of the head
   det.items.push_back(Circle{{500, 100}, 22, 1});  // far: not this head
-  Target off;
-  off.present = true;
-  off.head.center = {300, 250};  // the previous answer, 11 px off the old head
+  Target last;
+  last.present = true;
+  last.head.center = {334, 246};  // the previous answer, near the head
   for (double snap : {0.6, 0.0}) {
     Harness<MeanShiftTracker> ms("{ part: head, snap: " + std::to_string(snap) + " }");
     ms.push(MeanShiftTracker::kInit, head).push(MeanShiftTracker::kFrame, Frame{img}).tick();
-    ms.push(MeanShiftTracker::kFrame, Frame{moved}).push(MeanShiftTracker::kRecenter, off).push(MeanShiftTracker::kDetections, det).tick();
+    ms.push(MeanShiftTracker::kFrame, Frame{moved}).push(MeanShiftTracker::kRecenter, last).push(MeanShiftTracker::kDetections, det).tick();
     const BodyRegion* r = ms.last(MeanShiftTracker::kRegion);
     ASSERT_NE(r, nullptr);
     if (snap > 0) EXPECT_LT(cv::norm(r->box.center - cv::Point2f(345, 244)), 0.01);
     else EXPECT_GT(cv::norm(r->box.center - cv::Point2f(345, 244)), 2);  // Mean Shift's own answer
   }
+  // A circle further than a head's radius from where the tracker started is someone else's
+  // head it slid towards (a crossing): no snap.
+  Target far = last;
+  far.head.center = {318, 240};
+  Harness<MeanShiftTracker> ms("{ part: head }");
+  ms.push(MeanShiftTracker::kInit, head).push(MeanShiftTracker::kFrame, Frame{img}).tick();
+  ms.push(MeanShiftTracker::kFrame, Frame{moved}).push(MeanShiftTracker::kRecenter, far).push(MeanShiftTracker::kDetections, det).tick();
+  EXPECT_GT(cv::norm(ms.last(MeanShiftTracker::kRegion)->box.center - cv::Point2f(345, 244)), 2);
 }
 
 // The shirt's histogram against the floor: a colour both share loses its weight, the
