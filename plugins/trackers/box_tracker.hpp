@@ -14,28 +14,21 @@
 
 #include <skygraph/skygraph.hpp>
 
+#include "colour.hpp"
+
 namespace skygraph::trackers {
 
-class BoxTracker : public Node {
+class BoxTracker : public Node, public vision::HeadSnap {
  public:
   static constexpr Input<Frame> kFrame{"frame", "BGR image"};
   static constexpr OptionalInput<BodyRegion> kInit{"init", "a new model and window (from vision.acm_clothes)"};
   static constexpr OptionalInput<Target> kRecenter{"recenter", "the final target of the previous tick (@-1)"};
-  static constexpr OptionalInput<Circles> kDetections{"detections", "head candidates of this frame (vision.hough_head): the head snaps to one on it"};
   static constexpr Output<BodyRegion> kRegion{"region", "tracked region with its model"};
   static constexpr Param<std::string> kPart{"part", "body", "which part of a Target re-centres this tracker", one_of("body|head")};
   static constexpr Param<int> kRecenterMax{"recenter_max_missing", 45, "follow the target's prediction for at most this many lost frames", at_least(0)};
   static constexpr Param<double> kRestart{"restart", 0.25,
                                           "re-centred further than this x region size from the tracker: restart it there",
                                           range(0, 10)};
-  static constexpr Param<double> kSnap{"snap", 0.6,
-                                       "head: a detected circle within this x the head's radius of the tracked centre is the "
-                                       "head's position (the tracker restarts there); 0: never",
-                                       range(0, 3)};
-  static constexpr Param<double> kSnapScore{"snap_score", 0.0,
-                                            "head: only a circle this like the head model is snapped to (hough_head's "
-                                            "score; auto: a round patch alone scores at most 0.71 once the head is learned; 0.75 measured worse on the tuning set)",
-                                            range(0, 1)};
 
   void process(Context& ctx) final;
 

@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include <skygraph/packets.hpp>
+#include <skygraph/spec.hpp>
 
 namespace skygraph::vision {
 
@@ -54,6 +55,22 @@ cv::RotatedRect with_model_size(const cv::RotatedRect& measured, const cv::Rotat
 // is: P(object | colour) times the object's own share. A shirt near the floor's hue, hair like
 // the shirt: the tracker follows what tells them apart. model_value is left as it was.
 void discriminate(BodyRegion& r, const cv::Mat& hsv, const cv::Mat& around);
+// The head snap that every head tracker shares (vision.meanshift and trackers.*: the same
+// ports and params, so a swap keeps the wiring):
+//   class MyTracker : public Node, public HeadSnap { ... head_detection_near(ctx.try_get(kDetections), ...) };
+struct HeadSnap {
+  static constexpr OptionalInput<Circles> kDetections{"detections", "head candidates of this frame (vision.hough_head): the head snaps to one on it"};
+  static constexpr Param<double> kSnap{"snap", 0.6,
+                                       "head: a detected circle within this x the head's radius of the tracked centre is the "
+                                       "head's position (its colour model alone drifts on hair like the shirt); 0: never",
+                                       range(0, 3)};
+  static constexpr Param<double> kSnapScore{"snap_score", 0.0,
+                                            "head: only a circle this like the head model is snapped to (hough_head's "
+                                            "score; auto: a round patch alone scores at most 0.71 once the head is learned; "
+                                            "0.75 measured worse on the tuning set)",
+                                            range(0, 1)};
+};
+
 // A head tracker's answer checked against the head detector of the same frame: the circle
 // nearest `centre` within snap x radius, or nullptr. Trackers of heads follow colour and
 // drift on hair like the shirt; the detector measures the head itself.
