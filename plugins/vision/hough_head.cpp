@@ -40,6 +40,44 @@ DiscRing disc_ring(const cv::Mat& bgr, cv::Point2f c, float r) {
 }
 }  // namespace
 
+namespace {
+// The head's own edge: along rays from the centre, where the colour first departs from the
+// middle of the disc by half of what lies outside. Hough's radius is only where the votes
+// agreed; an inner ring of the hair or the sheen can win them.
+float edge_radius(const cv::Mat& bgr, cv::Point2f c, float r) {
+  const int R = cvCeil(1.8f * r);
+  const cv::Rect box = clip(cv::Rect(cvRound(c.x) - R, cvRound(c.y) - R, 2 * R + 1, 2 * R + 1), bgr.size());
+  if (box.width < 2 * R + 1 || box.height < 2 * R + 1) return r;  // at the border: keep Hough's
+  cv::Mat lab;
+  cv::cvtColor(bgr(box), lab, cv::COLOR_BGR2Lab);
+  const cv::Point2f o(c.x - float(box.x), c.y - float(box.y));
+  cv::Mat inner = cv::Mat::zeros(box.size(), CV_8U);
+  cv::circle(inner, cv::Point(cvRound(o.x), cvRound(o.y)), std::max(2, cvRound(0.45f * r)), 255, cv::FILLED);
+  const cv::Scalar m = cv::mean(lab, inner);
+  const cv::Vec3f mid{float(m[0]), float(m[1]), float(m[2])};
+  std::vector<float> edges;
+  for (int k = 0; k < 24; ++k) {
+    const float a = float(k * CV_PI / 12);
+    auto at = [&](float rr) {
+      const int x = std::clamp(cvRound(o.x + rr * std::cos(a)), 0, lab.cols - 1), y = std::clamp(cvRound(o.y + rr * std::sin(a)), 0, lab.rows - 1);
+      const cv::Vec3b p = lab.at<cv::Vec3b>(y, x);
+      return float(cv::norm(cv::Vec3f(p[0], p[1], p[2]) - mid));
+    };
+    const float outside = at(1.75f * r);
+    if (outside < 20) continue;  // nothing unlike the head out there on this ray
+    for (float rr = 0.5f * r; rr <= 1.75f * r; rr += 1) {
+      if (at(rr) > 0.5f * outside) {
+        edges.push_back(rr);
+        break;
+      }
+    }
+  }
+  if (edges.size() < 8) return r;
+  std::nth_element(edges.begin(), edges.begin() + long(edges.size() / 2), edges.end());
+  return std::clamp(edges[edges.size() / 2] + 0.5f, 0.7f * r, 1.5f * r);
+}
+}  // namespace
+
 double HoughHeadDetector::auto_score(const cv::Mat& bgr, const Circle& c) const {
   // No prior on hair or cap: a head from above is a round patch of one colour unlike what
   // is around it. Once the target is confirmed, its own head's colour is the model.
@@ -121,9 +159,11 @@ void HoughHeadDetector::follow_scale(const Target* target, const std::vector<cv:
     }
 }
 
-double HoughHeadDetector::pixel_aspect(const Target* target) {
+double HoughHeadDetector::pixel_aspect(const Target* target, cv::Size image) {
   const double fixed = number_or(param(kAspect), -1);
   if (fixed > 0) return fixed;
+  // Only a 16:9 picture can be a 4:3 one stretched; any other has square pixels.
+  if (std::abs(double(image.width) / image.height - 16.0 / 9) > 0.05) return 1;
   // auto: square pixels and the stretched 4:3 stream are both tried, a frame each, until a
   // person is confirmed; the one that found that person's head is kept.
   const bool confirmed = target && target->present && target->head.radius > 0;
@@ -153,7 +193,7 @@ void HoughHeadDetector::process(Context& ctx) {
   cv::cvtColor(f.image(roi), grey, cv::COLOR_BGR2GRAY);
   // Pixels that are not square (the AR.Drone 2's 4:3 bottom camera stretched into 640x360)
   // make heads ellipses: the circles are sought in the picture stretched back.
-  const double aspect = pixel_aspect(target);
+  const double aspect = pixel_aspect(target, f.image.size());
   if (aspect != 1) cv::resize(grey, grey, cv::Size(grey.cols, cvRound(grey.rows / aspect)), 0, 0, cv::INTER_LINEAR);
   cv::GaussianBlur(grey, grey, cv::Size(5, 5), 1.2);
   std::vector<cv::Vec3f> found;
@@ -171,7 +211,10 @@ void HoughHeadDetector::process(Context& ctx) {
   Circles out;
   for (const auto& c : found) {
     if (channel_ < 0) {
-      const Circle cand{cv::Point2f(c[0] + roi.x, c[1] + roi.y), c[2], 0};
+      const cv::Point2f centre(c[0] + roi.x, c[1] + roi.y);
+      // Unlocked, the size is being measured: the head's own edge, not Hough's guess.
+      const float radius = locked_r_ > 0 ? c[2] : edge_radius(f.image, centre, c[2]);
+      const Circle cand{centre, radius, 0};
       const double sim = auto_score(f.image, cand);
       if (sim >= param(kMinScore)) out.items.push_back(Circle{cand.center, cand.radius, float(sim)});
       continue;

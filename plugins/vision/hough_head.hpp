@@ -51,7 +51,8 @@ class HoughHeadDetector : public Node {
   static constexpr Param<int> kMax{"max", 8, "at most this many candidates", range(1, 100)};
   static constexpr Param<std::string> kAspect{"pixel_aspect", "auto",
                                               "pixel height / width: 1 square, 0.75 a 4:3 camera stretched into 16:9 "
-                                              "(the AR.Drone 2 bottom stream), auto: both tried until a person is confirmed",
+                                              "(the AR.Drone 2 bottom stream), auto: on a 16:9 picture both tried until a person is "
+                                              "confirmed, square otherwise",
                                               word_or_range("auto", 0.3, 3)};
   static NodeSpec spec() {
     return skygraph::spec("vision.hough_head", Kind::detector, "Hough-circle heads scored against a head colour model",
@@ -64,7 +65,7 @@ class HoughHeadDetector : public Node {
  private:
   // The radius range [lo, hi] in px for this frame (and, auto, the scale bookkeeping).
   std::pair<double, double> radius_range(const DroneState* st, const Target* target, int image_width);
-  double pixel_aspect(const Target* target);
+  double pixel_aspect(const Target* target, cv::Size image);
   void follow_scale(const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset);
 
   double auto_score(const cv::Mat& bgr, const Circle& c) const;
