@@ -48,9 +48,12 @@ void BoxTracker::process(Context& ctx) {
   if (param(kPart) == "head") {  // the detector measured the head this frame: restart on it when apart
     const float r = float(std::max(box_.width, box_.height)) / 2;
     const Circle* k = vision::head_detection_near(ctx.try_get(kDetections), centre(box_), r, param(kSnap), from, param(kSnapScore));
-    if (k && cv::norm(k->center - centre(box_)) > 1.5) {
+    if (k) {
+      // A learning tracker restarts only for a real correction (as for re-centring): its
+      // start is costly (CSRT ~20 ms) and a pixel or two is what it would follow anyway.
+      const bool far = cv::norm(k->center - centre(box_)) > param(kRestart) * std::max(box_.width, box_.height);
       box_ = centred(k->center, box_.size(), size);
-      start(f.image, box_);
+      if (far) start(f.image, box_);
     }
   }
   // Report even when lost: vision.existence decides, and redetection needs the chance.
