@@ -44,7 +44,8 @@ add_dependencies(engine_bench skygraph_util)
 add_test(NAME engine_bench_smoke COMMAND engine_bench --benchmark_filter=SyncChain --benchmark_min_time=0.01)
 
 add_test(NAME real_footage_vtest COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/real_footage.sh $<TARGET_FILE:skygraph> ${PROJECT_SOURCE_DIR})
-set_tests_properties(real_footage_vtest PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+# The scale is searched over every size on all 795 frames (no person from above in it): slow under ASan.
+set_tests_properties(real_footage_vtest PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1500)
 
 add_test(NAME aerial_photo_ground COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/aerial_photo_ground.sh $<TARGET_FILE:skygraph> ${PROJECT_SOURCE_DIR})
 set_tests_properties(aerial_photo_ground PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
