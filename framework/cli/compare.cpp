@@ -45,6 +45,7 @@ struct Cell {
   double frames = 0, head = 0, track = 0, dir = 0, ms50 = 0, ms95 = 0;
   std::map<std::string, double> lost;  // diagnosis: frames first lost at each stage
   double diag_frames = 0;
+  std::vector<std::string> stages;     // its stages in chain order
 };
 
 std::string ground_of_name(const std::string& n) {
@@ -121,11 +122,13 @@ int spawn_run(const std::vector<std::string>& args, const fs::path& log) {
 }
 
 // diagnosis.csv's lost_at, counted per stage (frames), and the frames it has.
-std::map<std::string, double> read_diagnosis(const fs::path& file, double& frames) {
+std::map<std::string, double> read_diagnosis(const fs::path& file, double& frames, std::vector<std::string>& stages) {
   std::map<std::string, double> lost;
   frames = 0;
   if (!fs::exists(file)) return lost;
   const CsvFile t = read_csv(file);
+  // The stage columns, in chain order, between frame and lost_at: eval.truth's list, not a copy.
+  if (t.header.size() > 2) stages.assign(t.header.begin() + 1, t.header.end() - 1);
   const int col = t.require("lost_at");
   for (const auto& r : t.rows) {
     ++frames;
@@ -139,7 +142,7 @@ Cell read_cell(const fs::path& dir, int exit) {
   c.exit = exit;
   if (exit != 0) return c;
   try {
-    c.lost = read_diagnosis(dir / "diagnosis.csv", c.diag_frames);
+    c.lost = read_diagnosis(dir / "diagnosis.csv", c.diag_frames, c.stages);
   } catch (const std::exception& e) {
     std::cerr << "warning: " << (dir / "diagnosis.csv").string() << ": " << e.what() << "\n";
   }
@@ -306,7 +309,7 @@ int compare(const CompareArgs& a) {
     else {
       diag << "lost first at: ";
       bool first = true;
-      for (const auto& st : std::vector<std::string>{"head", "clothes", "head_tracker", "body_tracker", "existence", "labelling", "redetection", "final"})
+      for (const auto& st : c.stages)
         if (auto it = c.lost.find(st); it != c.lost.end())
           diag << (first ? "" : ", ") << st << " " << 100 * it->second / c.diag_frames << " %", first = false;
     }

@@ -16,6 +16,10 @@ double iou(const cv::Rect2f& a, const cv::Rect2f& b) {
 namespace {
 bool on_head(cv::Point2f p, const PersonTruth& t) { return cv::norm(p - t.head.center) <= t.head.radius; }
 bool in_body(cv::Point2f p, const PersonTruth& t) { return t.body.boundingRect2f().contains(p); }
+// The design's tracking success: head success and body IoU, on the right person.
+bool tracks(const Target& t, const PersonTruth& truth, double min_iou) {
+  return on_head(t.head.center, truth) && iou(t.body.boundingRect2f(), truth.body.boundingRect2f()) >= min_iou;
+}
 }  // namespace
 
 void TruthEval::open(const RunInfo& run) {
@@ -34,11 +38,7 @@ void TruthEval::open(const RunInfo& run) {
 void TruthEval::diagnose(Context& ctx, const GroundTruth& gt, const PersonTruth& truth, bool final_ok) {
   if (!diag_.is_open()) return;
   // -1: stage not connected (or silent this frame); 0 lost; 1 has it.
-  auto tracked = [&](const Target* t) {
-    return t ? int(t->present && on_head(t->head.center, truth) &&
-                   iou(t->body.boundingRect2f(), truth.body.boundingRect2f()) >= param(kIou))
-             : -1;
-  };
+  auto tracked = [&](const Target* t) { return t ? int(t->present && tracks(*t, truth, param(kIou))) : -1; };
   int v[8];
   const Circles* heads = ctx.try_get(kHeads);
   v[0] = heads ? int(std::any_of(heads->items.begin(), heads->items.end(), [&](const Circle& c) { return on_head(c.center, truth); })) : -1;
@@ -92,9 +92,9 @@ void TruthEval::process(Context& ctx) {
     return;
   }
   ++c_.reported;
-  const bool head = cv::norm(t->head.center - truth->head.center) <= truth->head.radius;
+  const bool head = on_head(t->head.center, *truth);
   c_.head += head;
-  const bool tracked = head && iou(t->body.boundingRect2f(), truth->body.boundingRect2f()) >= param(kIou);
+  const bool tracked = tracks(*t, *truth, param(kIou));
   c_.tracking += tracked;
   diagnose(ctx, gt, *truth, tracked);
   ticks_.push_back({true, tracked, airborne});

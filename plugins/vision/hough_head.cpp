@@ -38,9 +38,7 @@ DiscRing disc_ring(const cv::Mat& bgr, cv::Point2f c, float r) {
   d.ok = true;
   return d;
 }
-}  // namespace
 
-namespace {
 // The head's own edge: along rays from the centre, where the colour first departs from the
 // middle of the disc by half of what lies outside. Hough's radius is only where the votes
 // agreed; an inner ring of the hair or the sheen can win them.
