@@ -158,8 +158,35 @@ int sim_render(const std::string& scenario, const std::string& out, std::int64_t
   }
 }
 
+int calibrate(const CalibrateArgs& c) {
+  const fs::path file = fs::absolute(c.out);
+  std::error_code ec;
+  fs::create_directories(file.parent_path(), ec);
+  const std::string ports = ", at_port: " + std::to_string(c.ports[0]) + ", navdata_port: " + std::to_string(c.ports[1]) +
+                            ", video_port: " + std::to_string(c.ports[2]);
+  std::string text = "graph: calibrate\nexecutor: realtime\nnodes:\n";
+  text += "  drone: { type: ardrone.link, params: { host: " + yaml_quoted(c.host) + ports + " } }\n";
+  text += "  calibrate: { type: control.calibrate, inputs: { state: drone.state, frame: drone.frame }, params: { out: " +
+          yaml_quoted(file.string()) + ", axes: " + yaml_quoted(c.axes) + ", sticks: " + yaml_quoted(c.sticks) +
+          ", pulse: " + std::to_string(c.pulse) + ", room: " + std::to_string(c.room) + ", takeoff: " +
+          (c.takeoff ? "true" : "false") + " } }\n";
+  text += "  fly: { type: ardrone.command, inputs: { command: calibrate.command } }\n";
+  RunArgs a;
+  a.graph = "calibrate";
+  a.out = (file.parent_path() / (file.stem().string() + "_run")).string();
+  a.quiet = true;
+  std::cerr << "calibrating the drone at " << c.host << " (Ctrl-C lands it)\n";
+  try {
+    const int rc = run_doc(load_graph_text(text, "<calibrate>"), a);
+    if (rc == 0 && fs::exists(file)) std::cerr << "profile: " << file.string() << "  (use: --set follow.profile=" << file.string() << ")\n";
+    return rc;
+  } catch (const GraphError& e) {
+    return report(e);
+  }
+}
+
 int sim_serve(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
-              const std::string& host, const std::array<int, 3>& ports) {
+              const std::string& host, const std::array<int, 3>& ports, const std::string& profile) {
   std::error_code ec;
   if (!fs::is_regular_file(scenario, ec)) {
     std::cerr << "error: cannot open scenario file '" << scenario << "'\n";
@@ -169,7 +196,9 @@ int sim_serve(const std::string& scenario, const std::string& out, std::int64_t 
   std::string text = "graph: sim_serve\nnodes:\n";
   text += "  drone: { type: sim.ardrone, params: { scenario: " + yaml_quoted(abs.string()) + ", host: " + yaml_quoted(host) +
           ", seed: " + std::to_string(seed) + ", at_port: " + std::to_string(ports[0]) +
-          ", navdata_port: " + std::to_string(ports[1]) + ", video_port: " + std::to_string(ports[2]) + " } }\n";
+          ", navdata_port: " + std::to_string(ports[1]) + ", video_port: " + std::to_string(ports[2]) +
+          (profile.empty() ? std::string() : ", profile: " + yaml_quoted(fs::exists(profile) ? fs::absolute(profile).string() : profile)) +
+          (frames > 0 ? ", frames: " + std::to_string(frames) : std::string()) + " } }\n";
   text += "  truth: { type: io.truth_csv, inputs: { truth: drone.truth } }\n";
   RunArgs a;
   a.graph = scenario;

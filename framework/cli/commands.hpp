@@ -35,7 +35,17 @@ int sim_render(const std::string& scenario, const std::string& out, std::int64_t
 // skygraph sim serve SCENARIO: the simulated AR.Drone on the real ports of `host`, in real
 // time, until the scenario ends or Ctrl-C; the truth goes to OUT/truth.csv.
 int sim_serve(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
-              const std::string& host, const std::array<int, 3>& ports = {5556, 5554, 5555});
+              const std::string& host, const std::array<int, 3>& ports = {5556, 5554, 5555},
+              const std::string& profile = "");
+// skygraph calibrate: ardrone.link -> control.calibrate -> ardrone.command in the realtime
+// executor; the profile goes to `out`.
+struct CalibrateArgs {
+  std::string host = "192.168.1.1", out = "drone_profile.yaml", axes = "lateral,forward,vertical,yaw", sticks = "0.05,0.1,0.2";
+  double pulse = 2.5, room = 4;
+  bool takeoff = false;
+  std::array<int, 3> ports{5556, 5554, 5555};
+};
+int calibrate(const CalibrateArgs& a);
 // skygraph learn-cap IMAGES... --out cap.yaml: the study's prior learning of a cap's colour.
 int learn_cap(const std::vector<std::string>& images, const std::string& out);
 // skygraph compare GRAPH... --scenarios DIR_OR_LIST: every graph over every sequence,

@@ -61,6 +61,10 @@ int main(int argc, char** argv) {
   serve->add_option("--frames", sim_frames, "Frames (default: the scenario's length)");
   serve->add_option("--seed", sim_seed, "World seed (default: the scenario's)");
   serve->add_option("--host", serve_host, "Address to listen on (default 127.0.0.1)");
+  std::string serve_profile;
+  serve->add_option("--profile", serve_profile,
+                    "How the drone flies: study, ardrone2_indoor, ardrone2_outdoor, sluggish, twitchy, or a profile YAML "
+                    "(default: the scenario's drone.profile, else study)");
   std::array<int, 3> serve_ports{5556, 5554, 5555};  // the drone's own: AT, navdata, video
   serve->add_option("--at-port", serve_ports[0], "AT commands, UDP (default 5556)")->check(CLI::Range(1, 65535));
   serve->add_option("--navdata-port", serve_ports[1], "Navdata, UDP (default 5554)")->check(CLI::Range(1, 65535));
@@ -71,6 +75,21 @@ int main(int argc, char** argv) {
   auto* learn = app.add_subcommand("learn-cap", "Learn a cap/hat colour model from reference images (the cap filling the middle)");
   learn->add_option("images", cap_images, "Reference images")->required();
   learn->add_option("--out", cap_out, "Model file (default cap.yaml); use with --set heads.model=FILE");
+
+  c::CalibrateArgs cal;
+  auto* calib = app.add_subcommand("calibrate",
+                                   "Measure a flying AR.Drone's stick-to-speed curve per axis (the study's Fig. 28) into a "
+                                   "profile for control.follow (--set follow.profile=FILE); lands on any failsafe");
+  calib->add_option("--host", cal.host, "The drone (default 192.168.1.1; 127.0.0.1 for `skygraph sim serve`)");
+  calib->add_option("--out", cal.out, "Profile YAML to write (default drone_profile.yaml)");
+  calib->add_option("--axes", cal.axes, "Axes, in order (default lateral,forward,vertical,yaw)");
+  calib->add_option("--sticks", cal.sticks, "Stick values of the pulses, each also negated (default 0.05,0.1,0.2)");
+  calib->add_option("--pulse", cal.pulse, "Seconds per pulse (default 2.5; shortened for a fast drone)")->check(CLI::Range(0.3, 10.0));
+  calib->add_option("--room", cal.room, "Free space around the drone, metres (default 4): travel stays within half")->check(CLI::Range(0.5, 100.0));
+  calib->add_flag("--takeoff", cal.takeoff, "Take off first if landed (else it refuses to start on a landed drone)");
+  calib->add_option("--at-port", cal.ports[0], "AT commands, UDP (default 5556)")->check(CLI::Range(1, 65535));
+  calib->add_option("--navdata-port", cal.ports[1], "Navdata, UDP (default 5554)")->check(CLI::Range(1, 65535));
+  calib->add_option("--video-port", cal.ports[2], "Video, TCP (default 5555)")->check(CLI::Range(1, 65535));
 
   c::CompareArgs ca;
   ca.jobs = int(std::max(1u, std::thread::hardware_concurrency()));
@@ -97,8 +116,9 @@ int main(int argc, char** argv) {
     if (*ins) return c::inspect(type, markdown);
     if (*dot) return c::dot(graph, sets, out);
     if (*learn) return c::learn_cap(cap_images, cap_out);
+    if (*calib) return c::calibrate(cal);
     if (*render) return c::sim_render(scenario, sim_out, sim_frames, sim_seed, codec);
-    if (*serve) return c::sim_serve(scenario, sim_out, sim_frames, sim_seed, serve_host, serve_ports);
+    if (*serve) return c::sim_serve(scenario, sim_out, sim_frames, sim_seed, serve_host, serve_ports, serve_profile);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

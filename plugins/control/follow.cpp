@@ -1,5 +1,7 @@
 #include "follow.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -11,7 +13,95 @@ double wrap180(double a) {
   return (a < 0 ? a + 360 : a) - 180;
 }
 bool finite(cv::Point2f p) { return std::isfinite(p.x) && std::isfinite(p.y); }
+constexpr const char* kAxes[4] = {"lateral", "forward", "vertical", "yaw"};
+
+// A `skygraph calibrate` profile: per axis gain, dead_zone, lag (and the measured points).
+std::array<SpeedLoop::Prior, 4> read_profile(const std::string& file, std::array<SpeedLoop::Prior, 4> p) {
+  YAML::Node root;
+  auto fail = [&](const YAML::Node& n, const std::string& key, const std::string& msg) {
+    const auto m = n.Mark();
+    throw Error(file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": " + key + ": " + msg);
+  };
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    throw Error("control.follow: cannot read profile '" + file + "'");
+  } catch (const YAML::ParserException& e) {
+    throw Error(file + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
+  }
+  if (!root.IsMap()) throw Error(file + ":1:1: a speed profile is a map of lateral/forward/vertical/yaw");
+  for (const auto& kv : root) {
+    const std::string k = kv.first.Scalar();
+    const auto* axis = std::find(std::begin(kAxes), std::end(kAxes), k);
+    if (axis == std::end(kAxes)) {
+      if (k == "drone" || k == "host" || k == "date" || k == "altitude") continue;  // provenance
+      fail(kv.first, k, "unknown key (lateral, forward, vertical, yaw)");
+    }
+    SpeedLoop::Prior& a = p[size_t(axis - std::begin(kAxes))];
+    if (!kv.second.IsMap()) fail(kv.second, k, "must be a map { gain, dead_zone, lag, points }");
+    for (const auto& f : kv.second) {
+      const std::string fk = f.first.Scalar(), where = k + "." + fk;
+      if (fk == "points") continue;
+      double v = 0;
+      try {
+        v = f.second.as<double>();
+      } catch (const YAML::Exception&) {
+        fail(f.second, where, "expects a number");
+      }
+      if (fk == "gain") {
+        if (!(v > 0 && v < 1000)) fail(f.second, where, "must be in (0, 1000)");
+        a.gain = v;
+      } else if (fk == "dead_zone") {
+        if (!(v >= 0 && v <= 0.5)) fail(f.second, where, "must be in [0, 0.5]");
+        a.dead_zone = v;
+      } else if (fk == "lag") {
+        if (!(v >= 0 && v <= 10)) fail(f.second, where, "must be in [0, 10] s");
+        a.lag_s = v;
+      } else {
+        fail(f.first, where, "unknown key (gain, dead_zone, lag, points)");
+      }
+    }
+  }
+  return p;
+}
 }  // namespace
+
+double SpeedLoop::stick(double want, double measured, double dt, const Tuning& t) {
+  if (!std::isfinite(want)) want = 0;
+  if (!(dt > 0)) return last_;  // no time passed (a repeated timestamp): nothing new to do
+  dt = std::min(dt, 0.5);
+  const bool known = std::isfinite(measured);
+  // Learn the gain from the stick past the dead zone, lagged as the drone lags it, against the
+  // speed it brought. Only while both are clearly non-zero and agree in sign (not while braking).
+  const double past = std::copysign(std::max(0.0, std::abs(last_) - prior_.dead_zone), last_);
+  lagged_ += (past - lagged_) * (1 - std::exp(-dt / std::max(prior_.lag_s, 0.05)));
+  if (known && t.adapt > 0 && std::abs(lagged_) > 0.04 && measured * lagged_ > 0 && std::abs(measured) > 0.02 * gain_) {
+    const double step = std::clamp(t.adapt * dt * std::log(measured / lagged_ / gain_), -0.1, 0.1);
+    gain_ = std::clamp(gain_ * std::exp(step), prior_.gain / t.range, prior_.gain * t.range);
+  }
+  const double err = known ? want - measured : 0;
+  double u = (want + t.kp * err) / gain_ + integral_;
+  if (std::abs(u) < 1) integral_ = std::clamp(integral_ + t.ki * err / gain_ * dt, -0.5, 0.5);  // no wind-up at full stick
+  u = std::abs(u) < 1e-3 ? 0 : std::copysign(std::min(1.0, prior_.dead_zone + std::abs(u)), u);
+  last_ = u;
+  return u;
+}
+
+const char* FollowController::name(Mode m) {
+  switch (m) {
+    case Mode::landed: return "landed";
+    case Mode::takeoff: return "takeoff";
+    case Mode::acquire: return "acquire";
+    case Mode::rotate: return "rotate";
+    case Mode::center: return "center";
+    case Mode::hover: return "hover";
+    case Mode::chase: return "chase";
+    case Mode::rise: return "rise";
+    case Mode::search: return "search";
+    case Mode::land: return "land";
+  }
+  return "?";
+}
 
 double FollowController::stick(double v, double vmin, double vmax, double dz) {
   if (!std::isfinite(v)) return 0;
@@ -21,108 +111,232 @@ double FollowController::stick(double v, double vmin, double vmax, double dz) {
   return std::copysign(std::min(c, 1.0), v);
 }
 
-Command FollowController::decide(const Target* tp, const Prediction* p, const DroneState* s, cv::Size img) {
-  Command c;
-  const bool flying = s ? s->flying : true;
-  const double alt = s && std::isfinite(s->altitude_m) && s->altitude_m > 0.1 ? s->altitude_m : param(kAltitude);
-  if (!flying) {
+void FollowController::open(const RunInfo& run) {
+  const double dz = param(kDeadZone);
+  std::array<SpeedLoop::Prior, 4> p{SpeedLoop::Prior{param(kSpeedGain), dz, 0.5}, SpeedLoop::Prior{param(kSpeedGain), dz, 0.5},
+                                    SpeedLoop::Prior{param(kTopVz), dz, 0.3}, SpeedLoop::Prior{param(kTopYaw), dz, 0.3}};
+  if (!param(kProfile).empty()) p = read_profile(run.input_file(param(kProfile)).string(), p);
+  for (size_t i = 0; i < 4; ++i) loops_[i] = SpeedLoop(p[i]);
+}
+
+// ---- transitions: all of them ------------------------------------------------------------
+
+FollowController::Mode FollowController::next_mode(const Now& n) {
+  if (!n.flying) {
     // Level-triggered like the drone's REF: ask until it flies; after a landing, stay down.
-    if (landing_ || took_off_ || !param(kTakeoff)) {
-      c.state = "landed";
-      return c;
-    }
-    c.action = Command::Action::takeoff;
-    c.state = "takeoff";
-    return c;
+    return landing_ || took_off_ || !param(kTakeoff) ? Mode::landed : Mode::takeoff;
   }
-  if (s) took_off_ = true;  // seen flying (without a state input the drone is taken to be flying)
-  if (landing_ || (s && s->battery_pct < param(kMinBattery))) {
-    landing_ = true;
-    c.action = Command::Action::land;
-    c.state = "land";
-    return c;
-  }
-  const double m_per_px = param(kViewWidth) * alt / img.width, fps = param(kFps);
-  const double vmax = param(kTopSpeed), dz = param(kDeadZone);
-  const cv::Point2f centre(img.width / 2.f, img.height / 2.f);
-  auto translate = [&](cv::Point2f at, cv::Point2f vel_px) {
-    // Image right = drone right (roll +); image down = behind the drone (pitch + = back).
-    const cv::Point2d e = cv::Point2d(at - centre) * m_per_px;
-    // The target's image velocity is relative to the moving drone: its ground velocity adds the
-    // drone's own (navdata vy = image right, vx = image up). Without it a follower that keeps
-    // pace sees no motion and slows down, lagging a fast walker out of view.
-    cv::Point2d own(0, 0);
-    if (param(kAddOwnVelocity) && s && std::isfinite(s->vx_mps) && std::isfinite(s->vy_mps)) own = {s->vy_mps, -s->vx_mps};
-    const cv::Point2d ff = (cv::Point2d(vel_px) * m_per_px * fps + own) * param(kFeedForward);
-    const cv::Point2d v = e / param(kResponse) + ff;
-    c.roll = float(stick(v.x, param(kLateral) / 100, vmax, dz));
-    c.pitch = float(stick(v.y, param(kForward) / 100, vmax, dz));
-  };
-  auto hold_altitude = [&](double want) {
-    c.gaz = float(stick((want - alt) / param(kResponse), param(kVertical) / 100, param(kTopVz), dz));
-  };
-  if (!tp) {
-    c.state = "acquire";
-    hold_altitude(param(kAltitude));
-    if (c.gaz == 0) c.action = Command::Action::hover;
-    return c;
-  }
-  const Target& t = *tp;
-  const bool seen = t.present && t.missing == 0 && finite(t.body.center);
-  const cv::Point2f vel = p && finite(p->velocity) ? p->velocity : cv::Point2f(0, 0);
-  if (seen) {
+  if (n.state) took_off_ = true;  // seen flying (without a state input the drone is taken to be flying)
+  if (landing_ || (n.state && n.state->battery_pct < param(kMinBattery))) return landing_ = true, Mode::land;
+  if (!n.target) return Mode::acquire;
+  if (n.seen) {
     rises_ = 0, waited_ = 0, search_alt_ = 0;
-    const float dist = float(cv::norm(t.body.center - centre));
+    const Target& t = *n.target;
     const double turn = std::isfinite(t.direction_deg) ? wrap180(t.direction_deg - 90) : 0;  // 90 = image up = forward
-    translate(dist >= param(kThPos) ? t.body.center : centre, vel);
-    hold_altitude(param(kAltitude));
-    if (std::abs(turn) >= param(kThAngle)) {
-      // Counter-clockwise error: yaw left (negative is counter-clockwise on the AR.Drone).
-      c.yaw = float(-stick(turn / param(kYawResponse), param(kYaw), param(kTopYaw), dz));
-      c.state = "rotate";
-    } else {
-      c.state = dist >= param(kThPos) ? "center" : "hover";
-    }
-    if (c.state == "hover" && c.roll == 0 && c.pitch == 0 && c.gaz == 0) c.action = Command::Action::hover;
-    return c;
+    if (std::abs(turn) >= param(kThAngle)) return Mode::rotate;
+    const cv::Point2f centre(n.image.width / 2.f, n.image.height / 2.f);
+    return cv::norm(t.body.center - centre) >= param(kThPos) ? Mode::center : Mode::hover;
   }
-  if (t.missing < param(kThN)) {
-    c.state = "chase";
-    if (p && finite(p->position)) translate(p->position, vel);
-    else c.action = Command::Action::hover;
-    return c;
-  }
+  if (n.target->missing < param(kThN)) return Mode::chase;
   // Searching: rise a step, look for search_frames, rise again; land when out of rises.
-  if (search_alt_ == 0) search_alt_ = alt;
-  if (alt < search_alt_ - 0.1) {
-    c.state = "rise";
-    hold_altitude(search_alt_);
-    return c;
-  }
-  if (++waited_ < param(kSearchFrames)) {
-    c.state = "search";
-    c.action = Command::Action::hover;
-    return c;
-  }
+  if (search_alt_ == 0) search_alt_ = n.altitude;
+  if (n.altitude < search_alt_ - 0.1) return Mode::rise;
+  if (++waited_ < param(kSearchFrames)) return Mode::search;
   waited_ = 0;
-  if (rises_ >= param(kMaxRises) || search_alt_ + param(kRiseStep) > param(kMaxAltitude)) {
-    landing_ = true;
-    c.action = Command::Action::land;
-    c.state = "land";
-    return c;
-  }
+  if (rises_ >= param(kMaxRises) || search_alt_ + param(kRiseStep) > param(kMaxAltitude)) return landing_ = true, Mode::land;
   ++rises_;
   search_alt_ += param(kRiseStep);
-  c.state = "rise";
-  hold_altitude(search_alt_);
+  return Mode::rise;
+}
+
+// ---- one function per mode ---------------------------------------------------------------
+
+Command FollowController::act(Mode m, const Now& n) {
+  Command c;
+  switch (m) {
+    case Mode::landed: break;
+    case Mode::takeoff: c = takeoff(n); break;
+    case Mode::acquire: c = acquire(n); break;
+    case Mode::rotate:
+    case Mode::center:
+    case Mode::hover: c = follow(n); break;
+    case Mode::chase: c = chase(n); break;
+    case Mode::rise: c = rise(n); break;
+    case Mode::search: c = search(n); break;
+    case Mode::land: c = land(n); break;
+  }
+  c.state = name(m);
   return c;
+}
+
+Command FollowController::takeoff(const Now&) {
+  Command c;
+  c.action = Command::Action::takeoff;
+  return c;
+}
+
+Command FollowController::land(const Now&) {
+  Command c;
+  c.action = Command::Action::land;
+  return c;
+}
+
+Command FollowController::acquire(const Now& n) {
+  Command c;
+  fly(c, n, 0, 0, climb_to(param(kAltitude), n), 0);
+  if (c.gaz == 0) c.action = Command::Action::hover;
+  return c;
+}
+
+Command FollowController::follow(const Now& n) {
+  Command c;
+  const Target& t = *n.target;
+  const cv::Point2f centre(n.image.width / 2.f, n.image.height / 2.f);
+  const cv::Point2f vel = n.prediction && finite(n.prediction->velocity) ? n.prediction->velocity : cv::Point2f(0, 0);
+  double cw = 0;
+  if (mode_ == Mode::rotate) {
+    // Counter-clockwise error: yaw left (negative is counter-clockwise on the AR.Drone).
+    const double turn = std::isfinite(t.direction_deg) ? wrap180(t.direction_deg - 90) : 0;
+    cw = -turn / param(kYawResponse);
+    // Turning swings an off-centre target round the centre, faster the further out it is: with
+    // the speed loop, turn fully only once the target is near the centre (the open loop: always).
+    const double off = cv::norm(t.body.center - centre) / (0.5 * std::min(n.image.width, n.image.height));
+    if (param(kSpeedLoop)) cw *= std::clamp(1.5 - off * 1.5, 0.0, 1.0);
+    if (!param(kSpeedLoop)) cw = stick(cw, param(kYaw), param(kTopYaw), param(kDeadZone)) * param(kTopYaw);
+  }
+  const cv::Point2d want = translate(c, n, mode_ == Mode::hover ? centre : t.body.center, vel, cw);
+  // Centred over a target that stands still: the firmware's own position hold does it best.
+  const bool still = param(kSpeedLoop) ? cv::norm(want) < 0.1 && std::abs(n.altitude - param(kAltitude)) < 0.05
+                                       : c.roll == 0 && c.pitch == 0 && c.gaz == 0 && c.yaw == 0;
+  if (mode_ == Mode::hover && still) c.action = Command::Action::hover;
+  return c;
+}
+
+Command FollowController::chase(const Now& n) {
+  Command c;
+  const Prediction* p = n.prediction;
+  if (p && finite(p->position)) translate(c, n, p->position, finite(p->velocity) ? p->velocity : cv::Point2f(0, 0));
+  else c.action = Command::Action::hover;
+  return c;
+}
+
+Command FollowController::rise(const Now& n) {
+  Command c;
+  fly(c, n, 0, 0, climb_to(search_alt_, n), 0);
+  return c;
+}
+
+Command FollowController::search(const Now&) {
+  Command c;
+  c.action = Command::Action::hover;
+  return c;
+}
+
+// ---- speeds to sticks --------------------------------------------------------------------
+
+double FollowController::climb_to(double want, const Now& n) const {
+  const double v = (want - n.altitude) / param(kResponse);
+  if (!param(kSpeedLoop)) return v;
+  // Dead band of 5 cm: the altimeter's noise is not worth chasing.
+  return std::abs(want - n.altitude) < 0.05 ? 0 : std::clamp(v, -param(kClimbRate), param(kClimbRate));
+}
+
+cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2f at, cv::Point2f vel_px, double cw) {
+  // Image right = drone right (roll +); image down = behind the drone (pitch + = back).
+  const double m_per_px = param(kViewWidth) * n.altitude / n.image.width;
+  const cv::Point2f centre(n.image.width / 2.f, n.image.height / 2.f);
+  const cv::Point2d e = cv::Point2d(at - centre) * m_per_px;
+  // The target's image velocity is relative to the moving drone: its ground velocity adds the
+  // drone's own (navdata vy = image right, vx = image up). Without it a follower that keeps
+  // pace sees no motion and slows down, lagging a fast walker out of view.
+  const DroneState* s = n.state;
+  cv::Point2d own(0, 0);
+  if (param(kAddOwnVelocity) && s && std::isfinite(s->vx_mps) && std::isfinite(s->vy_mps)) own = {s->vy_mps, -s->vx_mps};
+  cv::Point2d ground = cv::Point2d(vel_px) * (m_per_px / n.frame_s) + own;
+  const double speed = cv::norm(ground), fastest = 3.0;  // a person walks or jogs; faster is the drone's own motion
+  if (speed > fastest) ground *= fastest / speed;
+  const cv::Point2d ff = ground * param(kFeedForward);
+  cv::Point2d close = e / param(kResponse);
+  if (param(kSpeedLoop)) {
+    // Close the gap no faster than the drone can stop at the end of it (v = sqrt(2 a d)): a drone
+    // whose speed lags its stick would otherwise arrive fast and overshoot.
+    const double d = cv::norm(e), limit = std::sqrt(2 * param(kBrake) * d);
+    if (cv::norm(close) > limit) close *= limit / cv::norm(close);
+  }
+  const cv::Point2d v = close + ff;
+  fly(c, n, v.x, v.y, climb_to(param(kAltitude), n), cw);
+  return v;
+}
+
+void FollowController::fly(Command& c, const Now& n, double right, double back, double up, double cw) {
+  if (!param(kSpeedLoop)) {  // the study's open loop through eq. 37's curve
+    const double vmax = param(kTopSpeed), dz = param(kDeadZone);
+    c.roll = float(stick(right, param(kLateral) / 100, vmax, dz));
+    c.pitch = float(stick(back, param(kForward) / 100, vmax, dz));
+    c.gaz = float(stick(up, param(kVertical) / 100, param(kTopVz), dz));
+    c.yaw = float(cw == 0 ? 0 : std::copysign(std::min(1.0, std::abs(cw) / param(kTopYaw)), cw));
+    return;
+  }
+  const SpeedLoop::Tuning tune{param(kKpSpeed), param(kKiSpeed), param(kAdapt)};
+  const double fastest = param(kMaxSpeed), speed = std::hypot(right, back);
+  if (speed > fastest) right *= fastest / speed, back *= fastest / speed;
+  const DroneState* s = n.state;
+  const double nan = NAN;
+  const double vr = s && std::isfinite(s->vy_mps) ? s->vy_mps : nan, vb = s && std::isfinite(s->vx_mps) ? -s->vx_mps : nan;
+  c.roll = float(loops_[0].stick(right, vr, n.dt, tune));
+  c.pitch = float(loops_[1].stick(back, vb, n.dt, tune));
+  c.gaz = float(loops_[2].stick(up, vz_.value, n.dt, tune));
+  if (cw == 0) loops_[3].relax();
+  c.yaw = cw == 0 ? 0.f : float(loops_[3].stick(cw, yaw_rate_.value, n.dt, tune));
+}
+
+void FollowController::Rate::update(double now, double t, bool angle) {
+  // Navdata comes slower than frames (15 Hz demo): a rate is taken between two different
+  // readings; one that has not changed for 0.3 s is a rate of zero.
+  if (!std::isfinite(now)) return;
+  if (!std::isfinite(prev)) {
+    prev = now, since = t;
+    return;
+  }
+  const double d = angle ? wrap180(now - prev) : now - prev, dt = t - since;
+  if ((d == 0 && dt < 0.3) || dt <= 1e-3) return;
+  const double r = d / dt;
+  value = std::isfinite(value) ? 0.5 * value + 0.5 * r : r;
+  prev = now, since = t;
+}
+
+void FollowController::measure(const DroneState* s, double t) {
+  if (!s) return;
+  vz_.update(s->altitude_m, t, false);
+  yaw_rate_.update(s->yaw_deg, t, true);
 }
 
 void FollowController::process(Context& ctx) {
   const Frame* f = ctx.try_get(kFrame);
-  const cv::Size img = f && !f->image.empty() ? f->image.size() : cv::Size(param(kWidth), param(kHeight));
-  if (const Target* t = ctx.try_get(kTarget)) target_ = *t;
-  Command c = decide(target_ ? &*target_ : nullptr, ctx.try_get(kPrediction), ctx.try_get(kState), img);
+  Now n;
+  n.image = f && !f->image.empty() ? f->image.size() : cv::Size(param(kWidth), param(kHeight));
+  // Time: the frames' timestamps; without them (or when they jump back: a new stream), ticks at fps.
+  const double tick_s = param(kFps) > 0 ? 1 / param(kFps) : 1.0 / 30;
+  const bool have_last = std::isfinite(last_time_);
+  double t = have_last ? last_time_ + tick_s : 0;
+  if (f && param(kFps) == 0 && std::isfinite(f->time_s) && (!have_last || f->time_s >= last_time_)) t = f->time_s;
+  n.dt = have_last ? std::clamp(t - last_time_, 0.0, 0.5) : tick_s;
+  if (have_last && n.dt > 0) frame_interval_ = std::isfinite(frame_interval_) ? 0.9 * frame_interval_ + 0.1 * n.dt : n.dt;
+  n.frame_s = std::isfinite(frame_interval_) ? std::clamp(frame_interval_, 1e-3, 0.5) : tick_s;
+  last_time_ = t;
+
+  if (const Target* tg = ctx.try_get(kTarget)) target_ = *tg;
+  n.target = target_ ? &*target_ : nullptr;
+  n.prediction = ctx.try_get(kPrediction);
+  n.state = ctx.try_get(kState);
+  measure(n.state, t);
+  n.flying = n.state ? n.state->flying : true;
+  const DroneState* s = n.state;
+  n.altitude = s && std::isfinite(s->altitude_m) && s->altitude_m > 0.1 ? s->altitude_m : param(kAltitude);
+  n.seen = n.target && n.target->present && n.target->missing == 0 && finite(n.target->body.center);
+
+  mode_ = next_mode(n);
+  Command c = act(mode_, n);
   // Sticks move by at most max_step per tick, always inside [-1, 1], never NaN.
   const float step = float(param(kMaxStep));
   auto limit = [&](float want, float was) {
@@ -131,11 +345,15 @@ void FollowController::process(Context& ctx) {
   };
   c.roll = limit(c.roll, last_.roll), c.pitch = limit(c.pitch, last_.pitch);
   c.gaz = limit(c.gaz, last_.gaz), c.yaw = limit(c.yaw, last_.yaw);
-  if (c.action != Command::Action::none) c.roll = c.pitch = c.gaz = c.yaw = 0;  // takeoff/land/hover carry no sticks
+  if (c.action != Command::Action::none) {
+    c.roll = c.pitch = c.gaz = c.yaw = 0;  // takeoff/land/hover carry no sticks
+    for (auto& l : loops_) l.relax();
+  }
+  const float sent[4] = {c.roll, c.pitch, c.gaz, c.yaw};
+  for (size_t i = 0; i < 4; ++i) loops_[i].sent(sent[i]);  // the loops learn from what the drone got
   last_ = c;
   ctx.emit(kCommand, c);
 }
 
 }  // namespace skygraph::control
 
-SKYGRAPH_PLUGIN(skygraph::control::FollowController)

@@ -2,49 +2,101 @@
 
 #include <skygraph/skygraph.hpp>
 
+#include <array>
 #include <optional>
+#include <string>
 
 namespace skygraph::control {
 
-// The study's flying-robot control (design step 9). Each tick, in this order:
-//   not flying yet    -> take off (once)                                  "takeoff"
-//   no target yet     -> climb to `altitude` and look                     "acquire"
-//   battery low       -> land                                             "land"
-//   target seen       -> rotate while |direction - forward| >= th_angle  "rotate"
-//                        translate while |P - centre| >= th_pos          "center"
-//                        else hold                                       "hover"
-//   lost, N <  th_n   -> fly towards the prediction                      "chase"
-//   lost, N >= th_n   -> rise by rise_step (at most max_rises, below max_altitude),
-//                        wait search_frames at each height                "rise" / "search"
-//   search exhausted  -> land                                             "land"
-// Speeds become stick values through the drone's measured speed curve: the study's
-// minimum speeds (eq. 37: 73.5, 82.06, 10.17 cm/s, 9.10 deg/s) at the smallest command
-// that moves it, `top_speed` at full stick. Outputs are clamped to [-1, 1] and change
-// by at most max_step per tick; NaN or infinite inputs give hover.
+// One axis of the drone: a wanted speed becomes a stick, closed on the speed the drone reports.
+// It starts from a prior gain (speed per unit of stick past the dead zone, from a calibration
+// profile or a guess) and measures the real one while it flies, so the same parameters fly a
+// drone whose speed map nobody entered:
+//   stick = dz + (want + kp (want - measured)) / gain + integral   (sign of the wanted speed)
+//   gain  <- measured / (stick past the dead zone, lagged like the drone), in log steps
+//
+//   SpeedLoop x({2.0, 0.0});  double s = x.stick(0.8 /*m/s*/, state.vy_mps, dt, tuning);
+class SpeedLoop {
+ public:
+  struct Prior {
+    double gain = 3;       // m/s (deg/s for yaw) per unit of stick past the dead zone
+    double dead_zone = 0;  // sticks below this do nothing
+    double lag_s = 0.5;    // how late the speed follows the stick
+  };
+  struct Tuning {
+    double kp = 1, ki = 1;  // feedback on the speed error (per unit of gain, 1/s for ki)
+    double adapt = 0.6;         // 1/s, how fast the gain follows what it measures (0: never)
+    double range = 10;  // the gain stays within [prior / range, prior x range]
+  };
+  SpeedLoop() = default;
+  explicit SpeedLoop(Prior p) : prior_(p), gain_(p.gain) {}
+  // measured: NaN when unknown (no feedback, no learning: the prior's open loop).
+  double stick(double want, double measured, double dt, const Tuning& t);
+  void relax() { integral_ = 0, last_ = 0; }
+  void sent(double u) { last_ = u; }  // the stick that went out (after rate limits)  // a hover or an action: the loop starts again from rest
+  double gain() const { return gain_; }
+  const Prior& prior() const { return prior_; }
+
+ private:
+  Prior prior_;
+  double gain_ = 3, integral_ = 0, last_ = 0, lagged_ = 0;
+};
+
+// The study's flying-robot control (design step 9) as a state machine: one Mode at a time,
+// every transition in next_mode(), one function per mode, Command::state = the mode's name.
+//   landed   on the ground after a landing (or takeoff: false)
+//   takeoff  not flying yet: take off (once)
+//   acquire  no target yet: climb to `altitude` and look
+//   rotate   target seen, |direction - forward| >= th_angle: yaw towards it (and keep centring)
+//   center   target seen, |P - centre| >= th_pos: translate under it
+//   hover    target seen and centred
+//   chase    lost, N < th_n: fly towards the prediction
+//   rise     lost, N >= th_n: climb rise_step (at most max_rises, below max_altitude) ...
+//   search   ... and look search_frames at each height
+//   land     battery low, or the search is exhausted
+// Speeds: a position error (m, from the image and the altitude) and the target's velocity give a
+// wanted velocity; with speed_loop (default) each axis's SpeedLoop turns it into a stick closed on
+// navdata's vx/vy, the altitude's and the heading's rates, with the gains measured in flight
+// (starting from `profile`, a `skygraph calibrate` file, when given). speed_loop: false is the
+// study's open loop: eq. 37's minimum speeds at the smallest stick, `top_speed` at full stick.
+// Times come from the frames' timestamps. Sticks are clamped to [-1, 1], change by at most
+// max_step per tick; NaN or infinite inputs give hover.
 class FollowController : public Node {
  public:
+  enum class Mode { landed, takeoff, acquire, rotate, center, hover, chase, rise, search, land };
+  static const char* name(Mode m);
+
   // Optional: before the chain has found anyone there is no target yet (climb to `altitude`
   // and look: "acquire"); a tick without a new one reuses the last (a realtime queue can
   // be empty for a tick).
   static constexpr OptionalInput<Target> kTarget{"target", "the smoothed target (predict.kalman), N = missing"};
   static constexpr OptionalInput<Prediction> kPrediction{"prediction", "where the target is expected (chase, feed-forward)"};
-  static constexpr OptionalInput<DroneState> kState{"state", "altitude, flying, battery"};
-  static constexpr OptionalInput<Frame> kFrame{"frame", "its size gives the image centre"};
+  static constexpr OptionalInput<DroneState> kState{"state", "altitude, speeds, heading, flying, battery"};
+  static constexpr OptionalInput<Frame> kFrame{"frame", "its size gives the image centre, its timestamp the time"};
   static constexpr Output<Command> kCommand{"command", "stick values in [-1, 1], an action, the state name"};
   static constexpr Param<double> kThPos{"th_pos", 40, "Th_p: centre distance (px) that starts a translation", range(0, 1000)};
   static constexpr Param<double> kThAngle{"th_angle", 25, "Th_theta: direction error (deg) that starts a rotation", range(0, 180)};
   static constexpr Param<int> kThN{"th_n", 30, "Th_N: lost frames before the search rises", range(1, 100000)};
-  static constexpr Param<double> kLateral{"lateral_cmps", 73.5, "eq. 37: minimum lateral speed (cm/s)", range(1, 500)};
-  static constexpr Param<double> kForward{"forward_cmps", 82.06, "eq. 37: minimum forward speed (cm/s)", range(1, 500)};
-  static constexpr Param<double> kVertical{"vertical_cmps", 10.17, "eq. 37: minimum vertical speed (cm/s)", range(1, 500)};
-  static constexpr Param<double> kYaw{"yaw_dps", 9.10, "eq. 37: minimum yaw rate (deg/s)", range(0.1, 360)};
-  static constexpr Param<double> kTopSpeed{"top_speed", 5.0, "speed at full stick (m/s; 18 km/h)", range(0.1, 20)};
-  static constexpr Param<double> kTopVz{"top_vz", 1.0, "climb rate at full stick (m/s)", range(0.05, 5)};
-  static constexpr Param<double> kTopYaw{"top_yaw", 100, "yaw rate at full stick (deg/s)", range(1, 720)};
+  static constexpr Param<bool> kSpeedLoop{"speed_loop", true, "close each axis on the drone's reported speed and measure its gain (false: the study's open-loop curve)"};
+  static constexpr Param<std::string> kProfile{"profile", "", "a speed profile from `skygraph calibrate` (YAML): the loop's starting gains", existing_path()};
+  static constexpr Param<double> kSpeedGain{"speed_gain", 5.0, "speed loop: m/s per full stick it starts from without a profile (the AR.Drone's 18 km/h; it measures the real one; too high starts gently, too low overshoots)", range(0.2, 25)};
+  static constexpr Param<double> kBrake{"brake", 1.5, "speed loop: a position error is closed no faster than it can be stopped at this deceleration (m/s^2)", range(0.1, 20)};
+  static constexpr Param<double> kMaxSpeed{"max_speed", 3.0, "speed loop: fastest wanted horizontal speed (m/s)", range(0.1, 20)};
+  static constexpr Param<double> kAdapt{"adapt", 0.6, "speed loop: how fast the measured gain is taken (1/s; 0: keep the prior)", range(0, 10)};
+  static constexpr Param<double> kKpSpeed{"kp_speed", 1.0, "speed loop: proportional feedback on the speed error", range(0, 5)};
+  static constexpr Param<double> kKiSpeed{"ki_speed", 1.0, "speed loop: integral feedback on the speed error (1/s)", range(0, 10)};
+  static constexpr Param<double> kClimbRate{"climb_rate", 0.7, "fastest wanted climb or descent (m/s)", range(0.05, 5)};
+  static constexpr Param<double> kLateral{"lateral_cmps", 73.5, "open loop, eq. 37: minimum lateral speed (cm/s)", range(1, 500)};
+  static constexpr Param<double> kForward{"forward_cmps", 82.06, "open loop, eq. 37: minimum forward speed (cm/s)", range(1, 500)};
+  static constexpr Param<double> kVertical{"vertical_cmps", 10.17, "open loop, eq. 37: minimum vertical speed (cm/s)", range(1, 500)};
+  static constexpr Param<double> kYaw{"yaw_dps", 9.10, "open loop, eq. 37: minimum yaw rate (deg/s)", range(0.1, 360)};
+  static constexpr Param<double> kTopSpeed{"top_speed", 5.0, "open loop: speed at full stick (m/s; 18 km/h)", range(0.1, 20)};
+  static constexpr Param<double> kTopVz{"top_vz", 1.0, "climb rate at full stick (m/s; the speed loop's prior)", range(0.05, 5)};
+  static constexpr Param<double> kTopYaw{"top_yaw", 100, "yaw rate at full stick (deg/s; the speed loop's prior)", range(1, 720)};
   static constexpr Param<double> kDeadZone{"dead_zone", 0.02, "sticks below this do nothing", range(0, 0.5)};
   static constexpr Param<double> kResponse{"response", 0.5, "close a position error in about this long (s)", range(0.05, 20)};
   static constexpr Param<double> kYawResponse{"yaw_response", 1.5, "close a direction error in about this long (s)", range(0.05, 20)};
-  static constexpr Param<double> kFeedForward{"feed_forward", 0.5, "fraction of the target's velocity fed forward (1 overshoots with add_own_velocity)", range(0, 2)};
+  static constexpr Param<double> kFeedForward{"feed_forward", 0.5, "fraction of the target's ground velocity fed forward (1 feeds the drone's own speed back at full gain and runs away)", range(0, 2)};
   static constexpr Param<bool> kAddOwnVelocity{"add_own_velocity", true, "feed-forward the target's ground velocity (image velocity + the drone's own)"};
   static constexpr Param<double> kAltitude{"altitude", 3.0, "working altitude (m), held while following", range(0.3, 20)};
   static constexpr Param<double> kRiseStep{"rise_step", 0.5, "each search rise (m)", range(0.05, 10)};
@@ -53,30 +105,68 @@ class FollowController : public Node {
   static constexpr Param<int> kSearchFrames{"search_frames", 30, "frames to look at each search height", range(1, 100000)};
   static constexpr Param<double> kMaxStep{"max_step", 0.15, "largest stick change per tick", range(0.001, 2)};
   static constexpr Param<double> kMinBattery{"min_battery", 15, "land below this battery (%)", range(0, 100)};
-  static constexpr Param<double> kFps{"fps", 30, "ticks per second (velocities per frame -> per second)", range(1, 1000)};
+  static constexpr Param<double> kFps{"fps", 0, "ticks per second when frames carry no usable timestamps (0: from the timestamps, else 30)", range(0, 1000)};
   static constexpr Param<double> kViewWidth{"view_width", 0.97, "ground width seen per metre of altitude (study: 2.91 m at 3 m)", range(0.05, 10)};
   static constexpr Param<int> kWidth{"width", 640, "image width when no frame is connected", range(16, 10000)};
   static constexpr Param<int> kHeight{"height", 480, "image height when no frame is connected", range(16, 10000)};
   static constexpr Param<bool> kTakeoff{"takeoff", true, "take off when the drone is on the ground at the start"};
   static NodeSpec spec() {
     return skygraph::spec("control.follow", Kind::controller, "The study's follow controller: centre, rotate, chase, rise, land",
-                          kTarget, kPrediction, kState, kFrame, kCommand, kThPos, kThAngle, kThN, kLateral, kForward,
-                          kVertical, kYaw, kTopSpeed, kTopVz, kTopYaw, kDeadZone, kResponse, kYawResponse, kFeedForward, kAddOwnVelocity,
+                          kTarget, kPrediction, kState, kFrame, kCommand, kThPos, kThAngle, kThN, kSpeedLoop, kProfile,
+                          kSpeedGain, kMaxSpeed, kBrake, kAdapt, kKpSpeed, kKiSpeed, kClimbRate, kLateral, kForward, kVertical, kYaw,
+                          kTopSpeed, kTopVz, kTopYaw, kDeadZone, kResponse, kYawResponse, kFeedForward, kAddOwnVelocity,
                           kAltitude, kRiseStep, kMaxRises, kMaxAltitude, kSearchFrames, kMaxStep, kMinBattery, kFps,
                           kViewWidth, kWidth, kHeight, kTakeoff);
   }
+  void open(const RunInfo& run) override;
   void process(Context& ctx) override;
 
-  // Stick value for a wanted speed on an axis with the given speed curve (exposed for tests).
+  // Stick value for a wanted speed on an axis with the given speed curve (the open loop; tests).
   static double stick(double speed, double min_speed, double max_speed, double dead_zone);
+  // The axes' loops (0 lateral, 1 forward, 2 vertical, 3 yaw): their measured gains, for tests and logs.
+  const SpeedLoop& loop(int axis) const { return loops_[size_t(axis)]; }
+  Mode mode() const { return mode_; }
 
  private:
-  Command decide(const Target* t, const Prediction* p, const DroneState* s, cv::Size image);
+  // What one tick knows.
+  struct Now {
+    const Target* target = nullptr;
+    const Prediction* prediction = nullptr;
+    const DroneState* state = nullptr;
+    cv::Size image;
+    double altitude = 0, dt = 1.0 / 30, frame_s = 1.0 / 30;  // seconds since the last tick, per frame
+    bool flying = true, seen = false;
+  };
+  Mode next_mode(const Now& n);  // every transition
+  Command act(Mode m, const Now& n);
+  Command takeoff(const Now&);
+  Command acquire(const Now&);
+  Command follow(const Now&);  // rotate, center, hover
+  Command chase(const Now&);
+  Command rise(const Now&);
+  Command search(const Now&);
+  Command land(const Now&);
+  // Wanted velocities (m/s right, m/s back, m/s up, deg/s clockwise) -> sticks.
+  void fly(Command& c, const Now& n, double right, double back, double up, double cw);
+  // Returns the wanted horizontal velocity (m/s right, back).
+  cv::Point2d translate(Command& c, const Now& n, cv::Point2f at, cv::Point2f vel_px, double cw = 0);
+  double climb_to(double want, const Now& n) const;
+  void measure(const DroneState* s, double t);
+
+  Mode mode_ = Mode::acquire;
   Command last_;
   std::optional<Target> target_;
   bool took_off_ = false, landing_ = false;
   int rises_ = 0, waited_ = 0;
   double search_alt_ = 0;
+  std::array<SpeedLoop, 4> loops_;
+  double last_time_ = NAN, frame_interval_ = NAN;
+  // Rates measured from navdata: altitude and heading change between packets.
+  struct Rate {  // a rate from readings that change slower than ticks
+    double prev = NAN, since = NAN, value = NAN;
+    void update(double now, double t, bool angle);
+  };
+  Rate vz_, yaw_rate_;
 };
 
 }  // namespace skygraph::control

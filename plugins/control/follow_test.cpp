@@ -59,16 +59,21 @@ TEST(Follow, TakesOffThenHoldsCentresAndRotates) {
 TEST(Follow, KeepsPaceWithAWalkerItIsAlreadyMatching) {
   // Flying forward at 2 m/s with the walker centred and still in the image: the walker walks
   // at 2 m/s too. Feeding the drone's own velocity forward keeps the pace; without it the
-  // controller sees no error and no motion and lets the drone slow down (and lag behind).
+  // controller sees no error and no motion and brakes (and lags behind).
   DroneState s = flying();
   s.vx_mps = 2.0;
   Prediction still;
   still.position = {320, 240};
-  Harness<F> with, without("add_own_velocity: false");
+  Harness<F> with("feed_forward: 1"), without("{ feed_forward: 1, add_own_velocity: false }");
   Command a, b;
   for (int i = 0; i < 10; ++i) a = step(with, at(320, 240, 90), s, &still), b = step(without, at(320, 240, 90), s, &still);
-  EXPECT_LT(a.pitch, -0.05) << "forward (pitch negative): 1 m/s = half the walker's speed (feed_forward 0.5) is stick 0.062";
+  EXPECT_LT(a.pitch, -0.05) << "forward (pitch negative): it wants the walker's 2 m/s (feed_forward 1)";
   EXPECT_EQ(a.roll, 0);
+  EXPECT_EQ(b.action, Command::Action::hover) << "without the drone's own velocity it wants to stand still: the hold brakes";
+  // The study's open loop: 1 m/s forward (feed_forward 0.5) is stick 0.062 on eq. 37's curve; without, nothing.
+  Harness<F> open("{ speed_loop: false, feed_forward: 0.5 }"), open_without("{ speed_loop: false, add_own_velocity: false }");
+  for (int i = 0; i < 10; ++i) a = step(open, at(320, 240, 90), s, &still), b = step(open_without, at(320, 240, 90), s, &still);
+  EXPECT_NEAR(a.pitch, -F::stick(1.0, 0.8206, 5, 0.02), 1e-6);
   EXPECT_EQ(b.pitch, 0);
 }
 
@@ -95,8 +100,8 @@ TEST(Follow, ChasesThePredictionThenRisesSearchesAndLands) {
     c = step(h, at(0, 0, 90, n++), flying(alt));
     if (seen.empty() || seen.back() != c.state) seen.push_back(c.state);
     if (c.state == "rise") {
-      EXPECT_GT(c.gaz, 0);
-      alt += 0.05;  // the drone climbs
+      EXPECT_GE(c.gaz, 0);
+      alt += c.gaz * 1.0 / 30;  // a drone that climbs 1 m/s at full gaz, ticks at 30 Hz
     }
   }
   EXPECT_EQ(c.action, Command::Action::land);

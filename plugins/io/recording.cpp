@@ -60,6 +60,7 @@ void RecordingSource::open(const RunInfo& run) {
       s.altitude_m = v["z_m"];
       s.yaw_deg = v["yaw_deg"];
       drone_[std::int64_t(v["frame"])] = s;
+      rows_.emplace_back(std::int64_t(v["frame"]), v.count("time_s") ? v["time_s"] : NAN);
       auto& gt = truth_[std::int64_t(v["frame"])];
       gt.drone_z_m = v["z_m"], gt.drone_yaw_deg = v["yaw_deg"];
       gt.drone_x_m = v.count("x_m") ? v["x_m"] : 0, gt.drone_y_m = v.count("y_m") ? v["y_m"] : 0;
@@ -69,9 +70,12 @@ void RecordingSource::open(const RunInfo& run) {
 void RecordingSource::process(Context& ctx) {
   cv::Mat img;
   if (!cap_.read(img) || img.empty()) return ctx.end_of_stream();
-  const double t = double(n_) / fps_;
-  ctx.emit(kFrame, Frame{img, n_, t});
-  if (auto it = drone_.find(n_); it != drone_.end()) {
+  // The n-th picture is drone_truth.csv's n-th row (its frame number and time); else frame n at fps.
+  const bool row = size_t(n_) < rows_.size();
+  const std::int64_t f = row ? rows_[size_t(n_)].first : n_;
+  const double t = row && std::isfinite(rows_[size_t(n_)].second) ? rows_[size_t(n_)].second : double(n_) / fps_;
+  ctx.emit(kFrame, Frame{img, f, t});
+  if (auto it = drone_.find(f); it != drone_.end()) {
     ctx.emit(kState, it->second);
   } else if (const double alt = number_or(param(kAltitude), -1); alt > 0) {
     DroneState s;
@@ -80,8 +84,8 @@ void RecordingSource::process(Context& ctx) {
     ctx.emit(kState, s);
   }
   GroundTruth gt;
-  if (auto it = truth_.find(n_); it != truth_.end()) gt = it->second;
-  gt.frame = n_, gt.time_s = t;
+  if (auto it = truth_.find(f); it != truth_.end()) gt = it->second;
+  gt.frame = f, gt.time_s = t;
   ctx.emit(kTruth, std::move(gt));
   ++n_;
 }

@@ -10,7 +10,9 @@ namespace skygraph::io {
 
 // A recorded sequence played back like the simulator's camera: DIR/video.avi (or
 // .mp4), DIR/truth.csv (the design's columns) and, if present, DIR/drone_truth.csv
-// (altitude, heading). `skygraph sim render` writes exactly this; so can a labelled
+// (altitude, heading; one row per picture: its frame number and time_s, so a stream with
+// dropped pictures or an irregular rate plays with its own numbers and times). `skygraph sim
+// render` writes exactly this; so can a labelled
 // real flight. Same ports as sim.aerial_camera, so `--set camera.type=io.recording`
 // scores any graph on it.
 class RecordingSource : public Node {
@@ -35,6 +37,9 @@ class RecordingSource : public Node {
   cv::VideoCapture cap_;
   std::map<std::int64_t, GroundTruth> truth_;
   std::map<std::int64_t, DroneState> drone_;
+  // drone_truth.csv's rows in order: the n-th picture's frame number and time. A stream with
+  // dropped pictures numbers its frames with gaps (the simulator's world frames).
+  std::vector<std::pair<std::int64_t, double>> rows_;
   double fps_ = 30;
   std::int64_t n_ = 0;
 };

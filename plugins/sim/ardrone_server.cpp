@@ -123,6 +123,12 @@ void ArdroneServer::handle(const std::string& name, std::int64_t seq, const std:
     ack_ = true;
     if (args[0] == "general:navdata_demo") bootstrap_ = false, demo_ = args[1] == "TRUE";
     if (args[0] == "video:video_channel") channel_ = int(c.int_arg(1, 1));
+    // The firmware's limits the sticks are fractions of (PROTOCOL.md 2.4): the drone honours them.
+    if (args[0] == "control:euler_angle_max" || args[0] == "control:control_vz_max" || args[0] == "control:control_yaw") {
+      char* end = nullptr;
+      const double v = std::strtod(args[1].c_str(), &end);
+      if (end != args[1].c_str()) world_->configure(args[0], v);
+    }
   } else if (name == "CTRL" && c.int_arg(0) == 5) {
     ack_ = false;
   } else if (name == "COMWDG") {
@@ -158,7 +164,7 @@ Command ArdroneServer::command() {
       if (ctrl_ != 8) c.action = Command::Action::land;
       ctrl_ = 8;  // TRANS_LANDING
     } else if (ctrl_ == 6) {
-      c.gaz = 0.6f;  // climb to the takeoff height, then hover
+      c.gaz = float(world_->scenario().profile.takeoff_climb);  // climb to the takeoff height, then hover
       if (pose.z >= opt_.takeoff_altitude) ctrl_ = 4;
     } else if (silent > 2.0) {
       c.action = Command::Action::hover;  // link lost: hold position
@@ -242,10 +248,11 @@ void ArdroneServer::video_loop() {
 }
 
 void ArdroneServer::frame(const cv::Mat& bgr, std::int64_t index, double time_s) {
-  if (!has_video_clients() || bgr.empty()) return;
+  if (!has_video_clients() || (bgr.empty() && video_frames_ == 0)) return;
   std::lock_guard lk(video_mu_);
   // A new client must start on a picture: an IDR at every interval and for every newcomer.
-  const bool idr = video_frames_ % std::uint32_t(std::max(1, opt_.idr_interval)) == 0;
+  // No picture (bgr empty): the previous one again, as a skip frame.
+  const bool idr = !bgr.empty() && video_frames_ % std::uint32_t(std::max(1, opt_.idr_interval)) == 0;
   const auto au = idr ? enc_->pcm.idr(bgr) : enc_->pcm.repeat();
   ad::PaveHeader h;
   h.frame_number = std::uint32_t(index);

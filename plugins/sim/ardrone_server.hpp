@@ -38,7 +38,7 @@ class ArdroneServer {
 
   // The drone command the protocol state asks for now (call once per frame, before step).
   Command command();
-  // Stream the current bottom-camera picture to every video client.
+  // Stream the current bottom-camera picture to every video client (empty: repeat the last one).
   void frame(const cv::Mat& bgr, std::int64_t index, double time_s);
   // One AT datagram as if it had arrived on the AT port (the AT thread's path; fuzzing feeds it too).
   void datagram(std::string_view bytes);

@@ -4,9 +4,21 @@
 
 namespace skygraph::sim {
 
+namespace {
+// The scenario, with the drone profile a node's `profile` param names (a name or a YAML file).
+Scenario scenario_with_profile(const RunInfo& run, const std::string& file, const std::string& profile) {
+  if (file.empty()) throw Error("param 'scenario' is required (a file in graphs/scenarios/)");
+  Scenario s = load_scenario(run.input_file(file));
+  if (!profile.empty()) {
+    const bool is_file = profile.find('/') != std::string::npos || profile.ends_with(".yaml") || profile.ends_with(".yml");
+    s.profile = load_profile(is_file ? run.input_file(profile).string() : profile);
+  }
+  return s;
+}
+}  // namespace
+
 void AerialCamera::open(const RunInfo& run) {
-  if (param(kScenario).empty()) throw Error("param 'scenario' is required (a file in graphs/scenarios/)");
-  Scenario s = load_scenario(run.input_file(param(kScenario)));
+  Scenario s = scenario_with_profile(run, param(kScenario), param(kProfile));
   if (s.randomize.on) {  // which scene this draw is: read with the failures, not guessed
     OutputFile o(run.output_file("scene.yaml"));
     o << describe_draws(s);
@@ -14,6 +26,7 @@ void AerialCamera::open(const RunInfo& run) {
   }
   world_ = std::make_shared<World>(std::move(s), std::uint64_t(param(kSeed)));
   frames_ = param(kFrames) > 0 ? param(kFrames) : world_->scenario().frames;
+  pictures_.emplace(world_->scenario().profile, world_->scenario().seed);
   slot_ = world_slot(param(kWorld));
   std::lock_guard lk(slot_->mu);
   slot_->world = world_;
@@ -31,9 +44,18 @@ void AerialCamera::process(Context& ctx) {
                       : slot_->external ? Pilot::external
                                         : Pilot::operator_);
   }
-  if (ctx.tick() > 0) world_->step();
-  const double t = world_->time_s();
-  ctx.emit(kFrame, Frame{world_->render(), world_->frame(), t});
+  // The world steps at the scenario's fps; the camera delivers at the profile's picture rate,
+  // with its jitter, repeated and dropped pictures (frame times show it).
+  PictureClock::Kind k = ctx.tick() == 0 ? pictures_->at(0) : PictureClock::none;
+  if (ctx.tick() == 0 && k == PictureClock::none) k = PictureClock::fresh;
+  const bool keep = param(kRepeats) == "keep";
+  while (k == PictureClock::none || (k == PictureClock::repeat && !keep)) {
+    if (world_->frame() + 1 >= frames_) return ctx.end_of_stream();
+    world_->step();
+    k = pictures_->at(world_->time_s());
+  }
+  if (k == PictureClock::fresh || last_.empty()) last_ = world_->render();
+  ctx.emit(kFrame, Frame{last_, world_->frame(), world_->time_s()});
   ctx.emit(kState, world_->drone_state());
   ctx.emit(kTruth, world_->truth());
 }
@@ -64,13 +86,14 @@ void SimDrone::close() {
 }
 
 void SimArdrone::open(const RunInfo& run) {
-  if (param(kScenario).empty()) throw Error("param 'scenario' is required (a file in graphs/scenarios/)");
-  world_ = std::make_shared<World>(load_scenario(run.input_file(param(kScenario))), std::uint64_t(param(kSeed)));
+  world_ = std::make_shared<World>(scenario_with_profile(run, param(kScenario), param(kProfile)), std::uint64_t(param(kSeed)));
+  pictures_.emplace(world_->scenario().profile, world_->scenario().seed);
   world_->set_pilot(Pilot::external);
   frames_ = param(kFrames) > 0 ? param(kFrames) : world_->scenario().frames;
   ArdroneServerOptions o;
   o.host = param(kHost), o.at_port = param(kAtPort), o.navdata_port = param(kNavdataPort), o.video_port = param(kVideoPort);
   o.idr_interval = param(kIdrInterval), o.start_landed = param(kStartLanded);
+  o.navdata_hz = world_->scenario().profile.navdata_hz;
   server_ = std::make_unique<ArdroneServer>(world_, o);
   // Clients must find the ports bound before they start (node-ar-drone sends its one
   // navdata_demo CONFIG 30 ms after connecting and never again): say when they are.
@@ -89,7 +112,10 @@ void SimArdrone::process(Context& ctx) {
                                             std::chrono::duration<double>(double(ctx.tick()) / world_->scenario().fps)));
   world_->command(server_->command());
   if (ctx.tick() > 0) world_->step();
-  if (server_->has_video_clients()) server_->frame(world_->render(), world_->frame(), world_->time_s());
+  // The bottom stream at the profile's picture rate: a repeat is the encoder's skip frame.
+  const PictureClock::Kind k = pictures_->at(world_->time_s());
+  if (k != PictureClock::none && server_->has_video_clients())
+    server_->frame(k == PictureClock::fresh ? world_->render() : cv::Mat(), world_->frame(), world_->time_s());
   ctx.emit(kTruth, world_->truth());
 }
 

@@ -3,6 +3,7 @@
 #include <skygraph/skygraph.hpp>
 
 #include <chrono>
+#include <optional>
 
 #include "ardrone_server.hpp"
 #include "world.hpp"
@@ -25,9 +26,16 @@ class AerialCamera : public Node {
                                              "who flies: auto (sim.drone if attached, else operator), operator "
                                              "(scripted imperfect human), hover",
                                              one_of("auto|operator|hover")};
+  static constexpr Param<std::string> kProfile{"profile", "",
+                                               "drone profile: study, ardrone2_indoor, ardrone2_outdoor, sluggish, twitchy, "
+                                               "or a profile YAML (empty: the scenario's drone.profile, else study)"};
+  static constexpr Param<std::string> kRepeats{"repeats", "drop",
+                                               "the profile's repeated pictures: drop (as ardrone.link does) or keep "
+                                               "(the raw stream: the same pixels again under a new frame number)",
+                                               one_of("drop|keep")};
   static NodeSpec spec() {
     return skygraph::spec("sim.aerial_camera", Kind::source, "Simulated AR.Drone bottom camera over a scenario",
-                          kFrame, kState, kTruth, kScenario, kWorld, kSeed, kFrames, kPilot);
+                          kFrame, kState, kTruth, kScenario, kWorld, kSeed, kFrames, kPilot, kProfile, kRepeats);
   }
   void open(const RunInfo& run) override;
   void process(Context& ctx) override;
@@ -36,6 +44,8 @@ class AerialCamera : public Node {
  private:
   std::shared_ptr<WorldSlot> slot_;
   std::shared_ptr<World> world_;
+  std::optional<PictureClock> pictures_;
+  cv::Mat last_;
   int frames_ = 0;
 };
 
@@ -72,10 +82,11 @@ class SimArdrone : public Node {
   static constexpr Param<int> kIdrInterval{"idr_interval", 1, "a full picture every n frames, repeats between", range(1, 300)};
   static constexpr Param<bool> kRealtime{"realtime", true, "pace the world to the wall clock (false: as fast as it goes)"};
   static constexpr Param<bool> kStartLanded{"start_landed", true, "on the floor at start (false: hovering at the scenario's altitude)"};
+  static constexpr Param<std::string> kProfile = AerialCamera::kProfile;
   static NodeSpec spec() {
     return skygraph::spec("sim.ardrone", Kind::source, "Simulated AR.Drone 2.0 on the real protocol (loopback)", kTruth,
                           kScenario, kSeed, kFrames, kHost, kAtPort, kNavdataPort, kVideoPort, kIdrInterval, kRealtime,
-                          kStartLanded);
+                          kStartLanded, kProfile);
   }
   void open(const RunInfo& run) override;
   void process(Context& ctx) override;
@@ -84,6 +95,7 @@ class SimArdrone : public Node {
  private:
   std::shared_ptr<World> world_;
   std::unique_ptr<ArdroneServer> server_;
+  std::optional<PictureClock> pictures_;
   int frames_ = 0;
   std::chrono::steady_clock::time_point t0_;
 };

@@ -99,7 +99,95 @@ PersonSpec person(const Reader& r, const YAML::Node& n, int index) {
   return p;
 }
 
+DroneProfile read_profile(const Reader& r, const YAML::Node& n, const std::string& where) {
+  DroneProfile p;
+  if (n["profile"]) {
+    const std::string base = r.text(n["profile"], where + ".profile");
+    try {
+      p = named_profile(base);
+    } catch (const Error& e) {
+      r.fail(n["profile"], where + ".profile", e.what());
+    }
+  }
+  auto num = [&](const char* key, double& v, double lo, double hi) {
+    if (n[key]) v = r.num(n[key], where + "." + key, lo, hi);
+  };
+  if (n["speed"]) {
+    const auto m = r.text(n["speed"], where + ".speed");
+    if (m == "curve") p.speed = DroneProfile::Speed::curve;
+    else if (m == "tilt") p.speed = DroneProfile::Speed::tilt;
+    else r.fail(n["speed"], where + ".speed", "must be curve or tilt, got '" + m + "'");
+  }
+  num("max_speed", p.max_speed, 0.5, 20);
+  num("speed_per_deg", p.speed_per_deg, 0.05, 1);
+  num("min_lateral", p.min_lateral, 0, 5);
+  num("min_forward", p.min_forward, 0, 5);
+  num("min_vertical", p.min_vertical, 0, 2);
+  num("min_yaw", p.min_yaw, 0, 90);
+  num("dead_zone", p.dead_zone, 0, 0.3);
+  num("euler_angle_max", p.euler_angle_max_deg, 5, 30);
+  num("tau", p.tau, 0.02, 5);
+  num("tau_tilt", p.tau_tilt, 0.01, 2);
+  num("tau_z", p.tau_z, 0.01, 5);
+  num("tau_yaw", p.tau_yaw, 0.01, 5);
+  num("max_vz", p.max_vz, 0.1, 3);
+  num("max_yaw_rate", p.max_yaw_rate, 10, 720);
+  if (n["firmware_hover"]) p.firmware_hover = r.flag(n["firmware_hover"], where + ".firmware_hover");
+  num("hover_gain", p.hover_gain, 0, 10);
+  num("wind_coupling", p.wind_coupling, 0, 1);
+  num("takeoff_climb", p.takeoff_climb, 0.1, 1);
+  num("picture_hz", p.picture_hz, 1, 120);
+  num("picture_jitter", p.picture_jitter, 0, 1);
+  num("repeat", p.repeat, 0, 0.9);
+  num("drop", p.drop, 0, 0.9);
+  num("navdata_hz", p.navdata_hz, 1, 1000);
+  num("latency", p.latency_s, 0, 2);
+  num("velocity_noise", p.velocity_noise, 0, 2);
+  if (n["profile"] || n.size() > 0) {
+    const std::string base = p.name;
+    bool changed = false;
+    for (const auto& kv : n)
+      if (kv.first.Scalar() != "profile" && kv.first.Scalar() != "start" && kv.first.Scalar() != "yaw" &&
+          kv.first.Scalar() != "altitude")
+        changed = true;
+    if (changed) p.name = base + "+";  // a named profile with overrides
+  }
+  return p;
+}
+
 }  // namespace
+
+const std::vector<std::string>& profile_keys() {
+  static const std::vector<std::string> k{"profile", "speed", "max_speed", "speed_per_deg", "min_lateral", "min_forward",
+                                          "min_vertical", "min_yaw", "dead_zone", "euler_angle_max", "tau", "tau_tilt",
+                                          "tau_z", "tau_yaw", "max_vz", "max_yaw_rate", "firmware_hover", "hover_gain",
+                                          "wind_coupling", "takeoff_climb", "picture_hz", "picture_jitter", "repeat",
+                                          "drop", "navdata_hz", "latency", "velocity_noise"};
+  return k;
+}
+
+DroneProfile load_profile(const std::string& spec) {
+  std::error_code ec;
+  const bool file = spec.find('/') != std::string::npos || spec.ends_with(".yaml") || spec.ends_with(".yml");
+  if (!file) return named_profile(spec);
+  if (!std::filesystem::is_regular_file(spec, ec)) throw Error("cannot open drone profile file '" + spec + "'");
+  std::ifstream in(spec);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  Reader r{spec};
+  YAML::Node root;
+  try {
+    root = YAML::Load(ss.str());
+  } catch (const YAML::ParserException& e) {
+    throw Error(spec + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                ": malformed YAML: " + e.msg);
+  }
+  if (!root.IsMap()) throw Error(spec + ":1:1: a drone profile must be a YAML map (profile: NAME, key: value)");
+  r.only(root, profile_keys(), "profile");
+  DroneProfile p = read_profile(r, root, "profile");
+  p.name = std::filesystem::path(spec).stem().string();
+  return p;
+}
 
 std::string to_string(Ground g) {
   switch (g) {
@@ -162,7 +250,11 @@ Scenario parse_scenario(const std::string& text, const std::string& name) {
   if (root["exposure_drift"]) s.exposure_drift = r.num(root["exposure_drift"], "exposure_drift", 0, 0.5);
   if (root["noise"]) s.noise = r.num(root["noise"], "noise", 0, 40);
   if (auto d = root["drone"]) {
-    r.only(d, {"start", "yaw"}, "drone");
+    std::vector<std::string> keys{"start", "yaw", "altitude"};
+    keys.insert(keys.end(), profile_keys().begin(), profile_keys().end());
+    r.only(d, keys, "drone");
+    s.profile = read_profile(r, d, "drone");
+    if (d["altitude"]) s.drone_altitude_m = r.num(d["altitude"], "drone.altitude", 0, 20);
     if (d["start"]) s.drone_start = r.point(d["start"], "drone.start");
     if (d["yaw"]) s.drone_yaw_deg = r.num(d["yaw"], "drone.yaw", -720, 720);
   }

@@ -10,6 +10,7 @@
 //   wind: { mean: [0.4, 0.1], gust: 0.8, shake: 0.6 }   # m/s, m/s, degrees
 //   exposure_drift: 0.08         # relative gain swing
 //   drone: { start: [0, 0], yaw: 90 }                  # default: over the target
+//   drone: { profile: ardrone2_indoor, speed_per_deg: 0.2 }   # how it flies (profile.hpp)
 //   goal: [10, 0]                # closed-loop courses
 //   randomize: { seed: 3, except: [camera] }   # draw every appearance factor from seed 3
 //                                # (factors: [..] lists which; except: [..] leaves some out)
@@ -25,6 +26,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "profile.hpp"
 
 namespace skygraph::sim {
 
@@ -120,6 +123,8 @@ struct Scenario {
   double noise = 3.0;  // sensor noise sigma (grey levels)
   std::optional<cv::Point2d> drone_start;
   double drone_yaw_deg = 90;
+  std::optional<double> drone_altitude_m;  // drone.altitude: where the drone starts, else `altitude`
+  DroneProfile profile;
   std::optional<cv::Point2d> goal;
   std::vector<PersonSpec> people;
   Imaging imaging;
@@ -136,5 +141,8 @@ Scenario load_scenario(const std::filesystem::path& file);
 Scenario parse_scenario(const std::string& text, const std::string& name);
 
 std::string to_string(Ground g);
+
+// Every key a profile YAML (and a scenario's drone: block) may set.
+const std::vector<std::string>& profile_keys();
 
 }  // namespace skygraph::sim

@@ -141,7 +141,7 @@ TEST(Drone, FullForwardReachesTopSpeedWithTheLag) {
   while (t < 3) {
     d.step(dt);
     t += dt;
-    if (v_tau < 0 && t >= d.limits().tau - 1e-9) v_tau = d.pose().v.y;
+    if (v_tau < 0 && t >= d.profile().tau - 1e-9) v_tau = d.pose().v.y;
   }
   EXPECT_NEAR(d.pose().v.y, 5.0, 0.01);                // 18 km/h, along the heading (+y)
   EXPECT_NEAR(v_tau / 5.0, 1 - std::exp(-1.0), 0.05);  // first-order lag: 63 % after tau
@@ -192,6 +192,101 @@ TEST(Drone, WindPushesAndShakes) {
   for (int i = 0; i < 300; ++i) d.step(1.0 / 30);
   EXPECT_GT(d.pose().xy.x, 1.0);  // drifted downwind while hovering
   EXPECT_GT(std::abs(d.shake_deg().x) + std::abs(d.shake_deg().y), 0.0);
+}
+
+// Drone profiles: each one's speed map, limits and timing, as drone.cpp documents them.
+TEST(Profile, TiltProfilesSettleAtSpeedPerDegreeTimesTheTilt) {
+  for (const auto& name : profile_names()) {
+    const DroneProfile p = named_profile(name);
+    DroneModel d(DronePose{{0, 0}, 3, 90, {}, 0, 0, 0, 0, true}, Wind{}, 1, p);
+    Command full;
+    full.pitch = -1;
+    d.command(full);
+    for (int i = 0; i < 30 * 8; ++i) d.step(1.0 / 30);
+    const double want = p.speed == DroneProfile::Speed::tilt ? p.speed_per_deg * p.euler_angle_max_deg : p.max_speed;
+    EXPECT_NEAR(d.pose().v.y, want, 0.02 * want) << name;
+    EXPECT_NEAR(d.pose().pitch_deg, -p.euler_angle_max_deg, 0.2) << name << ": full stick is euler_angle_max";
+    EXPECT_NEAR(d.steady_speed(0, 0.5), p.speed == DroneProfile::Speed::tilt ? want * (0.5 - p.dead_zone) / (1 - p.dead_zone)
+                                                                          : DroneModel::axis_speed(0.5, p.min_forward, p.max_speed, p.dead_zone),
+                0.05) << name;
+    EXPECT_NEAR(std::abs(d.steady_speed(0, d.stick_for(0, 1.0))), 1.0, 0.01) << name << ": stick_for inverts the map";
+  }
+  EXPECT_THROW(named_profile("hovercraft"), Error);
+}
+
+TEST(Profile, TheFirmwareLimitsAClientSetsAreHonoured) {
+  DroneModel d(DronePose{{0, 0}, 3, 90, {}, 0, 0, 0, 0, true}, Wind{}, 1, named_profile("ardrone2_indoor"));
+  const double before = d.steady_speed(0, 1);
+  d.configure("control:euler_angle_max", 0.35);  // rad: 20 degrees
+  EXPECT_NEAR(d.steady_speed(0, 1) / before, 20.0 / 12, 0.01);
+  d.configure("control:euler_angle_max", 5.0);  // beyond the firmware's 30 degrees: clamped
+  EXPECT_NEAR(d.profile().euler_angle_max_deg, 30, 1e-9);
+  d.configure("control:control_vz_max", 1000);  // mm/s
+  EXPECT_NEAR(d.steady_speed(1, 1), 1.0, 1e-9);
+}
+
+TEST(Profile, FirmwareHoverHoldsPositionAgainstTheWind) {
+  Wind w;
+  w.mean = {0.8, 0};
+  for (bool hold : {true, false}) {
+    DroneProfile p = named_profile("ardrone2_indoor");
+    p.firmware_hover = hold;
+    DroneModel d(DronePose{{0, 0}, 3, 90, {}, 0, 0, 0, 0, true}, w, 1, p);
+    Command h;
+    h.action = Command::Action::hover;
+    d.command(h);
+    for (int i = 0; i < 30 * 10; ++i) d.step(1.0 / 30);
+    if (hold) EXPECT_LT(cv::norm(d.pose().xy), 0.3) << "the bottom-camera hover drifted";
+    else EXPECT_GT(cv::norm(d.pose().xy), 2.0) << "without it the wind carries the drone away";
+  }
+}
+
+TEST(Profile, PicturesComeAtTheProfilesRateWithRepeatsAndDrops) {
+  DroneProfile p = named_profile("sluggish");  // 15 Hz, jitter, 5 % repeated, 5 % dropped
+  PictureClock clock(p, 3);
+  int fresh = 0, repeat = 0;
+  for (int i = 0; i < 30 * 600; ++i) {  // ten minutes of 30 Hz world frames
+    const auto k = clock.at(i / 30.0);
+    fresh += k == PictureClock::fresh, repeat += k == PictureClock::repeat;
+  }
+  const double rate = (fresh + repeat) / 600.0;
+  EXPECT_NEAR(rate, 15 * (1 - p.drop), 1.0);
+  EXPECT_NEAR(double(repeat) / (fresh + repeat), p.repeat, 0.02);
+}
+
+TEST(Profile, AScenarioOrAFileSetsTheProfileAndErrorsNameTheLine) {
+  const Scenario s = parse_scenario("drone: { profile: twitchy, speed_per_deg: 0.3, picture_hz: 20 }\npeople: []\n", "p.yaml");
+  EXPECT_EQ(s.profile.name, "twitchy+");
+  EXPECT_EQ(s.profile.speed, DroneProfile::Speed::tilt);
+  EXPECT_DOUBLE_EQ(s.profile.speed_per_deg, 0.3);
+  EXPECT_DOUBLE_EQ(s.profile.picture_hz, 20);
+  EXPECT_DOUBLE_EQ(s.profile.navdata_hz, 200);  // the rest is twitchy's
+  auto err = [](const std::string& text) {
+    try {
+      parse_scenario(text, "bad.yaml");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(err("people: []\ndrone: { profile: zeppelin }\n").find("bad.yaml:2:19: drone.profile: unknown drone profile 'zeppelin'"),
+            std::string::npos) << err("people: []\ndrone: { profile: zeppelin }\n");
+  EXPECT_NE(err("drone: { speed_per_deg: 3 }\n").find("bad.yaml:1:25: drone.speed_per_deg: must be in [0.05, 1], got 3"),
+            std::string::npos) << err("drone: { speed_per_deg: 3 }\n");
+  EXPECT_NE(err("drone: { speed_per_degree: 0.2 }\n").find("did you mean 'speed_per_deg'?"), std::string::npos);
+  const auto file = std::filesystem::temp_directory_path() / ("skygraph_profile_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(file) << "profile: ardrone2_outdoor\nlatency: 0.2\n";
+  const DroneProfile f = load_profile(file.string());
+  EXPECT_DOUBLE_EQ(f.latency_s, 0.2);
+  EXPECT_DOUBLE_EQ(f.speed_per_deg, 0.25);
+  std::ofstream(file) << "profile: ardrone2_outdoor\nlatency: [1]\n";
+  try {
+    load_profile(file.string());
+    ADD_FAILURE() << "a list for a number was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(":2:10: profile.latency: expects a number"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(file);
 }
 
 TEST(Scenario, ErrorsNameFileLineAndKey) {

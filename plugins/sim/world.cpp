@@ -13,7 +13,7 @@ constexpr double kDeg = CV_PI / 180;
 
 DronePose start_pose(const Scenario& s) {
   DronePose p;
-  p.z = s.altitude_m;
+  p.z = s.drone_altitude_m.value_or(s.altitude_m);
   p.yaw_deg = s.drone_yaw_deg;
   if (s.drone_start) p.xy = *s.drone_start;
   else
@@ -41,7 +41,8 @@ cv::Matx23d CameraModel::img_from_world(cv::Point2d c, double yaw_deg, double h)
   return {ax * s, -ax * co, cx - ax * (s * c.x - co * c.y), -ay * co, -ay * s, cy + ay * (co * c.x + s * c.y)};
 }
 
-Command ScriptedOperator::decide(double t, const DronePose& d, std::optional<cv::Point2d> target, double dt) {
+Command ScriptedOperator::decide(double t, const DroneModel& drone, std::optional<cv::Point2d> target, double dt) {
+  const DronePose& d = drone.pose();
   Command c;
   c.state = "operator";
   const double Td = 4.0;  // the pilot's aim wanders slowly
@@ -64,16 +65,8 @@ Command ScriptedOperator::decide(double t, const DronePose& d, std::optional<cv:
     if (std::hypot(err.x, err.y) < deadband_m_ && std::hypot(vel.x, vel.y) < 0.2) v = {};
     const double yaw = d.yaw_deg * kDeg;
     const double vf = v.dot({std::cos(yaw), std::sin(yaw)}), vr = v.dot({std::sin(yaw), -std::cos(yaw)});
-    // Stick deflection for a speed: the inverse of the drone's speed map (DroneModel::axis_speed).
-    auto stick = [&](double speed, double min_speed) {
-      const DroneLimits lim;
-      const double a = std::abs(speed);
-      if (a < 0.5 * min_speed) return 0.0;
-      const double c = lim.dead_zone + (1 - lim.dead_zone) * std::max(0.0, a - min_speed) / (lim.max_speed - min_speed);
-      return std::copysign(std::min(c, max_cmd_), speed);
-    };
-    const DroneLimits lim;
-    want = {stick(vr, lim.min_lateral), stick(vf, lim.min_forward)};
+    // Stick deflection for a speed: the inverse of the drone's own speed map.
+    want = {drone.stick_for(0, vr, max_cmd_), drone.stick_for(0, vf, max_cmd_)};
   }
   // Thumbs move the sticks at a limited rate.
   const double step = thumb_rate_ * dt;
@@ -90,7 +83,7 @@ World::World(Scenario s, std::uint64_t seed)
       camera_(CameraModel::study(scenario_.width, scenario_.height, scenario_.imaging.square_pixels)),
       ground_(scenario_.ground_photo.empty() ? GroundTexture(scenario_.ground, seed_)
                                              : GroundTexture(scenario_.ground_photo, scenario_.ground_photo_width_m)),
-      drone_(start_pose(scenario_), scenario_.wind, seed_),
+      drone_(start_pose(scenario_), scenario_.wind, seed_, scenario_.profile),
       operator_(seed_, scenario_.altitude_m),
       rng_(seed_ * 2654435761u + 1) {
   for (const auto& p : scenario_.people) people_.emplace_back(p);
@@ -122,11 +115,19 @@ World::World(Scenario s, std::uint64_t seed)
   cv::Mat pos = cv::max(n, 0), neg = cv::max(-n, 0);
   pos.convertTo(noise_pos_, CV_8UC3);
   neg.convertTo(noise_neg_, CV_8UC3);
+  navdata_ = measure();
 }
 
 void World::command(const Command& c) {
   std::lock_guard lk(cmd_mu_);
-  pending_ = c;
+  // The link's latency: a command reaches the motors latency_s after it was sent.
+  pending_.emplace_back(time_s() + drone_.profile().latency_s, c);
+  if (pending_.size() > 1000) pending_.pop_front();
+}
+
+void World::configure(const std::string& key, double value) {
+  std::lock_guard lk(cmd_mu_);
+  configs_.emplace_back(key, value);  // applied by step(), on the world's own thread
 }
 
 void World::step() {
@@ -136,12 +137,15 @@ void World::step() {
     std::optional<cv::Point2d> target;
     for (const auto& w : people_)
       if (w.spec().target && w.present()) target = w.position();
-    drone_.command(operator_.decide(t, drone_.pose(), target, dt));
+    drone_.command(operator_.decide(t, drone_, target, dt));
   } else if (pilot_ == Pilot::external) {
     std::optional<Command> c;
     {
       std::lock_guard lk(cmd_mu_);
-      c.swap(pending_);
+      while (!pending_.empty() && pending_.front().first <= t + 1e-9) {
+        c = pending_.front().second;
+        pending_.pop_front();
+      }
     }
     if (c) drone_.command(*c);  // a controller's last command holds until the next
   } else {
@@ -150,6 +154,14 @@ void World::step() {
   drone_.step(dt);
   for (auto& w : people_) w.step(dt);
   ++frame_;
+  // Navdata is a sample of the drone's estimate at its own rate (15 Hz demo), not every frame.
+  std::lock_guard lk(cmd_mu_);
+  for (const auto& [k, v] : configs_) drone_.configure(k, v);
+  configs_.clear();
+  if (time_s() + 1e-9 >= next_navdata_s_) {
+    navdata_ = measure();
+    next_navdata_s_ = time_s() + 1.0 / drone_.profile().navdata_hz;
+  }
 }
 
 cv::Matx23d World::view() const {
@@ -264,6 +276,11 @@ GroundTruth World::truth() const {
 }
 
 DroneState World::drone_state() const {
+  std::lock_guard lk(cmd_mu_);
+  return navdata_;
+}
+
+DroneState World::measure() const {
   const DronePose& d = drone_.pose();
   DroneState s;
   s.flying = d.flying;
@@ -273,8 +290,9 @@ DroneState World::drone_state() const {
   // AR.Drone reports yaw clockwise from its start heading; ours is world CCW: report -(yaw - start).
   s.yaw_deg = wrap360(-(d.yaw_deg - scenario_.drone_yaw_deg) + 180) - 180;
   const double yaw = d.yaw_deg * kDeg;
-  s.vx_mps = d.v.dot({std::cos(yaw), std::sin(yaw)});
-  s.vy_mps = d.v.dot({std::sin(yaw), -std::cos(yaw)});
+  const cv::Point2d v = drone_.measured_velocity();  // over the ground, as the bottom camera sees it
+  s.vx_mps = v.dot({std::cos(yaw), std::sin(yaw)});
+  s.vy_mps = v.dot({std::sin(yaw), -std::cos(yaw)});
   s.vz_mps = d.vz;
   s.battery_pct = drone_.battery();
   return s;

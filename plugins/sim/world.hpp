@@ -38,7 +38,7 @@ struct CameraModel {
 class ScriptedOperator {
  public:
   ScriptedOperator(std::uint64_t seed, double altitude) : rng_(seed ^ 0x0FE), altitude_(altitude) {}
-  Command decide(double t, const DronePose& drone, std::optional<cv::Point2d> target, double dt);
+  Command decide(double t, const DroneModel& drone, std::optional<cv::Point2d> target, double dt);
 
  private:
   cv::RNG rng_;
@@ -57,9 +57,10 @@ class World {
   void step();                        // advance by one frame (1/fps)
   cv::Mat render();                   // the bottom camera's current view (a new image)
   GroundTruth truth() const;          // per person, in the current view
-  DroneState drone_state() const;     // what the drone itself would report (navdata)
+  DroneState drone_state() const;     // what the drone last reported (navdata, at its profile's rate)
 
-  void command(const Command& c);     // from a controller (thread safe)
+  void command(const Command& c);     // from a controller (thread safe), applied after the link's latency
+  void configure(const std::string& key, double value);  // a client's CONFIG (DroneModel::configure)
   void set_pilot(Pilot p) { pilot_ = p; }
   Pilot pilot() const { return pilot_; }
 
@@ -86,8 +87,12 @@ class World {
   cv::Mat noise_pos_, noise_neg_;
   cv::Mat light_;        // uneven light: per-pixel gain (CV_32FC3), empty: even
   cv::Mat blur_kernel_;  // motion blur, empty: none
-  std::mutex cmd_mu_;
-  std::optional<Command> pending_;
+  DroneState measure() const;  // the drone's own estimate now
+  mutable std::mutex cmd_mu_;
+  std::deque<std::pair<double, Command>> pending_;  // (when it reaches the motors, command)
+  std::vector<std::pair<std::string, double>> configs_;
+  DroneState navdata_;
+  double next_navdata_s_ = 0;
 };
 
 // Where a closed-loop course ends: the scenario's goal, else where the target's walk ends.

@@ -26,12 +26,26 @@ void BoxTracker::process(Context& ctx) {
   if (size.width < 4 || size.height < 4) return;
   if (const BodyRegion* init = ctx.try_get(kInit)) {
     model_ = *init;
+    model_size_ = init->box.size;
     box_ = centred(init->box.center, init->box.boundingRect().size(), size);
     start(f.image, box_);
+    restart_size();
+    started_scale_ = 1;
     started_ = true;
   }
   if (!started_) return;
   bool moved = false;
+  // The size follows its measurement; a method that keeps its box size restarts on the new size
+  // once it is a fifth off (restarts are costly).
+  const double scale = follow_size(ctx.try_get(kScale), ctx.try_get(kState), param(kRescale));
+  model_.box.size = cv::Size2f(float(model_size_.width * scale), float(model_size_.height * scale));
+  if (std::abs(scale / started_scale_ - 1) > 0.2) {
+    const double g = scale / started_scale_;
+    box_ = centred(centre(box_), cv::Size(std::max(4, int(box_.width * g)), std::max(4, int(box_.height * g))), size);
+    start(f.image, box_);
+    started_scale_ = scale;
+    moved = true;
+  }
   if (const Target* t = ctx.try_get(kRecenter); t && t->missing <= param(kRecenterMax)) {
     // The chain's final answer (a redetection, a corrected body) outranks this tracker:
     // meanshift just moves its window; a learning tracker has to restart there.

@@ -18,7 +18,7 @@
 
 namespace skygraph::trackers {
 
-class BoxTracker : public Node, public vision::HeadSnap {
+class BoxTracker : public Node, public vision::HeadSnap, public vision::SizeFollow {
  public:
   static constexpr Input<Frame> kFrame{"frame", "BGR image"};
   static constexpr OptionalInput<BodyRegion> kInit{"init", "a new model and window (from vision.acm_clothes)"};
@@ -36,8 +36,8 @@ class BoxTracker : public Node, public vision::HeadSnap {
   // The common ports and params first, then the method's own.
   template <class... Own>
   static NodeSpec tracker_spec(const char* type, const char* doc, const Own&... own) {
-    return skygraph::spec(type, Kind::tracker, doc, kFrame, kInit, kRecenter, kDetections, kRegion, kPart, kRecenterMax,
-                          kRestart, kSnap, kSnapScore, own...);
+    return skygraph::spec(type, Kind::tracker, doc, kFrame, kInit, kRecenter, kDetections, kScale, kState, kRegion, kPart,
+                          kRecenterMax, kRestart, kSnap, kSnapScore, kRescale, own...);
   }
   // (Re)start on `box` (inside the image); `model_` holds the colour model.
   virtual void start(const cv::Mat& bgr, const cv::Rect& box) = 0;
@@ -50,6 +50,8 @@ class BoxTracker : public Node, public vision::HeadSnap {
 
  private:
   cv::Rect box_;
+  cv::Size2f model_size_;
+  double started_scale_ = 1;  // the size scale the method was last (re)started at
   bool started_ = false;
 };
 

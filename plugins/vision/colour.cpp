@@ -195,4 +195,19 @@ double head_radius_px(double radius_m, double altitude_m, int image_width) {
   return radius_m * px_per_m(altitude_m, image_width);
 }
 
+double SizeFollow::follow_size(const BodyRegion* ref, const DroneState* st, double rate) {
+  if (rate <= 0) return size_scale;
+  double want = size_scale;
+  const double r = ref ? double(std::max(ref->box.size.width, ref->box.size.height)) : 0;
+  if (r > 0 && std::isfinite(r)) {
+    if (ref_size <= 0) ref_size = r;
+    want = r / ref_size;
+  } else if (st && std::isfinite(st->altitude_m) && st->altitude_m > 0.3) {
+    if (ref_alt <= 0) ref_alt = st->altitude_m;
+    want = ref_alt / st->altitude_m;
+  }
+  if (std::isfinite(want) && want > 0) size_scale += rate * (std::clamp(want, 0.2, 5.0) - size_scale);
+  return size_scale;
+}
+
 }  // namespace skygraph::vision

@@ -71,6 +71,24 @@ struct HeadSnap {
                                             range(0, 1)};
 };
 
+// The size a tracker's region should have now, which every tracker shares (the same ports and
+// params, so a swap keeps the wiring). Trackers keep the size of the model they were given;
+// the person's image size changes as the drone climbs or descends. The size follows a
+// measurement: a reference region's size change since the model (the head tracker's, for the
+// body), else the altitude's (image size ~ 1 / altitude).
+//   class MyTracker : public Node, public SizeFollow { ... scale = follow_size(ctx.try_get(kScale), ctx.try_get(kState), param(kRescale)); };
+struct SizeFollow {
+  static constexpr OptionalInput<BodyRegion> kScale{"scale", "a region whose size change since the model scales this one (the head tracker's region)"};
+  static constexpr OptionalInput<DroneState> kState{"state", "altitude: without `scale`, the size follows its change since the model"};
+  static constexpr Param<double> kRescale{"rescale", 0.2, "how fast the size follows its measurement, per frame (0: the model's fixed size, as the study)", range(0, 1)};
+  // A new model: sizes are relative to it from the next measurement on.
+  void restart_size() { size_scale = 1, ref_size = 0, ref_alt = 0; }
+  // Moves size_scale towards the measured scale by `rate`; returns it.
+  double follow_size(const BodyRegion* ref, const DroneState* state, double rate);
+  double size_scale = 1;  // the size now / the model's
+  double ref_size = 0, ref_alt = 0;
+};
+
 // A head tracker's answer checked against the head detector of the same frame: the circle
 // nearest `centre` within snap x radius, or nullptr. Trackers of heads follow colour and
 // drift on hair like the shirt; the detector measures the head itself.

@@ -135,7 +135,8 @@ std::pair<double, double> HoughHeadDetector::radius_range(const DroneState* st, 
   }
   if (locked_r_ > 0) {
     // The altimeter's ratio, not its value: a biased altimeter still says "twice as high".
-    const double r = locked_r_ * (locked_alt_ > 0 && alt > 0 ? locked_alt_ / alt : 1);
+    ratio_ = locked_alt_ > 0 && alt > 0 ? locked_alt_ / alt : 1;
+    const double r = locked_r_ * ratio_;
     return {r * (1 - m), r * (1 + m)};
   }
   if (alt > 0 && unconfirmed_++ < param(kSeedFrames)) {
@@ -149,10 +150,12 @@ std::pair<double, double> HoughHeadDetector::radius_range(const DroneState* st, 
 void HoughHeadDetector::follow_scale(const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset) {
   // The circle on the target's head says how large heads are now: a slow average follows a
   // climb or a person seen larger without one bad circle moving the range.
+  // locked_r_ is the radius at the lock's altitude: a circle measured now is taken back there by
+  // the altimeter's ratio (else a climb would shrink the range twice: by the ratio and by the circles).
   if (locked_r_ <= 0 || !target || !target->present) return;
   for (const auto& c : found)
-    if (cv::norm(cv::Point2f(c[0], c[1]) + offset - target->head.center) < 0.5 * locked_r_) {
-      locked_r_ = 0.9 * locked_r_ + 0.1 * c[2];
+    if (cv::norm(cv::Point2f(c[0], c[1]) + offset - target->head.center) < 0.5 * locked_r_ * ratio_) {
+      locked_r_ = 0.9 * locked_r_ + 0.1 * c[2] / ratio_;
       return;
     }
 }

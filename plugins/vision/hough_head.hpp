@@ -78,6 +78,7 @@ class HoughHeadDetector : public Node {
   double head_spread_ = 0;
   double locked_r_ = 0;    // auto: the confirmed person's head radius (px); 0 = searching
   double locked_alt_ = 0;  // the drone's altitude when it was locked (0: no state)
+  double ratio_ = 1;       // locked_alt_ / the altitude now: what the locked radius is scaled by
   int unconfirmed_ = 0;    // frames searched without a confirmed person
   int lost_ = 0;           // frames since the locked target was last present
   double aspect_ = 1, last_aspect_ = 1;  // pixel aspect in use, and the one of the last frame

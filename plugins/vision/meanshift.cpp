@@ -43,14 +43,26 @@ cv::Point2f uncut_centre(const cv::Mat& bp, const cv::Rect& w, cv::Rect search, 
 }
 }  // namespace
 
+void MeanShiftTracker::resize(double scale) {
+  const cv::Point2f c(window_.x + window_.width / 2, window_.y + window_.height / 2);
+  const cv::Size2f now(float(model_size_.width * scale), float(model_size_.height * scale));
+  const float g = model_.box.size.width > 0 ? now.width / model_.box.size.width : 1.f;
+  window_.width *= g, window_.height *= g;
+  window_.x = c.x - window_.width / 2, window_.y = c.y - window_.height / 2;
+  model_.box.size = now;
+}
+
 void MeanShiftTracker::process(Context& ctx) {
   const Frame& f = ctx.get(kFrame);
   if (const BodyRegion* init = ctx.try_get(kInit)) {
     model_ = *init;
+    model_size_ = init->box.size;
     window_ = init->box.boundingRect2f();
+    restart_size();  // references are taken from this tick on
     has_model_ = true;
   }
   if (!has_model_) return;
+  resize(follow_size(ctx.try_get(kScale), ctx.try_get(kState), param(kRescale)));
   if (const Target* t = ctx.try_get(kRecenter); t && t->missing <= param(kRecenterMax)) {
     const cv::Point2f c = param(kPart) == "head" ? t->head.center : t->body.center;
     window_.x = c.x - window_.width / 2;
@@ -101,7 +113,12 @@ void MeanShiftTracker::process(Context& ctx) {
     const float r = std::max(model_.box.size.width, model_.box.size.height) / 2;
     if (const Circle* k = head_detection_near(ctx.try_get(kDetections), out.box.center, r, param(kSnap), centre, param(kSnapScore))) {
       out.box.center = k->center;
+      // The detector measured the head's size too: the model's size follows it, slowly.
+      const double want = std::clamp(double(k->radius) / (0.5 * std::max(model_size_.width, model_size_.height)), 0.2, 5.0);
+      size_scale += param(kRescale) * 0.5 * (want - size_scale);
       window_.x = k->center.x - window_.width / 2, window_.y = k->center.y - window_.height / 2;
+      resize(size_scale);
+      out.box.size = model_.box.size;
     }
   }
   ctx.emit(kRegion, std::move(out));

@@ -9,8 +9,12 @@ namespace skygraph::vision {
 // Mean Shift on the back-projection of a colour model: hue for the clothes,
 // brightness for the head (two instances). Colour work is restricted to a window
 // three times the region. Re-centred on the previous tick's final target, so a
-// redetection or a corrected position moves the tracker.
-class MeanShiftTracker : public Node, public HeadSnap {
+// redetection or a corrected position moves the tracker. Mean Shift keeps its window's
+// size; the person's image size changes when the drone climbs (issue 14: a model taken at
+// 1.3 m tracked 1047 px boxes at 2.4 m). So the size follows a measurement: the head part
+// the radius of the circles it snaps to, the body part the head tracker's size (`scale`),
+// else the drone's altitude (`state`) since the model was taken.
+class MeanShiftTracker : public Node, public HeadSnap, public SizeFollow {
  public:
   static constexpr Input<Frame> kFrame{"frame", "BGR image"};
   static constexpr OptionalInput<BodyRegion> kInit{"init", "a new model and window (from vision.acm_clothes)"};
@@ -22,12 +26,15 @@ class MeanShiftTracker : public Node, public HeadSnap {
   static constexpr Param<int> kRecenterMax{"recenter_max_missing", 45, "follow the target's prediction for at most this many lost frames", at_least(0)};
   static NodeSpec spec() {
     return skygraph::spec("vision.meanshift", Kind::tracker, "Mean Shift on a colour back-projection", kFrame, kInit,
-                          kRecenter, kDetections, kRegion, kPart, kIterations, kSearch, kRecenterMax, kSnap, kSnapScore);
+                          kRecenter, kDetections, kScale, kState, kRegion, kPart, kIterations, kSearch, kRecenterMax, kSnap,
+                          kSnapScore, kRescale);
   }
   void process(Context& ctx) override;
 
  private:
+  void resize(double scale);
   BodyRegion model_;
+  cv::Size2f model_size_;  // the model's box size when it was taken
   cv::Rect2f window_;
   bool has_model_ = false;
 };

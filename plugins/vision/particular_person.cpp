@@ -52,6 +52,9 @@ void ParticularPerson::process(Context& ctx) {
   // alone lets a faster walker drag the reference with it.
   const cv::Point2f ref = tracked ? (pred ? pred->position : last->body.center) : t.body.center;
   const float size = std::max(model.box.size.width, model.box.size.height);
+  // The head's offset is in pixels: it shrinks and grows with the person's image (a climb).
+  if (has_offset_ && offset_size_ > 0 && size > 0) offset_ *= size / offset_size_;
+  offset_size_ = size;
   const cv::Rect win = around(ref, size * float(param(kWindow)) / 2, size * float(param(kWindow)) / 2, f.image.size());
   if (win.area() == 0) return ctx.emit(kOut, t);
   cv::Mat hsv, small;

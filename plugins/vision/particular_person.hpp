@@ -66,6 +66,7 @@ class ParticularPerson : public Node {
   double area_ = 0;  // the target's component area while alone (running mean), px at 1/scale
   int coasting_ = 0;
   cv::Point2f offset_;  // where the head usually sits from the body centre (running mean)
+  float offset_size_ = 0;  // the body model's size offset_ was measured at
   bool has_offset_ = false;
   EgoMotion ego_;
   cv::Point2d ego_rate_{0, 0};     // the camera's recent image motion per frame

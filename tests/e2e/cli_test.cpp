@@ -13,6 +13,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -321,6 +322,66 @@ TEST(Chain, ScaleFromTheVideoAtEveryAltitude) {
     ASSERT_NE(p, std::string::npos) << m;
     EXPECT_GE(std::stod(m.substr(p + 15)), 0.95) << "at " << alt << " m: " << m;
   }
+}
+
+// Issue 14: a bottom stream with repeated pictures, recorded while the drone climbs from 1 m
+// over a person standing still, played through the realtime executor: once the person is
+// found, `present` never drops while they stay in view (it went 1,0,1,0 for 400 frames: the
+// trackers kept the size of a model taken at 1.3 m, and the head detector's locked radius
+// shrank twice, by the altimeter and by the circles).
+TEST(Chain, ARepeatingStreamDuringAClimbDoesNotFlicker) {
+  auto d = temp("climb");
+  std::ofstream(d / "climb.yaml") << "scenario: climb\nseed: 5\nground: simple\naltitude: 3.0\nframes: 300\nnoise: 3\n"
+                                     "drone: { altitude: 1.0, profile: ardrone2_indoor }\npeople:\n"
+                                     "  - { id: 1, target: true, start: [0, 0], heading: 30, clothes: [50, 60, 200], path: [ { for: 20, speed: 0 } ] }\n";
+  auto record = [&](const std::string& repeats, const fs::path& out) {
+    std::ofstream(d / "record.yaml") << "graph: record\nnodes:\n"
+                                        "  camera: { type: sim.aerial_camera, params: { scenario: " << (d / "climb.yaml").string()
+                                     << ", pilot: operator, repeats: " << repeats << " } }\n"
+                                        "  video:  { type: io.video_writer, inputs: { frame: camera.frame }, params: { codec: FFV1, fps: 25 } }\n"
+                                        "  truth:  { type: io.truth_csv, inputs: { truth: camera.truth } }\n";
+    return skygraph("run " + (d / "record.yaml").string() + " --quiet --out " + out.string());
+  };
+  auto r = record("keep", d / "rec");
+  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_EQ(record("drop", d / "rec_drop").code, 0);
+  const int kept = lines(read(d / "rec" / "drone_truth.csv")), dropped = lines(read(d / "rec_drop" / "drone_truth.csv"));
+  ASSERT_GT(kept, dropped + 10) << "the recorded stream should hold repeated pictures";
+  r = skygraph("run " + (kSource / "graphs" / "sim_tracking.yaml").string() + " --set executor=realtime --set camera.type=io.recording" +
+               " --set camera.path=" + (d / "rec").string() + " --quiet --out " + (d / "play").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  // Visible frames from truth.csv (the target's rows), present from targets.csv.
+  std::set<long> visible;
+  {
+    std::stringstream ss(read(d / "rec" / "truth.csv"));
+    std::string line;
+    std::getline(ss, line);
+    while (std::getline(ss, line)) {
+      std::stringstream ls(line);
+      std::string f, id, target, vis;
+      std::getline(ls, f, ','), std::getline(ls, id, ','), std::getline(ls, target, ','), std::getline(ls, vis, ',');
+      if (target == "1" && vis == "1") visible.insert(std::stol(f));
+    }
+  }
+  std::stringstream ss(read(d / "play" / "targets.csv"));
+  std::string line, flicker;
+  std::getline(ss, line);
+  bool found = false;
+  int frames = 0, drops = 0;
+  while (std::getline(ss, line)) {
+    const long f = std::stol(line.substr(0, line.find(',')));
+    const bool present = line.find(",1,") == line.find(',');
+    ++frames;
+    found = found || present;
+    if (found && !present && visible.count(f)) ++drops, flicker += " " + std::to_string(f);
+  }
+  EXPECT_GT(frames, 250);
+  EXPECT_TRUE(found);
+  EXPECT_EQ(drops, 0) << "present dropped while the person was in view at frames" << flicker;
+  const auto m = read(d / "play" / "metrics.json");
+  const auto p = m.find("\"tracking_sr\": ");
+  ASSERT_NE(p, std::string::npos) << m;
+  EXPECT_GE(std::stod(m.substr(p + 15)), 0.95) << m;
 }
 
 // One rendered clip for every swap below.

@@ -1,0 +1,129 @@
+// control.follow against the simulator's drone profiles (plugins/sim/drone.hpp): one default
+// parameter set must keep a walker in view on every drone, where the study's open-loop curve
+// (fitted to one drone) loses it.
+#include <gtest/gtest.h>
+
+#include <skygraph/harness.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+
+#include "../sim/drone.hpp"
+#include "follow.hpp"
+
+namespace skygraph::control {
+namespace {
+
+using F = FollowController;
+constexpr double kDeg = CV_PI / 180;
+
+struct Flight {
+  double worst = 0;          // largest |offset| of the walker from the image centre, fraction of half the view
+  double final_alt = 0;
+  double climb_s = -1;       // time to reach 2.9 m from the start
+  double gain = 0;           // the lateral loop's measured gain at the end
+  double worst_t = 0;
+};
+
+// A walker at 1.1 m/s: straight 8 s, a 90 degree turn, 6 s more. The drone starts low (0.5 m)
+// and the walk starts at once: the climb and the follow overlap, as in issue 14's flights.
+Flight fly(const sim::DroneProfile& prof, const std::string& params, double start_alt = 3.0) {
+  Harness<F> h(params);
+  sim::DroneModel d(sim::DronePose{{0, 0}, start_alt, 90, {}, 0, 0, 0, 0, true}, sim::Wind{}, 7, prof);
+  sim::PictureClock pictures(prof, 7);
+  const double dt = 1.0 / 120;  // physics
+  const int W = 640, H = 480;
+  cv::Point2d person(0, 0.3);
+  double heading = 90, t = 0, next_nav = 0;
+  DroneState nav;
+  std::deque<std::pair<double, Command>> link;  // latency
+  Flight out;
+  cv::Point2f last_px(NAN, NAN);
+  std::int64_t index = 0;
+  while (t < 15) {
+    t += dt;
+    d.step(dt);
+    if (t > 0.5) {
+      if (t > 8.5 && t < 9.5) heading = 90 + 90 * (t - 8.5);
+      person += cv::Point2d(std::cos(heading * kDeg), std::sin(heading * kDeg)) * (1.1 * dt);
+    }
+    while (!link.empty() && link.front().first <= t) d.command(link.front().second), link.pop_front();
+    const sim::DronePose& p = d.pose();
+    if (t >= next_nav) {  // navdata at its rate
+      const cv::Point2d v = d.measured_velocity();
+      const double yaw = p.yaw_deg * kDeg;
+      nav.flying = p.flying, nav.altitude_m = p.z, nav.battery_pct = 90;
+      nav.vx_mps = v.dot({std::cos(yaw), std::sin(yaw)}), nav.vy_mps = v.dot({std::sin(yaw), -std::cos(yaw)});
+      nav.vz_mps = p.vz, nav.yaw_deg = -(p.yaw_deg - 90);
+      next_nav = t + 1 / prof.navdata_hz;
+    }
+    if (out.climb_s < 0 && p.z >= 2.9) out.climb_s = t;
+    if (pictures.at(t) == sim::PictureClock::none) continue;
+    // The bottom camera: the walker's offset in the drone's frame, at the study's scale.
+    const double yaw = p.yaw_deg * kDeg, m_per_px = 0.97 * std::max(p.z, 0.3) / W;
+    const cv::Point2d rel = person - p.xy, fwd(std::cos(yaw), std::sin(yaw)), right(std::sin(yaw), -std::cos(yaw));
+    const cv::Point2f px(float(W / 2 + rel.dot(right) / m_per_px), float(H / 2 - rel.dot(fwd) / m_per_px));
+    const bool in_view = px.x >= 0 && px.x < W && px.y >= 0 && px.y < H;
+    const double off = std::max(std::abs(px.x - W / 2.0) / (W / 2.0), std::abs(px.y - H / 2.0) / (H / 2.0));
+    if (t > 1.0 && off > out.worst) out.worst = off, out.worst_t = t;
+    Target tg;
+    tg.present = in_view, tg.missing = in_view ? 0 : 1;
+    tg.body = cv::RotatedRect(px, {90, 45}, 0);
+    tg.direction_deg = std::fmod(heading - p.yaw_deg + 90 + 720, 360);
+    Prediction pr;
+    pr.position = px;
+    pr.velocity = std::isfinite(last_px.x) ? px - last_px : cv::Point2f(0, 0);
+    last_px = px;
+    h.push(F::kTarget, tg).push(F::kPrediction, pr).push(F::kState, nav);
+    h.push(F::kFrame, Frame{cv::Mat(H, W, CV_8UC1), index++, t});
+    h.tick();
+    link.emplace_back(t + prof.latency_s, *h.last(F::kCommand));
+  }
+  out.final_alt = d.pose().z;
+  out.gain = h.node().loop(0).gain();
+  return out;
+}
+
+class EveryProfile : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EveryProfile, OneParameterSetKeepsTheWalkerInView) {
+  const sim::DroneProfile prof = sim::named_profile(GetParam());
+  const Flight f = fly(prof, "");
+  EXPECT_LT(f.worst, 0.95) << GetParam() << ": the walker came within 5 % of the picture's edge";
+  EXPECT_NEAR(f.final_alt, 3.0, 0.3) << GetParam();
+  if (prof.speed == sim::DroneProfile::Speed::tilt) {  // the gain it measured is the drone's (speed per full stick)
+    const double truth = prof.speed_per_deg * prof.euler_angle_max_deg;
+    EXPECT_NEAR(f.gain / truth, 1.0, 0.4) << GetParam() << ": measured " << f.gain << " m/s per stick, drone " << truth;
+  }
+}
+
+TEST_P(EveryProfile, ClimbsToWorkingAltitudeAsFastAsTheDroneCan) {
+  const sim::DroneProfile prof = sim::named_profile(GetParam());
+  const Flight f = fly(prof, "", 0.5);
+  const double fastest = 2.4 / std::min(prof.max_vz, 0.7);  // climb_rate 0.7 m/s, or the drone's limit
+  ASSERT_GT(f.climb_s, 0) << GetParam() << " never reached 2.9 m";
+  EXPECT_LT(f.climb_s, 1.6 * fastest + 1.5) << GetParam();
+}
+
+INSTANTIATE_TEST_SUITE_P(Profiles, EveryProfile,
+                         ::testing::Values("study", "ardrone2_indoor", "ardrone2_outdoor", "sluggish", "twitchy"));
+
+// Development aid: SKYGRAPH_PROBE="{ params }" prints the worst offset per profile.
+TEST(FollowProfiles, DISABLED_Probe) {
+  const char* q = std::getenv("SKYGRAPH_PROBE");
+  std::string line = std::string(q ? q : "") + ":";
+  for (const auto& p : sim::profile_names()) line += " " + p + " " + std::to_string(fly(sim::named_profile(p), q ? q : "").worst).substr(0, 4);
+  std::printf("%s\n", line.c_str());
+}
+
+TEST(FollowProfiles, TheStudysOpenLoopCurveLosesADroneItWasNotFittedTo) {
+  // Issue 14's flights: on a tilt-proportional AR.Drone 2.0, eq. 37's curve sends sticks of a
+  // few hundredths, the drone barely moves and the walker leaves the view.
+  const Flight f = fly(sim::named_profile("ardrone2_indoor"), "speed_loop: false");
+  EXPECT_GT(f.worst, 1.0) << "the open loop kept up (worst " << f.worst << ")";
+}
+
+}  // namespace
+}  // namespace skygraph::control
