@@ -168,7 +168,7 @@ int calibrate(const CalibrateArgs& c) {
   text += "  drone: { type: ardrone.link, params: { host: " + yaml_quoted(c.host) + ports + " } }\n";
   text += "  calibrate: { type: control.calibrate, inputs: { state: drone.state, frame: drone.frame }, params: { out: " +
           yaml_quoted(file.string()) + ", axes: " + yaml_quoted(c.axes) + ", sticks: " + yaml_quoted(c.sticks) +
-          ", pulse: " + std::to_string(c.pulse) + ", room: " + std::to_string(c.room) + ", takeoff: " +
+          ", pulse: " + std::to_string(c.pulse) + ", room: " + std::to_string(c.room) + ", wait_flying: " + std::to_string(c.wait_flying) + ", takeoff: " +
           (c.takeoff ? "true" : "false") + " } }\n";
   text += "  fly: { type: ardrone.command, inputs: { command: calibrate.command } }\n";
   RunArgs a;

@@ -41,7 +41,7 @@ int sim_serve(const std::string& scenario, const std::string& out, std::int64_t 
 // executor; the profile goes to `out`.
 struct CalibrateArgs {
   std::string host = "192.168.1.1", out = "drone_profile.yaml", axes = "lateral,forward,vertical,yaw", sticks = "0.05,0.1,0.2";
-  double pulse = 2.5, room = 4;
+  double pulse = 2.5, room = 4, wait_flying = 15;
   bool takeoff = false;
   std::array<int, 3> ports{5556, 5554, 5555};
 };

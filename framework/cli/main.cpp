@@ -86,6 +86,8 @@ int main(int argc, char** argv) {
   calib->add_option("--sticks", cal.sticks, "Stick values of the pulses, each also negated (default 0.05,0.1,0.2)");
   calib->add_option("--pulse", cal.pulse, "Seconds per pulse (default 2.5; shortened for a fast drone)")->check(CLI::Range(0.3, 10.0));
   calib->add_option("--room", cal.room, "Free space around the drone, metres (default 4): travel stays within half")->check(CLI::Range(0.5, 100.0));
+  calib->add_option("--wait-flying", cal.wait_flying, "Give up when the drone is not flying after this long, s (default 15)")
+      ->check(CLI::Range(0.5, 600.0));
   calib->add_flag("--takeoff", cal.takeoff, "Take off first if landed (else it refuses to start on a landed drone)");
   calib->add_option("--at-port", cal.ports[0], "AT commands, UDP (default 5556)")->check(CLI::Range(1, 65535));
   calib->add_option("--navdata-port", cal.ports[1], "Navdata, UDP (default 5554)")->check(CLI::Range(1, 65535));

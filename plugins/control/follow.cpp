@@ -245,7 +245,16 @@ cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2f at
   // Image right = drone right (roll +); image down = behind the drone (pitch + = back).
   const double m_per_px = param(kViewWidth) * n.altitude / n.image.width;
   const cv::Point2f centre(n.image.width / 2.f, n.image.height / 2.f);
-  const cv::Point2d e = cv::Point2d(at - centre) * m_per_px;
+  cv::Point2d e = cv::Point2d(at - centre) * m_per_px;
+  const DroneState* st = n.state;
+  if (param(kTilt) && st && std::isfinite(st->pitch_deg) && std::isfinite(st->roll_deg) && std::abs(st->pitch_deg) < 45 &&
+      std::abs(st->roll_deg) < 45) {
+    // Nose down (pitch < 0) looks behind the drone: a target under it shows ahead of the centre
+    // by h tan|pitch|; right roll looks left. The offset from the drone is the image's minus that.
+    constexpr double kDeg = CV_PI / 180;
+    e.y -= n.altitude * std::tan(st->pitch_deg * kDeg);
+    e.x -= n.altitude * std::tan(st->roll_deg * kDeg);
+  }
   // The target's image velocity is relative to the moving drone: its ground velocity adds the
   // drone's own (navdata vy = image right, vx = image up). Without it a follower that keeps
   // pace sees no motion and slows down, lagging a fast walker out of view.

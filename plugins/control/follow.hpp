@@ -24,7 +24,7 @@ class SpeedLoop {
     double lag_s = 0.5;    // how late the speed follows the stick
   };
   struct Tuning {
-    double kp = 1, ki = 1;  // feedback on the speed error (per unit of gain, 1/s for ki)
+    double kp = 0, ki = 0;  // feedback on the speed error (per unit of gain, 1/s for ki)
     double adapt = 0.6;         // 1/s, how fast the gain follows what it measures (0: never)
     double range = 10;  // the gain stays within [prior / range, prior x range]
   };
@@ -80,11 +80,11 @@ class FollowController : public Node {
   static constexpr Param<bool> kSpeedLoop{"speed_loop", true, "close each axis on the drone's reported speed and measure its gain (false: the study's open-loop curve)"};
   static constexpr Param<std::string> kProfile{"profile", "", "a speed profile from `skygraph calibrate` (YAML): the loop's starting gains", existing_path()};
   static constexpr Param<double> kSpeedGain{"speed_gain", 5.0, "speed loop: m/s per full stick it starts from without a profile (the AR.Drone's 18 km/h; it measures the real one; too high starts gently, too low overshoots)", range(0.2, 25)};
-  static constexpr Param<double> kBrake{"brake", 1.5, "speed loop: a position error is closed no faster than it can be stopped at this deceleration (m/s^2)", range(0.1, 20)};
+  static constexpr Param<double> kBrake{"brake", 0.8, "speed loop: a position error is closed no faster than it can be stopped at this deceleration (m/s^2)", range(0.1, 20)};
   static constexpr Param<double> kMaxSpeed{"max_speed", 3.0, "speed loop: fastest wanted horizontal speed (m/s)", range(0.1, 20)};
   static constexpr Param<double> kAdapt{"adapt", 0.6, "speed loop: how fast the measured gain is taken (1/s; 0: keep the prior)", range(0, 10)};
-  static constexpr Param<double> kKpSpeed{"kp_speed", 1.0, "speed loop: proportional feedback on the speed error", range(0, 5)};
-  static constexpr Param<double> kKiSpeed{"ki_speed", 1.0, "speed loop: integral feedback on the speed error (1/s)", range(0, 10)};
+  static constexpr Param<double> kKpSpeed{"kp_speed", 0.0, "speed loop: proportional feedback on the speed error (1 rang with the camera tilt on every profile but the study's; the loop closes through the measured gain)", range(0, 5)};
+  static constexpr Param<double> kKiSpeed{"ki_speed", 0.0, "speed loop: integral feedback on the speed error (1/s; 0.3 measured worse)", range(0, 10)};
   static constexpr Param<double> kClimbRate{"climb_rate", 0.7, "fastest wanted climb or descent (m/s)", range(0.05, 5)};
   static constexpr Param<double> kLateral{"lateral_cmps", 73.5, "open loop, eq. 37: minimum lateral speed (cm/s)", range(1, 500)};
   static constexpr Param<double> kForward{"forward_cmps", 82.06, "open loop, eq. 37: minimum forward speed (cm/s)", range(1, 500)};
@@ -97,6 +97,7 @@ class FollowController : public Node {
   static constexpr Param<double> kResponse{"response", 0.5, "close a position error in about this long (s)", range(0.05, 20)};
   static constexpr Param<double> kYawResponse{"yaw_response", 1.5, "close a direction error in about this long (s)", range(0.05, 20)};
   static constexpr Param<double> kFeedForward{"feed_forward", 0.5, "fraction of the target's ground velocity fed forward (1 feeds the drone's own speed back at full gain and runs away)", range(0, 2)};
+  static constexpr Param<bool> kTilt{"tilt_compensation", true, "the bottom camera tilts with the drone: take the reported pitch and roll out of the target's offset (else flying tilts the target away and back: the loop rings)"};
   static constexpr Param<bool> kAddOwnVelocity{"add_own_velocity", true, "feed-forward the target's ground velocity (image velocity + the drone's own)"};
   static constexpr Param<double> kAltitude{"altitude", 3.0, "working altitude (m), held while following", range(0.3, 20)};
   static constexpr Param<double> kRiseStep{"rise_step", 0.5, "each search rise (m)", range(0.05, 10)};
@@ -114,7 +115,7 @@ class FollowController : public Node {
     return skygraph::spec("control.follow", Kind::controller, "The study's follow controller: centre, rotate, chase, rise, land",
                           kTarget, kPrediction, kState, kFrame, kCommand, kThPos, kThAngle, kThN, kSpeedLoop, kProfile,
                           kSpeedGain, kMaxSpeed, kBrake, kAdapt, kKpSpeed, kKiSpeed, kClimbRate, kLateral, kForward, kVertical, kYaw,
-                          kTopSpeed, kTopVz, kTopYaw, kDeadZone, kResponse, kYawResponse, kFeedForward, kAddOwnVelocity,
+                          kTopSpeed, kTopVz, kTopYaw, kDeadZone, kResponse, kYawResponse, kFeedForward, kTilt, kAddOwnVelocity,
                           kAltitude, kRiseStep, kMaxRises, kMaxAltitude, kSearchFrames, kMaxStep, kMinBattery, kFps,
                           kViewWidth, kWidth, kHeight, kTakeoff);
   }

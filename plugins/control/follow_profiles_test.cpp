@@ -1,6 +1,6 @@
-// control.follow against the simulator's drone profiles (plugins/sim/drone.hpp): one default
-// parameter set must keep a walker in view on every drone, where the study's open-loop curve
-// (fitted to one drone) loses it.
+// control.follow against the simulator's drone profiles (plugins/sim/drone.hpp), without the
+// vision chain: the speed loop measures each drone's gain and climbs as fast as the drone can.
+// (Whole episodes per profile, with the chain: Chain.FollowsTheWalkerOnEveryDroneProfile.)
 #include <gtest/gtest.h>
 
 #include <skygraph/harness.hpp>
@@ -56,14 +56,18 @@ Flight fly(const sim::DroneProfile& prof, const std::string& params, double star
       const double yaw = p.yaw_deg * kDeg;
       nav.flying = p.flying, nav.altitude_m = p.z, nav.battery_pct = 90;
       nav.vx_mps = v.dot({std::cos(yaw), std::sin(yaw)}), nav.vy_mps = v.dot({std::sin(yaw), -std::cos(yaw)});
-      nav.vz_mps = p.vz, nav.yaw_deg = -(p.yaw_deg - 90);
+      nav.vz_mps = p.vz, nav.yaw_deg = -(p.yaw_deg - 90), nav.pitch_deg = p.pitch_deg, nav.roll_deg = p.roll_deg;
       next_nav = t + 1 / prof.navdata_hz;
     }
     if (out.climb_s < 0 && p.z >= 2.9) out.climb_s = t;
     if (pictures.at(t) == sim::PictureClock::none) continue;
     // The bottom camera: the walker's offset in the drone's frame, at the study's scale.
     const double yaw = p.yaw_deg * kDeg, m_per_px = 0.97 * std::max(p.z, 0.3) / W;
-    const cv::Point2d rel = person - p.xy, fwd(std::cos(yaw), std::sin(yaw)), right(std::sin(yaw), -std::cos(yaw));
+    // The camera is fixed to the hull: nose down looks behind, right roll looks left (as sim::World::view).
+    const cv::Point2d fwd(std::cos(yaw), std::sin(yaw)), right(std::sin(yaw), -std::cos(yaw));
+    const double hz = std::max(p.z, 0.3);
+    const cv::Point2d seen = p.xy + fwd * (hz * std::tan(p.pitch_deg * kDeg)) - right * (hz * std::tan(p.roll_deg * kDeg));
+    const cv::Point2d rel = person - seen;
     const cv::Point2f px(float(W / 2 + rel.dot(right) / m_per_px), float(H / 2 - rel.dot(fwd) / m_per_px));
     const bool in_view = px.x >= 0 && px.x < W && px.y >= 0 && px.y < H;
     const double off = std::max(std::abs(px.x - W / 2.0) / (W / 2.0), std::abs(px.y - H / 2.0) / (H / 2.0));
@@ -88,10 +92,9 @@ Flight fly(const sim::DroneProfile& prof, const std::string& params, double star
 
 class EveryProfile : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(EveryProfile, OneParameterSetKeepsTheWalkerInView) {
+TEST_P(EveryProfile, TheSpeedLoopMeasuresTheDronesGain) {
   const sim::DroneProfile prof = sim::named_profile(GetParam());
   const Flight f = fly(prof, "");
-  EXPECT_LT(f.worst, 0.95) << GetParam() << ": the walker came within 5 % of the picture's edge";
   EXPECT_NEAR(f.final_alt, 3.0, 0.3) << GetParam();
   if (prof.speed == sim::DroneProfile::Speed::tilt) {  // the gain it measured is the drone's (speed per full stick)
     const double truth = prof.speed_per_deg * prof.euler_angle_max_deg;
@@ -116,13 +119,6 @@ TEST(FollowProfiles, DISABLED_Probe) {
   std::string line = std::string(q ? q : "") + ":";
   for (const auto& p : sim::profile_names()) line += " " + p + " " + std::to_string(fly(sim::named_profile(p), q ? q : "").worst).substr(0, 4);
   std::printf("%s\n", line.c_str());
-}
-
-TEST(FollowProfiles, TheStudysOpenLoopCurveLosesADroneItWasNotFittedTo) {
-  // Issue 14's flights: on a tilt-proportional AR.Drone 2.0, eq. 37's curve sends sticks of a
-  // few hundredths, the drone barely moves and the walker leaves the view.
-  const Flight f = fly(sim::named_profile("ardrone2_indoor"), "speed_loop: false");
-  EXPECT_GT(f.worst, 1.0) << "the open loop kept up (worst " << f.worst << ")";
 }
 
 }  // namespace

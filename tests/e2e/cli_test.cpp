@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -375,7 +376,7 @@ TEST(Chain, ARepeatingStreamDuringAClimbDoesNotFlicker) {
     found = found || present;
     if (found && !present && visible.count(f)) ++drops, flicker += " " + std::to_string(f);
   }
-  EXPECT_GT(frames, 250);
+  EXPECT_GT(frames, 200);  // 300 world frames at 25 pictures/s, less the dropped ones
   EXPECT_TRUE(found);
   EXPECT_EQ(drops, 0) << "present dropped while the person was in view at frames" << flicker;
   const auto m = read(d / "play" / "metrics.json");
@@ -511,6 +512,27 @@ TEST(Chain, ClosedLoopEpisodeOnTheSheet) {
 
 // The standard graph over the real protocol on loopback: sim.ardrone <-> ardrone.link in the
 // realtime executor (ports moved off the real ones so it can run beside other tests).
+// Issue 14: one default parameter set flies every drone profile through the sheet course; the
+// study's open-loop speed curve (speed_loop: false), fitted to one drone, loses the walker on
+// an AR.Drone 2.0 whose speed grows with tilt.
+TEST(Chain, FollowsTheWalkerOnEveryDroneProfile) {
+  auto d = temp("profiles");
+  auto episode = [&](const std::string& profile, const std::string& extra) {
+    const fs::path out = d / (profile + (extra.empty() ? "" : "_open"));
+    auto r = skygraph("run " + (kSource / "graphs" / "sim_follow.yaml").string() +
+                      " --set camera.scenario=scenarios/course_sheet_10m.yaml --set camera.profile=" + profile + " " + extra +
+                      " --quiet --out " + out.string());
+    EXPECT_EQ(r.code, 0) << r.out;
+    return read(out / "metrics.json");
+  };
+  for (const char* p : {"study", "ardrone2_indoor", "ardrone2_outdoor", "sluggish", "twitchy"}) {
+    const auto m = episode(p, "");
+    EXPECT_NE(m.find("\"episode_success\": true"), std::string::npos) << p << ": " << m;
+  }
+  const auto open = episode("ardrone2_indoor", "--set follow.speed_loop=false");
+  EXPECT_NE(open.find("\"episode_success\": false"), std::string::npos) << "the study's curve kept up: " << open;
+}
+
 TEST(Chain, ArdroneGraphFliesTheSimulatedDroneOverTheProtocol) {
   auto d = temp("ardrone");
   const int base = 30000 + int(::getpid() % 10000) * 3;
@@ -578,6 +600,33 @@ struct Background {
   }
   ~Background() { stop(); }
 };
+
+// `skygraph calibrate` against `skygraph sim serve --profile` in another process: it refuses a
+// landed drone, and with --takeoff measures the drone's own stick-to-speed gain on the protocol.
+TEST(Cli, CalibrateMeasuresTheServedDrone) {
+  auto d = temp("calibrate");
+  const int base = 30000 + int(::getpid() % 20000);
+  const std::string p0 = std::to_string(base), p1 = std::to_string(base + 1), p2 = std::to_string(base + 2);
+  Background drone({kBin, "sim", "serve", (kSource / "graphs" / "scenarios" / "simple_3m_one.yaml").string(), "--profile",
+                    "ardrone2_indoor", "--frames", "3000", "--at-port", p0, "--navdata-port", p1, "--video-port", p2, "--out",
+                    (d / "serve").string()},
+                   d / "serve.log");
+  ASSERT_TRUE(drone.wait_for("listening", 10)) << read(d / "serve.log");
+  const std::string ports = " --host 127.0.0.1 --at-port " + p0 + " --navdata-port " + p1 + " --video-port " + p2;
+  auto r = skygraph("calibrate" + ports + " --wait-flying 1 --out " + (d / "refused.yaml").string());
+  EXPECT_NE(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("not flying"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d / "refused.yaml"));
+  r = skygraph("calibrate" + ports + " --takeoff --axes lateral,forward --sticks 0.1,0.2 --out " + (d / "drone.yaml").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string prof = read(d / "drone.yaml");
+  for (const char* axis : {"lateral: { gain: ", "forward: { gain: "}) {
+    const auto at = prof.find(axis);
+    ASSERT_NE(at, std::string::npos) << prof;
+    // ardrone2_indoor: 0.17 m/s per degree x 12 degrees at full stick.
+    EXPECT_NEAR(std::stod(prof.substr(at + std::strlen(axis))), 0.17 * 12, 0.3) << prof;
+  }
+}
 
 // Every line of a CSV has the header's column count and the file ends with a newline:
 // nothing half-written, whatever stopped the run.
