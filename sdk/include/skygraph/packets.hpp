@@ -62,7 +62,12 @@ struct Prediction {
   bool predicted_only = false;  // true while the target is lost
 };
 
-// Drone command, each axis in [-1, 1] of the drone's maximum.
+// Drone command, each axis in [-1, 1] of the drone's maximum (the AR.Drone's PCMD signs):
+//   roll  + right, - left          (fraction of control:euler_angle_max)
+//   pitch + nose up = backwards, - nose down = forwards
+//   gaz   + climb, - descend        (fraction of control:control_vz_max)
+//   yaw   + clockwise seen from above, - counter-clockwise (fraction of control:control_yaw)
+// An action other than none carries no sticks; hover is the firmware's position hold.
 struct Command {
   enum class Action { none, takeoff, land, hover, emergency };
   Action action = Action::none;
@@ -70,6 +75,11 @@ struct Command {
   std::string state;  // controller state for logs (hover, rotate, search, ...)
 };
 
+// What the drone reports (AR.Drone navdata conventions), in its own body frame:
+//   roll_deg  + right side down; pitch_deg + nose up (forward flight tilts it negative)
+//   yaw_deg   heading, + clockwise seen from above, from where it started
+//   vx_mps    + forwards, vy_mps + to the right (over the ground: the bottom camera's
+//             optical flow), vz_mps + up; altitude_m above the floor (ultrasound)
 struct DroneState {
   bool flying = false;
   double altitude_m = 0;
