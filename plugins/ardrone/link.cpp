@@ -50,7 +50,16 @@ struct LinkOptions {
   std::string host;
   int at_port, navdata_port, video_port, channel;
   double hover_after, land_after, min_battery;
+  bool drop_repeats = true;
 };
+
+// A repeated picture (the stream's skip frames: the encoder had nothing new) decodes to
+// exactly the same pixels again. It carries no information and, passed on, stalls every
+// tracker's motion for a frame. Exactly: a still scene with one small mover is news.
+bool same_picture(const cv::Mat& a, const cv::Mat& b) {
+  if (a.empty() || b.empty() || a.size() != b.size() || a.type() != b.type()) return false;
+  return cv::norm(a, b, cv::NORM_INF) == 0;
+}
 
 class LinkCore {
  public:
@@ -237,6 +246,7 @@ class LinkCore {
   void video_loop() {
     Decoder dec;
     PaveParser parser;
+    cv::Mat prev;  // the last decoded picture (repeats are compared with it)
     std::vector<std::uint8_t> buf(1 << 16);
     while (!stop_) {
       if (video_fd_ < 0) {
@@ -275,6 +285,11 @@ class LinkCore {
       while (auto f = parser.next()) {
         cv::Mat img = dec.decode(f->payload);
         if (img.empty()) continue;
+        // A repeat is not a new picture: not passed on, and a camera that only repeats is a
+        // camera with no new picture (hover_after).
+        const bool repeat = same_picture(img, prev);
+        prev = img;
+        if (repeat && o_.drop_repeats) continue;
         {
           std::lock_guard lk(mu_);
           last_frame_ = Clock::now(), had_frame_ = true;
@@ -320,7 +335,7 @@ std::map<std::string, std::weak_ptr<LinkCore>>& links() {
 
 void ArdroneLink::open(const RunInfo&) {
   LinkOptions o{param(kHost), param(kAtPort), param(kNavdataPort), param(kVideoPort), param(kChannel),
-                param(kHoverAfter), param(kLandAfter), param(kMinBattery)};
+                param(kHoverAfter), param(kLandAfter), param(kMinBattery), param(kRepeats) == "drop"};
   core_ = std::make_shared<LinkCore>(o);
   t0_ = Clock::now();
   std::lock_guard lk(g_mu);

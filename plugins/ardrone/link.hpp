@@ -37,11 +37,12 @@ class ArdroneLink : public Node {
   static constexpr Param<double> kMinBattery{"min_battery", 10.0, "land below this battery (%)", range(0, 100)};
   // The bottom sensor is 4:3 (320x240) but arrives stretched into the 640x360 stream.
   static constexpr Param<std::string> kResize{"resize", "4:3", "4:3: undo the stream's 16:9 stretch; none: as decoded", one_of("4:3|none")};
+  static constexpr Param<std::string> kRepeats{"repeats", "drop", "repeated pictures (the stream's skip frames: the same pixels again): drop or keep", one_of("drop|keep")};
   static constexpr Param<int> kFrames{"frames", 0, "stop after this many frames (0: until the graph stops)", at_least(0)};
   static NodeSpec spec() {
     return skygraph::spec("ardrone.link", Kind::source, "AR.Drone 2.0 link: video and navdata in (commands via ardrone.command)",
                           kFrame, kState, kHost, kAtPort, kNavdataPort, kVideoPort, kLink, kChannel, kFrameTimeout,
-                          kHoverAfter, kLandAfter, kMinBattery, kResize, kFrames);
+                          kHoverAfter, kLandAfter, kMinBattery, kResize, kRepeats, kFrames);
   }
   void open(const RunInfo& run) override;
   void process(Context& ctx) override;

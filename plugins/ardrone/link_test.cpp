@@ -3,6 +3,8 @@
 // Wi-Fi link dies — silent, garbage, video stalled, nothing listening.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -55,6 +57,7 @@ class FakeDrone {
   }
   void nav(Nav m) { nav_mode_ = m; }
   void video(bool streaming) { streaming_ = streaming; }
+  void repeats(bool on) { repeats_ = on; }  // every other picture a skip frame (the last picture again)
   void battery(int pct) { battery_ = pct; }
   bool flying() const { return flying_; }
   double now() const { return since(t0_); }
@@ -125,7 +128,7 @@ class FakeDrone {
   }
   void video_loop() {
     PcmEncoder enc;
-    const cv::Mat img(360, 640, CV_8UC3, cv::Scalar(40, 120, 200));
+    cv::Mat img(360, 640, CV_8UC3, cv::Scalar(40, 120, 200));
     std::uint32_t n = 0;
     while (!stop_) {
       if (client_ < 0) {
@@ -134,11 +137,15 @@ class FakeDrone {
       }
       sleep_s(1.0 / 30);
       if (!streaming_) continue;  // connected, silent: a stalled stream
-      const auto au = (n % 30 == 0) ? enc.idr(img) : enc.repeat();
+      // A live camera: every picture new (a moving bar; the link drops repeated pictures).
+      img.setTo(cv::Scalar(40, 120, 200));
+      img.col(int(n % 640)).setTo(cv::Scalar(255, 255, 255));
+      const bool skip = repeats_ && n % 2 == 1;
+      const auto au = skip ? enc.repeat() : enc.idr(img);
       PaveHeader h;
       h.payload_size = std::uint32_t(au.size());
       h.frame_number = n;
-      h.frame_type = n % 30 == 0 ? 1 : 3;
+      h.frame_type = skip ? 3 : 1;
       ++n;
       const auto pkt = write_pave(h, au);
       if (::send(client_, pkt.data(), pkt.size(), MSG_NOSIGNAL) < 0) ::close(client_), client_ = -1;
@@ -147,7 +154,7 @@ class FakeDrone {
 
   int base_;
   int at_ = -1, nav_ = -1, video_ = -1, client_ = -1;
-  std::atomic<bool> stop_{false}, flying_{false}, streaming_{true};
+  std::atomic<bool> stop_{false}, flying_{false}, streaming_{true}, repeats_{false};
   std::atomic<Nav> nav_mode_{Nav::normal};
   std::atomic<int> battery_{80};
   Clock::time_point t0_ = Clock::now();
@@ -236,6 +243,32 @@ TEST(LinkFailsafe, StalledVideoHoversAndEndsTheRunWithAnError) {
   EXPECT_TRUE(f.drone.flying()) << "navdata is alive: hover, do not land, until the run ends";
   f.link.close();
   EXPECT_FALSE(f.drone.flying()) << "the run ending lands the drone";
+}
+
+// A stream whose every other picture is a skip frame (the same pixels again): the link passes
+// on only the new ones (repeats: drop), or all of them (keep).
+TEST(Link, RepeatedPicturesAreDroppedUnlessKept) {
+  for (const std::string mode : {"drop", "keep"}) {
+    const int base = base_port();
+    FakeDrone drone(base, true);
+    drone.repeats(true);
+    Harness<ArdroneLink> link(ports(base) + "repeats: " + mode + "\n");
+    int frames = 0, same = 0;
+    cv::Mat prev;
+    const auto t0 = Clock::now();
+    while (since(t0) < 1.5) {
+      link.tick();
+      const Frame* f = link.last(ArdroneLink::kFrame);
+      if (!f) continue;
+      ++frames;
+      if (!prev.empty() && cv::norm(prev, f->image, cv::NORM_INF) == 0) ++same;
+      prev = f->image.clone();
+    }
+    link.close();
+    EXPECT_GT(frames, 10) << mode;
+    if (mode == "drop") EXPECT_EQ(same, 0) << "a repeated picture was passed on";
+    else EXPECT_GT(same, frames / 4) << "keep passes the repeats on";
+  }
 }
 
 TEST(LinkFailsafe, NothingListeningIsAClearErrorAndNoCommand) {
