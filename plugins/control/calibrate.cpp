@@ -34,9 +34,8 @@ SpeedCalibration::Fit SpeedCalibration::fit(const std::vector<Point>& pts) {
     f.gain = (n * sxy - sx * sy) / (n * sxx - sx * sx);
     const double b = (sy - f.gain * sx) / n;  // v = g s + b  =>  dz = -b / g
     f.dead_zone = f.gain > 0 ? std::clamp(-b / f.gain, 0.0, 0.5) : 0;
-    // A drone with a minimum speed (b > 0, the study's curve) has no dead zone in this model:
-    // the gain is then the mean ratio, which the speed loop refines in flight.
-    if (b > 0) f.gain = sy / sx, f.dead_zone = 0;
+    // A drone with a minimum speed (b > 0, the study's curve): no dead zone, the intercept.
+    if (b > 0) f.min_speed = b, f.dead_zone = 0;
   }
   f.lag = lag / n;
   return f;
@@ -190,7 +189,8 @@ void SpeedCalibration::write() {
     << "; speeds from navdata. control.follow reads it: --set follow.profile=" << out_.filename().string() << "\n";
   for (int a : axes_) {
     const Fit fit = SpeedCalibration::fit(points_[size_t(a)]);
-    o << kAxisNames[a] << ": { gain: " << fit.gain << ", dead_zone: " << fit.dead_zone << ", lag: " << fit.lag << ", points: [";
+    o << kAxisNames[a] << ": { gain: " << fit.gain << ", dead_zone: " << fit.dead_zone << ", min_speed: " << fit.min_speed
+      << ", lag: " << fit.lag << ", points: [";
     bool first = true;
     for (const auto& p : points_[size_t(a)]) o << (first ? "" : ", ") << "[" << p.stick << ", " << p.speed << "]", first = false;
     o << "] }  # " << (a == 3 ? "deg/s" : "m/s") << " per unit of stick past the dead zone\n";

@@ -46,9 +46,10 @@ class SpeedCalibration : public Node {
     double stick = 0, speed = 0, lag = 0;
   };
   struct Fit {
-    double gain = 0, dead_zone = 0, lag = 0;
+    double gain = 0, dead_zone = 0, lag = 0, min_speed = 0;
   };
-  // speed = gain * (|stick| - dead_zone), through the measured points (least squares).
+  // speed = min_speed + gain * (|stick| - dead_zone), through the measured points (least
+  // squares): a line meeting zero past the origin is a dead zone, one above it a minimum speed.
   static Fit fit(const std::vector<Point>& points);
 
  private:

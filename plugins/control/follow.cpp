@@ -38,7 +38,8 @@ std::array<SpeedLoop::Prior, 4> read_profile(const std::string& file, std::array
       fail(kv.first, k, "unknown key (lateral, forward, vertical, yaw)");
     }
     SpeedLoop::Prior& a = p[size_t(axis - std::begin(kAxes))];
-    if (!kv.second.IsMap()) fail(kv.second, k, "must be a map { gain, dead_zone, lag, points }");
+    if (!kv.second.IsMap()) fail(kv.second, k, "must be a map { gain, dead_zone, lag, min_speed, points }");
+    a.min_speed = 0;  // a profile's curve replaces the prior's shape
     for (const auto& f : kv.second) {
       const std::string fk = f.first.Scalar(), where = k + "." + fk;
       if (fk == "points") continue;
@@ -57,8 +58,11 @@ std::array<SpeedLoop::Prior, 4> read_profile(const std::string& file, std::array
       } else if (fk == "lag") {
         if (!(v >= 0 && v <= 10)) fail(f.second, where, "must be in [0, 10] s");
         a.lag_s = v;
+      } else if (fk == "min_speed") {
+        if (!(v >= 0 && v < 1000)) fail(f.second, where, "must be in [0, 1000)");
+        a.min_speed = v;
       } else {
-        fail(f.first, where, "unknown key (gain, dead_zone, lag, points)");
+        fail(f.first, where, "unknown key (gain, dead_zone, lag, min_speed, points)");
       }
     }
   }
@@ -66,22 +70,46 @@ std::array<SpeedLoop::Prior, 4> read_profile(const std::string& file, std::array
 }
 }  // namespace
 
+SpeedLoop::SpeedLoop(Prior p) : prior_(p) {
+  theta_[0] = std::max(0.0, p.min_speed), theta_[1] = p.gain;
+  P0_[0] = std::pow(std::max(0.5 * p.min_speed, 0.05 * p.gain), 2), P0_[1] = std::pow(0.5 * p.gain, 2);
+  P_[0][0] = P0_[0], P_[1][1] = P0_[1];
+}
+
 double SpeedLoop::stick(double want, double measured, double dt, const Tuning& t) {
   if (!std::isfinite(want)) want = 0;
   if (!(dt > 0)) return last_;  // no time passed (a repeated timestamp): nothing new to do
   dt = std::min(dt, 0.5);
   const bool known = std::isfinite(measured);
-  // Learn the gain from the stick past the dead zone, lagged as the drone lags it, against the
-  // speed it brought. Only while both are clearly non-zero and agree in sign (not while braking).
+  // Learn from the stick past the dead zone, lagged as the drone lags it, against the speed it
+  // brought; only while both are clearly non-zero and agree in sign (not while braking).
   const double past = std::copysign(std::max(0.0, std::abs(last_) - prior_.dead_zone), last_);
   lagged_ += (past - lagged_) * (1 - std::exp(-dt / std::max(prior_.lag_s, 0.05)));
-  if (known && t.adapt > 0 && std::abs(lagged_) > 0.04 && measured * lagged_ > 0 && std::abs(measured) > 0.02 * gain_) {
-    const double step = std::clamp(t.adapt * dt * std::log(measured / lagged_ / gain_), -0.1, 0.1);
-    gain_ = std::clamp(gain_ * std::exp(step), prior_.gain / t.range, prior_.gain * t.range);
+  if (known && t.adapt > 0 && std::abs(lagged_) > 0.02 && measured * lagged_ > 0) {
+    // Recursive least squares on |v| = min_speed + gain |x|, forgetting at `adapt` per second;
+    // the covariance never grows past its prior (no wind-up while one stick is held).
+    const double phi[2] = {1, std::abs(lagged_)}, y = std::abs(measured), lambda = std::exp(-t.adapt * dt);
+    const double Pphi[2] = {P_[0][0] * phi[0] + P_[0][1] * phi[1], P_[1][0] * phi[0] + P_[1][1] * phi[1]};
+    const double denom = lambda + phi[0] * Pphi[0] + phi[1] * Pphi[1];
+    const double k[2] = {Pphi[0] / denom, Pphi[1] / denom};
+    const double err = y - (theta_[0] + theta_[1] * phi[1]);
+    theta_[0] += k[0] * err, theta_[1] += k[1] * err;
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j) P_[i][j] = (P_[i][j] - k[i] * Pphi[j]) / lambda;
+    for (int i = 0; i < 2; ++i)
+      if (P_[i][i] > P0_[i]) {
+        const double c = std::sqrt(P0_[i] / P_[i][i]);
+        for (int j = 0; j < 2; ++j) P_[i][j] *= c, P_[j][i] *= c;
+      }
+    theta_[0] = std::clamp(theta_[0], 0.0, 0.8 * theta_[1] + 1e-9);
+    theta_[1] = std::clamp(theta_[1], prior_.gain / t.range, prior_.gain * t.range);
   }
+  // The inverse: no stick for a speed the drone cannot fly this slowly (under half its minimum).
   const double err = known ? want - measured : 0;
-  double u = (want + t.kp * err) / gain_ + integral_;
-  if (std::abs(u) < 1) integral_ = std::clamp(integral_ + t.ki * err / gain_ * dt, -0.5, 0.5);  // no wind-up at full stick
+  const double w = std::abs(want + t.kp * err);
+  double u = w < 0.5 * theta_[0] || w < 1e-3 ? 0 : std::max(0.0, w - theta_[0]) / theta_[1] + 1e-3;
+  u = std::copysign(u, want + t.kp * err) + integral_;
+  if (std::abs(u) < 1) integral_ = std::clamp(integral_ + t.ki * err / theta_[1] * dt, -0.5, 0.5);  // no wind-up at full stick
   u = std::abs(u) < 1e-3 ? 0 : std::copysign(std::min(1.0, prior_.dead_zone + std::abs(u)), u);
   last_ = u;
   return u;
@@ -112,9 +140,15 @@ double FollowController::stick(double v, double vmin, double vmax, double dz) {
 }
 
 void FollowController::open(const RunInfo& run) {
+  // Without a profile the loops start from the study's curve (eq. 37): its minimum speeds at the
+  // smallest stick, top_speed (top_vz, top_yaw) at full; speed_gain > 0 starts from a line instead.
   const double dz = param(kDeadZone);
-  std::array<SpeedLoop::Prior, 4> p{SpeedLoop::Prior{param(kSpeedGain), dz, 0.5}, SpeedLoop::Prior{param(kSpeedGain), dz, 0.5},
-                                    SpeedLoop::Prior{param(kTopVz), dz, 0.3}, SpeedLoop::Prior{param(kTopYaw), dz, 0.3}};
+  auto curve = [&](double min_speed, double top, double lag) {
+    if (param(kSpeedGain) > 0 && lag > 0.4) return SpeedLoop::Prior{param(kSpeedGain), dz, lag, 0};
+    return SpeedLoop::Prior{std::max(top - min_speed, 0.05 * top) / (1 - dz), dz, lag, min_speed};
+  };
+  std::array<SpeedLoop::Prior, 4> p{curve(param(kLateral) / 100, param(kTopSpeed), 0.5), curve(param(kForward) / 100, param(kTopSpeed), 0.5),
+                                    curve(param(kVertical) / 100, param(kTopVz), 0.3), curve(param(kYaw), param(kTopYaw), 0.3)};
   if (!param(kProfile).empty()) p = read_profile(run.input_file(param(kProfile)).string(), p);
   for (size_t i = 0; i < 4; ++i) loops_[i] = SpeedLoop(p[i]);
 }

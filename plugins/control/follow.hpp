@@ -8,38 +8,43 @@
 
 namespace skygraph::control {
 
-// One axis of the drone: a wanted speed becomes a stick, closed on the speed the drone reports.
-// It starts from a prior gain (speed per unit of stick past the dead zone, from a calibration
-// profile or a guess) and measures the real one while it flies, so the same parameters fly a
-// drone whose speed map nobody entered:
-//   stick = dz + (want + kp (want - measured)) / gain + integral   (sign of the wanted speed)
-//   gain  <- measured / (stick past the dead zone, lagged like the drone), in log steps
+// One axis of the drone: a wanted speed becomes a stick through a model of the drone's speed
+// curve that is measured while it flies, so the same parameters fly a drone whose curve nobody
+// entered. The model is the study's shape (eq. 37): past the dead zone the drone moves at
+// min_speed plus gain x (stick - dead zone); a tilt-proportional AR.Drone 2.0 is min_speed 0.
+// Both are re-estimated from (stick, reported speed) pairs by recursive least squares with
+// forgetting, the stick lagged as the drone lags it; they start from a prior (the study's
+// curve, or a `skygraph calibrate` profile).
 //
-//   SpeedLoop x({2.0, 0.0});  double s = x.stick(0.8 /*m/s*/, state.vy_mps, dt, tuning);
+//   SpeedLoop x({2.0, 0.0, 0.5, 0.0});  double s = x.stick(0.8 /*m/s*/, state.vy_mps, dt, tuning);
 class SpeedLoop {
  public:
   struct Prior {
-    double gain = 3;       // m/s (deg/s for yaw) per unit of stick past the dead zone
-    double dead_zone = 0;  // sticks below this do nothing
-    double lag_s = 0.5;    // how late the speed follows the stick
+    double gain = 3;        // m/s (deg/s for yaw) per unit of stick past the dead zone
+    double dead_zone = 0;   // sticks below this do nothing
+    double lag_s = 0.5;     // how late the speed follows the stick
+    double min_speed = 0;   // the speed of the smallest stick past the dead zone
   };
   struct Tuning {
     double kp = 0, ki = 0;  // feedback on the speed error (per unit of gain, 1/s for ki)
-    double adapt = 0.6;         // 1/s, how fast the gain follows what it measures (0: never)
-    double range = 10;  // the gain stays within [prior / range, prior x range]
+    double adapt = 0.6;     // 1/s: how fast old pairs are forgotten (0: keep the prior)
+    double range = 10;      // the gain stays within [prior / range, prior x range]
   };
   SpeedLoop() = default;
-  explicit SpeedLoop(Prior p) : prior_(p), gain_(p.gain) {}
-  // measured: NaN when unknown (no feedback, no learning: the prior's open loop).
+  explicit SpeedLoop(Prior p);
+  // measured: NaN when unknown (no learning: the prior's open loop).
   double stick(double want, double measured, double dt, const Tuning& t);
-  void relax() { integral_ = 0, last_ = 0; }
-  void sent(double u) { last_ = u; }  // the stick that went out (after rate limits)  // a hover or an action: the loop starts again from rest
-  double gain() const { return gain_; }
+  void relax() { integral_ = 0, last_ = 0; }  // a hover or an action: the loop starts again from rest
+  void sent(double u) { last_ = u; }           // the stick that went out (after rate limits)
+  double gain() const { return theta_[1]; }
+  double min_speed() const { return theta_[0]; }
   const Prior& prior() const { return prior_; }
 
  private:
   Prior prior_;
-  double gain_ = 3, integral_ = 0, last_ = 0, lagged_ = 0;
+  double theta_[2] = {0, 3};              // min_speed, gain
+  double P_[2][2] = {{0, 0}, {0, 0}}, P0_[2] = {0, 0};  // their covariance, and its prior (a cap)
+  double integral_ = 0, last_ = 0, lagged_ = 0;
 };
 
 // The study's flying-robot control (design step 9) as a state machine: one Mode at a time,
@@ -79,10 +84,10 @@ class FollowController : public Node {
   static constexpr Param<int> kThN{"th_n", 30, "Th_N: lost frames before the search rises", range(1, 100000)};
   static constexpr Param<bool> kSpeedLoop{"speed_loop", true, "close each axis on the drone's reported speed and measure its gain (false: the study's open-loop curve)"};
   static constexpr Param<std::string> kProfile{"profile", "", "a speed profile from `skygraph calibrate` (YAML): the loop's starting gains", existing_path()};
-  static constexpr Param<double> kSpeedGain{"speed_gain", 5.0, "speed loop: m/s per full stick it starts from without a profile (the AR.Drone's 18 km/h; it measures the real one; too high starts gently, too low overshoots)", range(0.2, 25)};
+  static constexpr Param<double> kSpeedGain{"speed_gain", 5.0, "speed loop: m/s per unit of stick it starts from without a profile, from no minimum speed (the AR.Drone's 18 km/h; 0: the study's curve from the eq. 37 params and top_speed, measured worse on the other drones); it measures the real one", range(0, 25)};
   static constexpr Param<double> kBrake{"brake", 0.8, "speed loop: a position error is closed no faster than it can be stopped at this deceleration (m/s^2)", range(0.1, 20)};
   static constexpr Param<double> kMaxSpeed{"max_speed", 3.0, "speed loop: fastest wanted horizontal speed (m/s)", range(0.1, 20)};
-  static constexpr Param<double> kAdapt{"adapt", 0.6, "speed loop: how fast the measured gain is taken (1/s; 0: keep the prior)", range(0, 10)};
+  static constexpr Param<double> kAdapt{"adapt", 0.6, "speed loop: how fast old speed measurements are forgotten (1/s; 0: keep the prior)", range(0, 10)};
   static constexpr Param<double> kKpSpeed{"kp_speed", 0.0, "speed loop: proportional feedback on the speed error (1 rang with the camera tilt on every profile but the study's; the loop closes through the measured gain)", range(0, 5)};
   static constexpr Param<double> kKiSpeed{"ki_speed", 0.0, "speed loop: integral feedback on the speed error (1/s; 0.3 measured worse)", range(0, 10)};
   static constexpr Param<double> kClimbRate{"climb_rate", 0.7, "fastest wanted climb or descent (m/s)", range(0.05, 5)};

@@ -23,7 +23,7 @@ struct Flight {
   double worst = 0;          // largest |offset| of the walker from the image centre, fraction of half the view
   double final_alt = 0;
   double climb_s = -1;       // time to reach 2.9 m from the start
-  double gain = 0;           // the lateral loop's measured gain at the end
+  double gain = 0;           // the lateral loop's measured speed at a quarter stick, per unit of stick
   double worst_t = 0;
 };
 
@@ -86,7 +86,8 @@ Flight fly(const sim::DroneProfile& prof, const std::string& params, double star
     link.emplace_back(t + prof.latency_s, *h.last(F::kCommand));
   }
   out.final_alt = d.pose().z;
-  out.gain = h.node().loop(0).gain();
+  const SpeedLoop& l = h.node().loop(0);
+  out.gain = (l.min_speed() + l.gain() * (0.25 - l.prior().dead_zone)) / 0.25;
   return out;
 }
 
@@ -96,10 +97,10 @@ TEST_P(EveryProfile, TheSpeedLoopMeasuresTheDronesGain) {
   const sim::DroneProfile prof = sim::named_profile(GetParam());
   const Flight f = fly(prof, "");
   EXPECT_NEAR(f.final_alt, 3.0, 0.3) << GetParam();
-  if (prof.speed == sim::DroneProfile::Speed::tilt) {  // the gain it measured is the drone's (speed per full stick)
-    const double truth = prof.speed_per_deg * prof.euler_angle_max_deg;
-    EXPECT_NEAR(f.gain / truth, 1.0, 0.4) << GetParam() << ": measured " << f.gain << " m/s per stick, drone " << truth;
-  }
+  // The curve it measured is the drone's where it flew (a quarter stick).
+  sim::DroneModel d(sim::DronePose{}, sim::Wind{}, 1, prof);
+  const double truth = d.steady_speed(0, 0.25) / 0.25;
+  EXPECT_NEAR(f.gain / truth, 1.0, 0.3) << GetParam() << ": measured " << f.gain << " m/s per stick at 0.25, drone " << truth;
 }
 
 TEST_P(EveryProfile, ClimbsToWorkingAltitudeAsFastAsTheDroneCan) {
