@@ -236,7 +236,7 @@ Command FollowController::follow(const Now& n) {
     // the speed loop, turn fully only once the target is near the centre (the open loop: always).
     const double off = cv::norm(t.body.center - centre) / (0.5 * std::min(n.image.width, n.image.height));
     if (param(kSpeedLoop)) cw *= std::clamp(1.5 - off * 1.5, 0.0, 1.0);
-    if (!param(kSpeedLoop)) cw = stick(cw, param(kYaw), param(kTopYaw), param(kDeadZone)) * param(kTopYaw);
+    else cw = stick(cw, param(kYaw), param(kTopYaw), param(kDeadZone)) * param(kTopYaw);
   }
   const cv::Point2d want = translate(c, n, mode_ == Mode::hover ? centre : t.body.center, vel, cw);
   // Centred over a target that stands still: the firmware's own position hold does it best.
@@ -249,7 +249,7 @@ Command FollowController::follow(const Now& n) {
 Command FollowController::chase(const Now& n) {
   Command c;
   const Prediction* p = n.prediction;
-  if (p && finite(p->position)) translate(c, n, p->position, finite(p->velocity) ? p->velocity : cv::Point2f(0, 0));
+  if (p && finite(p->position)) translate(c, n, p->position, finite(p->velocity) ? p->velocity : cv::Point2f(0, 0), 0, false);
   else c.action = Command::Action::hover;
   return c;
 }
@@ -275,7 +275,7 @@ double FollowController::climb_to(double want, const Now& n) const {
   return std::abs(want - n.altitude) < 0.05 ? 0 : std::clamp(v, -param(kClimbRate), param(kClimbRate));
 }
 
-cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2f at, cv::Point2f vel_px, double cw) {
+cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2f at, cv::Point2f vel_px, double cw, bool brake) {
   // Image right = drone right (roll +); image down = behind the drone (pitch + = back).
   const double m_per_px = param(kViewWidth) * n.altitude / n.image.width;
   const cv::Point2f centre(n.image.width / 2.f, n.image.height / 2.f);
@@ -292,15 +292,14 @@ cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2f at
   // The target's image velocity is relative to the moving drone: its ground velocity adds the
   // drone's own (navdata vy = image right, vx = image up). Without it a follower that keeps
   // pace sees no motion and slows down, lagging a fast walker out of view.
-  const DroneState* s = n.state;
   cv::Point2d own(0, 0);
-  if (param(kAddOwnVelocity) && s && std::isfinite(s->vx_mps) && std::isfinite(s->vy_mps)) own = {s->vy_mps, -s->vx_mps};
+  if (param(kAddOwnVelocity) && st && std::isfinite(st->vx_mps) && std::isfinite(st->vy_mps)) own = {st->vy_mps, -st->vx_mps};
   cv::Point2d ground = cv::Point2d(vel_px) * (m_per_px / n.frame_s) + own;
   const double speed = cv::norm(ground), fastest = 3.0;  // a person walks or jogs; faster is the drone's own motion
   if (speed > fastest) ground *= fastest / speed;
   const cv::Point2d ff = ground * param(kFeedForward);
   cv::Point2d close = e / param(kResponse);
-  if (param(kSpeedLoop)) {
+  if (param(kSpeedLoop) && brake) {
     // Close the gap no faster than the drone can stop at the end of it (v = sqrt(2 a d)): a drone
     // whose speed lags its stick would otherwise arrive fast and overshoot.
     const double d = cv::norm(e), limit = std::sqrt(2 * param(kBrake) * d);

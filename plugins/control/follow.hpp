@@ -155,7 +155,8 @@ class FollowController : public Node {
   // Wanted velocities (m/s right, m/s back, m/s up, deg/s clockwise) -> sticks.
   void fly(Command& c, const Now& n, double right, double back, double up, double cw);
   // Returns the wanted horizontal velocity (m/s right, back).
-  cv::Point2d translate(Command& c, const Now& n, cv::Point2f at, cv::Point2f vel_px, double cw = 0);
+  // brake: limit the approach (following); a chase after a lost target goes at full speed.
+  cv::Point2d translate(Command& c, const Now& n, cv::Point2f at, cv::Point2f vel_px, double cw = 0, bool brake = true);
   double climb_to(double want, const Now& n) const;
   void measure(const DroneState* s, double t);
 

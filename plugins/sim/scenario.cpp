@@ -143,15 +143,12 @@ DroneProfile read_profile(const Reader& r, const YAML::Node& n, const std::strin
   num("navdata_hz", p.navdata_hz, 1, 1000);
   num("latency", p.latency_s, 0, 2);
   num("velocity_noise", p.velocity_noise, 0, 2);
-  if (n["profile"] || n.size() > 0) {
-    const std::string base = p.name;
-    bool changed = false;
-    for (const auto& kv : n)
-      if (kv.first.Scalar() != "profile" && kv.first.Scalar() != "start" && kv.first.Scalar() != "yaw" &&
-          kv.first.Scalar() != "altitude")
-        changed = true;
-    if (changed) p.name = base + "+";  // a named profile with overrides
-  }
+  // A named profile with overrides is no longer that profile: say so in its name.
+  for (const auto& kv : n)
+    if (kv.first.Scalar() != "profile" && std::find(profile_keys().begin(), profile_keys().end(), kv.first.Scalar()) != profile_keys().end()) {
+      p.name += "+";
+      break;
+    }
   return p;
 }
 
