@@ -6,8 +6,6 @@
 #include <skygraph/harness.hpp>
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <deque>
 
 #include "../sim/drone.hpp"
@@ -115,14 +113,6 @@ TEST_P(EveryProfile, ClimbsToWorkingAltitudeAsFastAsTheDroneCan) {
 
 INSTANTIATE_TEST_SUITE_P(Profiles, EveryProfile,
                          ::testing::Values("study", "ardrone2_indoor", "ardrone2_outdoor", "sluggish", "twitchy"));
-
-// Development aid: SKYGRAPH_PROBE="{ params }" prints the worst offset per profile.
-TEST(FollowProfiles, DISABLED_Probe) {
-  const char* q = std::getenv("SKYGRAPH_PROBE");
-  std::string line = std::string(q ? q : "") + ":";
-  for (const auto& p : sim::profile_names()) line += " " + p + " " + std::to_string(fly(sim::named_profile(p), q ? q : "").worst).substr(0, 4);
-  std::printf("%s\n", line.c_str());
-}
 
 }  // namespace
 }  // namespace skygraph::control
