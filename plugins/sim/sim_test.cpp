@@ -194,6 +194,16 @@ TEST(Drone, WindPushesAndShakes) {
   EXPECT_GT(std::abs(d.shake_deg().x) + std::abs(d.shake_deg().y), 0.0);
 }
 
+// The error parse_scenario throws for a text named bad.yaml ("" when it parses).
+std::string scenario_error(const std::string& text) {
+  try {
+    parse_scenario(text, "bad.yaml");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
 // Drone profiles: each one's speed map, limits and timing, as drone.cpp documents them.
 TEST(Profile, TiltProfilesSettleAtSpeedPerDegreeTimesTheTilt) {
   for (const auto& name : profile_names()) {
@@ -261,14 +271,7 @@ TEST(Profile, AScenarioOrAFileSetsTheProfileAndErrorsNameTheLine) {
   EXPECT_DOUBLE_EQ(s.profile.speed_per_deg, 0.3);
   EXPECT_DOUBLE_EQ(s.profile.picture_hz, 20);
   EXPECT_DOUBLE_EQ(s.profile.navdata_hz, 200);  // the rest is twitchy's
-  auto err = [](const std::string& text) {
-    try {
-      parse_scenario(text, "bad.yaml");
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  const auto err = scenario_error;
   EXPECT_NE(err("people: []\ndrone: { profile: zeppelin }\n").find("bad.yaml:2:19: drone.profile: unknown drone profile 'zeppelin'"),
             std::string::npos) << err("people: []\ndrone: { profile: zeppelin }\n");
   EXPECT_NE(err("drone: { speed_per_deg: 3 }\n").find("bad.yaml:1:25: drone.speed_per_deg: must be in [0.05, 1], got 3"),
@@ -290,14 +293,7 @@ TEST(Profile, AScenarioOrAFileSetsTheProfileAndErrorsNameTheLine) {
 }
 
 TEST(Scenario, ErrorsNameFileLineAndKey) {
-  auto err = [](const std::string& text) {
-    try {
-      parse_scenario(text, "bad.yaml");
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  const auto err = scenario_error;
   EXPECT_EQ(err("ground: grass\npeople: []\n"),
             "bad.yaml:1:9: ground: must be simple, cluttered or outdoors, got 'grass'");
   EXPECT_NE(err("altitude: 50\npeople: []\n").find("bad.yaml:1:11: altitude: must be in [0.5, 20], got 50"), std::string::npos);
