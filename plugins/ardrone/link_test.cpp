@@ -266,8 +266,11 @@ TEST(Link, RepeatedPicturesAreDroppedUnlessKept) {
     }
     link.close();
     EXPECT_GT(frames, 10) << mode;
-    if (mode == "drop") EXPECT_EQ(same, 0) << "a repeated picture was passed on";
-    else EXPECT_GT(same, frames / 4) << "keep passes the repeats on";
+    if (mode == "drop") {
+      EXPECT_EQ(same, 0) << "a repeated picture was passed on";
+    } else {
+      EXPECT_GT(same, frames / 4) << "keep passes the repeats on";
+    }
   }
 }
 

@@ -246,8 +246,11 @@ TEST(Profile, FirmwareHoverHoldsPositionAgainstTheWind) {
     h.action = Command::Action::hover;
     d.command(h);
     for (int i = 0; i < 30 * 10; ++i) d.step(1.0 / 30);
-    if (hold) EXPECT_LT(cv::norm(d.pose().xy), 0.3) << "the bottom-camera hover drifted";
-    else EXPECT_GT(cv::norm(d.pose().xy), 2.0) << "without it the wind carries the drone away";
+    if (hold) {
+      EXPECT_LT(cv::norm(d.pose().xy), 0.3) << "the bottom-camera hover drifted";
+    } else {
+      EXPECT_GT(cv::norm(d.pose().xy), 2.0) << "without it the wind carries the drone away";
+    }
   }
 }
 
@@ -530,7 +533,9 @@ TEST(Randomize, TruthLandsOnTheRandomizedFigure) {
     const cv::Scalar want = s.people[0].clothes;
     const double d = std::abs(mid[0] - want[0]) + std::abs(mid[1] - want[1]) + std::abs(mid[2] - want[2]);
     const bool patterned = s.people[0].look.pattern != Pattern::plain;
-    if (!patterned) EXPECT_LT(d, 160) << "seed " << seed << ": " << mid << " vs " << want;
+    if (!patterned) {
+      EXPECT_LT(d, 160) << "seed " << seed << ": " << mid << " vs " << want;
+    }
     (void)hc;
     cv::imwrite((kOut / ("randomized_" + std::to_string(seed) + ".png")).string(), img);
   }
