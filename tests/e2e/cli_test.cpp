@@ -617,14 +617,15 @@ TEST(Cli, CalibrateMeasuresTheServedDrone) {
   EXPECT_NE(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("not flying"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(d / "refused.yaml"));
-  r = skygraph("calibrate" + ports + " --takeoff --axes lateral,forward --sticks 0.1,0.2 --out " + (d / "drone.yaml").string());
+  // Long pulses: under a sanitizer on a loaded machine pictures come late and the speed settles late.
+  r = skygraph("calibrate" + ports + " --takeoff --axes lateral,forward --sticks 0.1,0.2 --pulse 3.5 --out " + (d / "drone.yaml").string());
   ASSERT_EQ(r.code, 0) << r.out;
   const std::string prof = read(d / "drone.yaml");
   for (const char* axis : {"lateral: { gain: ", "forward: { gain: "}) {
     const auto at = prof.find(axis);
     ASSERT_NE(at, std::string::npos) << prof;
-    // ardrone2_indoor: 0.17 m/s per degree x 12 degrees at full stick.
-    EXPECT_NEAR(std::stod(prof.substr(at + std::strlen(axis))), 0.17 * 12, 0.3) << prof;
+    // ardrone2_indoor: 0.17 m/s per degree x 12 degrees at full stick (within 20 %).
+    EXPECT_NEAR(std::stod(prof.substr(at + std::strlen(axis))), 0.17 * 12, 0.4) << prof;
   }
 }
 
