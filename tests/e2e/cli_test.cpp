@@ -618,7 +618,7 @@ TEST(Cli, CalibrateMeasuresTheServedDrone) {
   EXPECT_NE(r.out.find("not flying"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(d / "refused.yaml"));
   // Long pulses: under a sanitizer on a loaded machine pictures come late and the speed settles late.
-  r = skygraph("calibrate" + ports + " --takeoff --axes lateral,forward --sticks 0.1,0.2 --pulse 3.5 --out " + (d / "drone.yaml").string());
+  r = skygraph("calibrate" + ports + " --takeoff --axes lateral,forward --sticks 0.1,0.2 --pulse 3.5 --room 8 --out " + (d / "drone.yaml").string());
   ASSERT_EQ(r.code, 0) << r.out;
   const std::string prof = read(d / "drone.yaml");
   for (const char* axis : {"lateral: { gain: ", "forward: { gain: "}) {
