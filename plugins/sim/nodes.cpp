@@ -9,10 +9,7 @@ namespace {
 Scenario scenario_with_profile(const RunInfo& run, const std::string& file, const std::string& profile) {
   if (file.empty()) throw Error("param 'scenario' is required (a file in graphs/scenarios/)");
   Scenario s = load_scenario(run.input_file(file));
-  if (!profile.empty()) {
-    const bool is_file = profile.find('/') != std::string::npos || profile.ends_with(".yaml") || profile.ends_with(".yml");
-    s.profile = load_profile(is_file ? run.input_file(profile).string() : profile);
-  }
+  if (!profile.empty()) s.profile = load_profile(names_profile_file(profile) ? run.input_file(profile).string() : profile);
   return s;
 }
 }  // namespace

@@ -52,6 +52,8 @@ DroneProfile named_profile(const std::string& name);
 const std::vector<std::string>& profile_names();
 // A profile NAME, or a YAML file (`profile: BASE` plus any keys) when it names one.
 DroneProfile load_profile(const std::string& name_or_file);
+// Whether a profile spec names a file (a path or a .yaml/.yml name) rather than a built-in profile.
+bool names_profile_file(const std::string& spec);
 
 // When the bottom stream delivers a picture: at picture_hz with jitter; some are the previous
 // picture again (the encoder's skip frames), some never arrive.

@@ -163,10 +163,13 @@ const std::vector<std::string>& profile_keys() {
   return k;
 }
 
+bool names_profile_file(const std::string& spec) {
+  return spec.find('/') != std::string::npos || spec.ends_with(".yaml") || spec.ends_with(".yml");
+}
+
 DroneProfile load_profile(const std::string& spec) {
   std::error_code ec;
-  const bool file = spec.find('/') != std::string::npos || spec.ends_with(".yaml") || spec.ends_with(".yml");
-  if (!file) return named_profile(spec);
+  if (!names_profile_file(spec)) return named_profile(spec);
   if (!std::filesystem::is_regular_file(spec, ec)) throw Error("cannot open drone profile file '" + spec + "'");
   std::ifstream in(spec);
   std::stringstream ss;

@@ -206,7 +206,11 @@ double SizeFollow::follow_size(const BodyRegion* ref, const DroneState* st, doub
     if (ref_alt <= 0) ref_alt = st->altitude_m;
     want = ref_alt / st->altitude_m;
   }
-  if (std::isfinite(want) && want > 0) size_scale += rate * (std::clamp(want, 0.2, 5.0) - size_scale);
+  return follow_size(want, rate);
+}
+
+double SizeFollow::follow_size(double want, double rate) {
+  if (rate > 0 && std::isfinite(want) && want > 0) size_scale += rate * (std::clamp(want, 0.2, 5.0) - size_scale);
   return size_scale;
 }
 

@@ -85,6 +85,8 @@ struct SizeFollow {
   void restart_size() { size_scale = 1, ref_size = 0, ref_alt = 0; }
   // Moves size_scale towards the measured scale by `rate`; returns it.
   double follow_size(const BodyRegion* ref, const DroneState* state, double rate);
+  // Moves size_scale towards `want` (the size measured some other way / the model's) by `rate`.
+  double follow_size(double want, double rate);
   double size_scale = 1;  // the size now / the model's
   double ref_size = 0, ref_alt = 0;
 };

@@ -114,10 +114,9 @@ void MeanShiftTracker::process(Context& ctx) {
     if (const Circle* k = head_detection_near(ctx.try_get(kDetections), out.box.center, r, param(kSnap), centre, param(kSnapScore))) {
       out.box.center = k->center;
       // The detector measured the head's size too: the model's size follows it, slowly.
-      const double want = std::clamp(double(k->radius) / (0.5 * std::max(model_size_.width, model_size_.height)), 0.2, 5.0);
-      size_scale += param(kRescale) * 0.5 * (want - size_scale);
+      const double want = double(k->radius) / (0.5 * std::max(model_size_.width, model_size_.height));
       window_.x = k->center.x - window_.width / 2, window_.y = k->center.y - window_.height / 2;
-      resize(size_scale);
+      resize(follow_size(want, 0.5 * param(kRescale)));
       out.box.size = model_.box.size;
     }
   }
