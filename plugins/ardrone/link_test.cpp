@@ -256,7 +256,8 @@ TEST(Link, RepeatedPicturesAreDroppedUnlessKept) {
     int frames = 0, same = 0;
     cv::Mat prev;
     const auto t0 = Clock::now();
-    while (since(t0) < 1.5) {
+    // Count pictures, not seconds: a loaded machine decodes slower, and the test is about which pass.
+    while (frames < 12 && since(t0) < 10.0) {
       link.tick();
       const Frame* f = link.last(ArdroneLink::kFrame);
       if (!f) continue;
@@ -265,7 +266,7 @@ TEST(Link, RepeatedPicturesAreDroppedUnlessKept) {
       prev = f->image.clone();
     }
     link.close();
-    EXPECT_GT(frames, 10) << mode;
+    EXPECT_GE(frames, 12) << mode << ": the stream stalled";
     if (mode == "drop") {
       EXPECT_EQ(same, 0) << "a repeated picture was passed on";
     } else {
