@@ -96,6 +96,12 @@ void KalmanPredictor::process(Context& ctx) {
   out.head.center = ref.head.center + (c - ref.body.center);
   out.head.radius = ref.head.radius;
   out.body = cv::RotatedRect(c, ref.body.size, ref.body.angle);
+  if (param(kOrientBody)) {
+    // OpenCV's angle is clockwise in the image, direction_deg counter-clockwise with y up;
+    // the box's longer side is the shoulder line, at direction + 90.
+    const bool wide = out.body.size.width >= out.body.size.height;
+    out.body.angle = float(-wrap180(x_(2) + (wide ? 90 : 0)));
+  }
   out.direction_deg = x_(2);
   if (seen) last_ = out;
   Prediction p;

@@ -39,10 +39,15 @@ class KalmanPredictor : public Node {
                                               range(0, 1)};
   static constexpr Param<int> kSeedFrames{"seed_frames", 5, "observations averaged to seed the velocity", range(2, 100)};
   static constexpr Param<int> kMaxPredict{"max_predict", 15, "stop extrapolating after this many lost frames", at_least(0)};
+  // The shoulder line measured in one frame swings with the arms and the mask's noise; the
+  // shoulders are square to where a person walks, and the filtered direction is steadier.
+  static constexpr Param<bool> kOrientBody{"orient_body", true,
+                                           "turn the body box square to the filtered direction (false: the frame's "
+                                           "measured shoulder line)"};
   static NodeSpec spec() {
     return skygraph::spec("predict.kalman", Kind::predictor, "6-state constant-velocity Kalman filter", kTarget, kOut,
                           kPrediction, kQPos, kQVel, kQAng, kQTurn, kRPos, kRAng, kGateAng, kGateFrames, kTurnDamping, kSeedFrames,
-                          kMaxPredict);
+                          kMaxPredict, kOrientBody);
   }
   void process(Context& ctx) override;
 

@@ -101,6 +101,31 @@ TEST(Kalman, ATurnThatEndsIsNotCarriedOn) {
   EXPECT_GT(constant.overshoot, ours.overshoot + 3) << constant.overshoot;
 }
 
+// A walker heading up-right at 30 deg whose measured shoulder line swings +-25 deg with the
+// arms: the box comes out square to the filtered direction (OpenCV's clockwise angle: -120),
+// or, with orient_body off, as measured.
+TEST(Kalman, TheBodyBoxIsSquareToTheFilteredDirection) {
+  for (const bool orient : {true, false}) {
+    Harness<KalmanPredictor> k(orient ? "{}" : "{ orient_body: false }");
+    double worst = 0;
+    for (int i = 0; i < 30; ++i) {
+      Target t = at(100 + 3.f * i, 100 - 1.7f * i, 30);
+      const float swing = (i % 2 ? 25.f : -25.f);
+      t.body = cv::RotatedRect(t.body.center, t.body.size, -120.f + swing);
+      k.push(KalmanPredictor::kTarget, t).tick();
+      const Target* out = k.last(KalmanPredictor::kOut);
+      ASSERT_NE(out, nullptr);
+      if (i >= 10) worst = std::max(worst, std::abs(wrap180(out->body.angle + 120.0)));
+      EXPECT_EQ(out->body.size, t.body.size);
+    }
+    if (orient) {
+      EXPECT_LT(worst, 2) << "the box turned with the measured swing";
+    } else {
+      EXPECT_NEAR(worst, 25, 0.01) << "orient_body: false passes the measured angle on";
+    }
+  }
+}
+
 TEST(Kalman, StaysFiniteWhateverComesIn) {
   Harness<KalmanPredictor> k;
   const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();

@@ -6,39 +6,76 @@
 
 namespace skygraph::vision {
 
-double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px, double min_share, double tol) {
-  // Sample a ring just outside the head: the shoulders are there whatever the heading.
-  std::vector<double> hues;
-  int samples = 0;
+namespace {
+// 72 points on a circle (those inside the picture), with their angles.
+void circle_samples(const cv::Mat& hsv, cv::Point2f c, double radius, std::vector<double>& angles, cv::Mat& pixels) {
+  std::vector<cv::Vec3b> px;
   for (int k = 0; k < 72; ++k) {
     const double a = k * CV_PI / 36;
-    const int x = cvRound(head.center.x + ring_px * std::cos(a)), y = cvRound(head.center.y + ring_px * std::sin(a));
+    const int x = cvRound(c.x + radius * std::cos(a)), y = cvRound(c.y + radius * std::sin(a));
     if (x < 0 || y < 0 || x >= hsv.cols || y >= hsv.rows) continue;
-    ++samples;
-    const cv::Vec3b p = hsv.at<cv::Vec3b>(y, x);
+    angles.push_back(a);
+    px.push_back(hsv.at<cv::Vec3b>(y, x));
+  }
+  pixels = cv::Mat(px, true).reshape(3, 1);
+}
+cv::Mat lab_of_hsv(const cv::Mat& hsv_row) {
+  cv::Mat bgr, lab;
+  if (hsv_row.empty()) return lab;
+  cv::cvtColor(hsv_row, bgr, cv::COLOR_HSV2BGR);
+  cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
+  return lab;
+}
+}  // namespace
+
+double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px, const RingTest& t) {
+  // Sample a ring just outside the head: the shoulders are there whatever the heading.
+  std::vector<double> angles, outer_angles;
+  cv::Mat ring, outer;
+  circle_samples(hsv, head.center, ring_px, angles, ring);
+  const int samples = int(angles.size());
+  if (samples < 36) return -1;
+  // The floor is learned on the spot, from a ring further out: a ring sample like one of
+  // those is floor, whatever the floor looks like (wood, grass, tiles, a photo).
+  circle_samples(hsv, head.center, 3.2 * ring_px, outer_angles, outer);
+  std::vector<bool> floor(samples, false);
+  if (t.floor_distance > 0 && outer.cols >= 36) {
+    const cv::Mat rl = lab_of_hsv(ring), ol = lab_of_hsv(outer);
+    for (int i = 0; i < samples; ++i) {
+      const cv::Vec3f a = rl.at<cv::Vec3b>(0, i);
+      for (int j = 0; j < ol.cols && !floor[i]; ++j) floor[i] = cv::norm(a - cv::Vec3f(ol.at<cv::Vec3b>(0, j))) < t.floor_distance;
+    }
+  }
+  std::vector<double> hues;
+  int clothes = 0;
+  double sx = 0, sy = 0;
+  for (int i = 0; i < samples; ++i) {
+    if (floor[i]) continue;
+    ++clothes;
+    sx += std::cos(angles[i]), sy += std::sin(angles[i]);
+    const cv::Vec3b p = ring.at<cv::Vec3b>(0, i);
     if (p[1] >= 60 && p[2] >= 50) hues.push_back(p[0]);
   }
-  if (samples < 36 || hues.empty()) return -1;
+  if (hues.empty()) return -1;
   double best = -1;
   int best_n = 0;
   for (double h : hues) {
     int n = 0;
-    for (double g : hues) n += hue_distance(h, g) <= tol;
+    for (double g : hues) n += hue_distance(h, g) <= t.tol;
     if (n > best_n) best_n = n, best = h;
   }
-  // The shoulders cover both sides of the head: require a good share of the ring.
-  if (best_n < min_share * samples) return -1;
-  // ...and the floor further out must be another colour, or the "clothes" are the floor.
-  int floor_same = 0, floor_n = 0;
-  for (int k = 0; k < 72; ++k) {
-    const double a = k * CV_PI / 36;
-    const int x = cvRound(head.center.x + 3.2 * ring_px * std::cos(a)), y = cvRound(head.center.y + 3.2 * ring_px * std::sin(a));
-    if (x < 0 || y < 0 || x >= hsv.cols || y >= hsv.rows) continue;
-    ++floor_n;
-    const cv::Vec3b p = hsv.at<cv::Vec3b>(y, x);
-    floor_same += p[1] >= 60 && p[2] >= 50 && hue_distance(p[0], best) <= tol;
+  // The shoulders cover both sides of the head: what is not floor must take a good share of
+  // the ring, the main hue a good share of that (a pattern's other colour may be the rest)...
+  if (clothes < t.min_share * samples || best_n < t.min_share * clothes) return -1;
+  // ...and lie all round the head, not on one side (a hand or a ball beside a shirt).
+  if (std::hypot(sx, sy) > t.max_offset * clothes) return -1;
+  // The floor further out must be another colour, or the "clothes" are the floor.
+  int floor_same = 0;
+  for (int j = 0; j < outer.cols; ++j) {
+    const cv::Vec3b p = outer.at<cv::Vec3b>(0, j);
+    floor_same += p[1] >= 60 && p[2] >= 50 && hue_distance(p[0], best) <= t.tol;
   }
-  return (floor_n > 0 && floor_same > 0.6 * floor_n) ? -1 : best;
+  return (outer.cols > 0 && floor_same > 0.6 * outer.cols) ? -1 : best;
 }
 
 double hue_share_on_circle(const cv::Mat& hsv, cv::Point2f c, double radius, double hue, double tol) {
@@ -130,7 +167,8 @@ void AcmClothes::process(Context& ctx) {
     if (&h != &order.front()) centred = false;
     const double ppm = px_per_m_at(h, st, f.image.cols);
     // The first head (in that order) with clothes under it is the target, as in the study.
-    const double hue = clothes_hue_around(hsv, h, h.radius + 0.07 * ppm, param(kMinClothes), param(kHueTol));
+    const double hue = clothes_hue_around(hsv, h, h.radius + 0.07 * ppm,
+                                         {param(kMinClothes), param(kHueTol), param(kMaxOffset), param(kFloorDistance)});
     if (hue < 0) continue;
     // Head and clothes must agree on the scale: a whole person reaches less than start_radius
     // from the head. Clothes all round that far out mean this "head" is too small for them

@@ -25,7 +25,19 @@ class AcmClothes : public Node {
   static constexpr Param<double> kStart{"start_radius", 0.42, "initial circle around the head (m)", range(0.1, 2)};
   static constexpr Param<int> kPoints{"points", 48, "snake points", range(8, 400)};
   static constexpr Param<double> kHueTol{"hue_tolerance", 7.0, "clothes hue band (OpenCV hue units)", range(1, 90)};
-  static constexpr Param<double> kMinClothes{"min_clothes", 0.35, "share of the ring around the head in one hue to count as clothes", range(0, 1)};
+  static constexpr Param<double> kMinClothes{"min_clothes", 0.35,
+                                             "share of the ring around the head that is not floor to count as clothes, and "
+                                             "the main hue's share of that (a pattern's other colours are the rest)",
+                                             range(0, 1)};
+  static constexpr Param<double> kMaxOffset{"max_offset", 0.6,
+                                            "the clothes must lie all round the head (it sits between the shoulders): the "
+                                            "length of their mean direction on the ring, 0 all round, 1 on one side (a hand "
+                                            "beside a shirt)",
+                                            range(0, 1)};
+  static constexpr Param<double> kFloorDistance{"floor_distance", 14,
+                                                "a ring sample within this Lab distance of a floor sample (a ring 3.2 times "
+                                                "further out) is floor, not clothes (0: every sample counts, as the study)",
+                                                range(0, 100)};
   static constexpr Param<std::string> kAltitude{"altitude", "auto",
                                                 "flight height (m) for body sizes when no state input, or auto: the scale is "
                                                 "each head's image radius over head_radius (and over a drone state's altitude "
@@ -57,7 +69,7 @@ class AcmClothes : public Node {
   static NodeSpec spec() {
     return skygraph::spec("vision.acm_clothes", Kind::detector, "Active-contour clothes extraction around the head",
                           kFrame, kHeads, kLast, kState, kBody, kHead, kAlpha, kBeta, kGamma, kStart, kPoints, kHueTol,
-                          kMinClothes, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kWholeShirt, kMaxReach, kPick, kReacquire, kCentreRetries);
+                          kMinClothes, kMaxOffset, kFloorDistance, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kWholeShirt, kMaxReach, kPick, kReacquire, kCentreRetries);
   }
   void process(Context& ctx) override;
 
@@ -74,8 +86,15 @@ struct ClothesFit {
   cv::Mat mask;  // clothes pixels (full image size)
   double hue = 0;
 };
+// What counts as clothes on the ring around a head.
+struct RingTest {
+  double min_share = 0.35;     // not-floor share of the ring, and the main hue's share of that
+  double tol = 7;              // hue band
+  double max_offset = 1;       // mean direction of the clothes around the head (0 all round, 1 one side)
+  double floor_distance = 0;   // Lab distance to a sample of the floor further out that is floor (0: no floor test)
+};
 // Dominant clothes hue on a ring around the head, or <0 when there are no clothes there.
-double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px, double min_share, double tol);
+double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px, const RingTest& test);
 ClothesFit fit_clothes(const cv::Mat& hsv, const Circle& head, double hue, double hue_tol,
                        double start_radius_px, double torso_px, int points, const SnakeParams& sp);
 // Share of the points on a circle whose hue is within tol of `hue` (and trustworthy).

@@ -11,10 +11,12 @@ namespace skygraph::vision {
 
 namespace {
 // A circle's disc (inner 0.75 r: no floor at the rim) and the ring around it (1.25..1.7 r:
-// shoulders and floor), as Lab means and the disc's spread.
+// shoulders and floor): the disc's Lab mean and spread, and how unlike the disc the ring is,
+// pixel by pixel (a mean of the ring would let shirt and floor average to the hair's colour,
+// and a patch of a shirt, like the rest of the shirt on one side, look as unlike as a head).
 struct DiscRing {
-  cv::Vec3d disc, ring;
-  double spread = 0;
+  cv::Vec3d disc;
+  double spread = 0, contrast = 0;
   bool ok = false;
 };
 DiscRing disc_ring(const cv::Mat& bgr, cv::Point2f c, float r) {
@@ -33,8 +35,14 @@ DiscRing disc_ring(const cv::Mat& bgr, cv::Point2f c, float r) {
   cv::meanStdDev(lab, m, sd, disc);
   d.disc = {m[0], m[1], m[2]};
   d.spread = std::sqrt(sd[0] * sd[0] + sd[1] * sd[1] + sd[2] * sd[2]);
-  const cv::Scalar mr = cv::mean(lab, ring);
-  d.ring = {mr[0], mr[1], mr[2]};
+  cv::Mat diff, dist;
+  cv::subtract(lab, m, diff, cv::noArray(), CV_32F);
+  cv::Mat ch[3];
+  cv::split(diff, ch);
+  cv::magnitude(ch[0], ch[1], dist);
+  cv::magnitude(dist, ch[2], dist);
+  cv::min(dist / 45.0, 1.0, dist);
+  d.contrast = cv::mean(dist, ring)[0];
   d.ok = true;
   return d;
 }
@@ -82,7 +90,7 @@ double HoughHeadDetector::auto_score(const cv::Mat& bgr, const Circle& c) const 
   const DiscRing d = disc_ring(bgr, c.center, c.radius);
   if (!d.ok) return 0;
   const double uniform = std::clamp(1 - d.spread / 40.0, 0.0, 1.0);
-  const double contrast = std::clamp(cv::norm(d.disc - d.ring) / 45.0, 0.0, 1.0);
+  const double contrast = d.contrast;
   if (!learned_) return std::sqrt(uniform * contrast);
   const double like = std::exp(-std::pow(cv::norm(d.disc - head_lab_), 2) / (2 * std::pow(head_spread_ + 8, 2)));
   return std::sqrt(uniform * std::max(like, 0.5 * contrast));
@@ -190,19 +198,33 @@ void HoughHeadDetector::process(Context& ctx) {
     const cv::Rect near = around(p->position, half, half, f.image.size());
     if (near.width > 2 * rmax && near.height > 2 * rmax) roi = near;
   }
-  cv::Mat grey;
-  cv::cvtColor(f.image(roi), grey, cv::COLOR_BGR2GRAY);
+  // The images searched: grey, or Lab's lightness and its two colour axes (stretched: a
+  // colour step is smaller in numbers than a brightness step the eye sees as alike).
+  std::vector<cv::Mat> planes;
+  if (param(kEdges) == "lab") {
+    cv::Mat lab;
+    cv::cvtColor(f.image(roi), lab, cv::COLOR_BGR2Lab);
+    cv::split(lab, planes);
+    for (size_t i = 1; i < planes.size(); ++i) planes[i].convertTo(planes[i], CV_8U, 2.0, -128.0);
+  } else {
+    planes.resize(1);
+    cv::cvtColor(f.image(roi), planes[0], cv::COLOR_BGR2GRAY);
+  }
   // Pixels that are not square (the AR.Drone 2's 4:3 bottom camera stretched into 640x360)
   // make heads ellipses: the circles are sought in the picture stretched back.
   const double aspect = pixel_aspect(target, f.image.size());
-  if (aspect != 1) cv::resize(grey, grey, cv::Size(grey.cols, cvRound(grey.rows / aspect)), 0, 0, cv::INTER_LINEAR);
-  cv::GaussianBlur(grey, grey, cv::Size(5, 5), 1.2);
   std::vector<cv::Vec3f> found;
-  if (param(kMethod) == "gradient_alt")
-    cv::HoughCircles(grey, found, cv::HOUGH_GRADIENT_ALT, 1.5, rmin * 1.5, param(kCanny) * 3, param(kPerfectness), rmin,
-                     rmax);
-  else
-    cv::HoughCircles(grey, found, cv::HOUGH_GRADIENT, 1, rmin * 1.5, param(kCanny), param(kVotes), rmin, rmax);
+  for (cv::Mat& plane : planes) {
+    if (aspect != 1) cv::resize(plane, plane, cv::Size(plane.cols, cvRound(plane.rows / aspect)), 0, 0, cv::INTER_LINEAR);
+    cv::GaussianBlur(plane, plane, cv::Size(5, 5), 1.2);
+    std::vector<cv::Vec3f> some;
+    if (param(kMethod) == "gradient_alt")
+      cv::HoughCircles(plane, some, cv::HOUGH_GRADIENT_ALT, 1.5, rmin * 1.5, param(kCanny) * 3, param(kPerfectness), rmin,
+                       rmax);
+    else
+      cv::HoughCircles(plane, some, cv::HOUGH_GRADIENT, 1, rmin * 1.5, param(kCanny), param(kVotes), rmin, rmax);
+    found.insert(found.end(), some.begin(), some.end());
+  }
 
   if (aspect != 1)
     for (auto& c : found) c[1] *= float(aspect);
@@ -236,7 +258,8 @@ void HoughHeadDetector::process(Context& ctx) {
     if (sim < param(kMinScore)) continue;
     out.items.push_back(Circle{cv::Point2f(c[0] + roi.x, c[1] + roi.y), c[2], float(sim)});
   }
-  std::sort(out.items.begin(), out.items.end(), [](const Circle& a, const Circle& b) { return a.score > b.score; });
+  // Stable: on a tie the lightness plane's circle (found first) is kept, its centre the surest.
+  std::stable_sort(out.items.begin(), out.items.end(), [](const Circle& a, const Circle& b) { return a.score > b.score; });
   // One head, one candidate: a wide radius range finds circles inside circles.
   std::vector<Circle> kept;
   for (const auto& c : out.items)

@@ -48,6 +48,12 @@ class HoughHeadDetector : public Node {
   // edges, and a circle-perfectness threshold in place of the accumulator count.
   static constexpr Param<std::string> kMethod{"method", "gradient", "Hough variant", one_of("gradient|gradient_alt")};
   static constexpr Param<double> kPerfectness{"perfectness", 0.7, "gradient_alt: how round a circle must be", range(0.01, 1)};
+  // A blond head on a yellow shirt, a red cap on a green one: as bright as what is under
+  // them, so grey has no edge there; their colours differ.
+  static constexpr Param<std::string> kEdges{"edges", "lab",
+                                             "images the circles are sought in: grey (the study) or lab (lightness and "
+                                             "both colour axes, the circles of all three)",
+                                             one_of("grey|lab")};
   static constexpr Param<int> kMax{"max", 8, "at most this many candidates", range(1, 100)};
   static constexpr Param<std::string> kAspect{"pixel_aspect", "auto",
                                               "pixel height / width: 1 square, 0.75 a 4:3 camera stretched into 16:9 "
@@ -57,7 +63,7 @@ class HoughHeadDetector : public Node {
   static NodeSpec spec() {
     return skygraph::spec("vision.hough_head", Kind::detector, "Hough-circle heads scored against a head colour model",
                           kFrame, kState, kAround, kTarget, kHeads, kHeadRadius, kMargin, kAltitude, kAutoMin, kAutoMax,
-                          kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kMethod, kPerfectness, kMax, kAspect);
+                          kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kMethod, kPerfectness, kEdges, kMax, kAspect);
   }
   void open(const RunInfo& run) override;
   void process(Context& ctx) override;

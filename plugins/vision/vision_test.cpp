@@ -113,6 +113,25 @@ TEST(HoughHead, AutoFindsHeadsOfAnyColourAtAnySize) {
   }
 }
 
+// A head as bright as the shirt under it (blond on yellow): grey has no edge there, its colour
+// does. With edges: lab it is found and scores as a head; the shirt's shoulders beside it,
+// alike the rest of the shirt on one side, score below it.
+TEST(HoughHead, AHeadAsBrightAsTheShirtIsFoundByItsColour) {
+  const cv::Scalar shirt(40, 205, 170), blond(95, 165, 215);  // BGR: yellow-green and blond, grey 174 / 171
+  cv::Mat img(480, 640, CV_8UC3, kFloor);
+  cv::ellipse(img, {300, 240}, cv::Size(42, 62), 0, 0, 360, shirt, cv::FILLED, cv::LINE_AA);  // the head inside it
+  const cv::Point2f head(311, 240);
+  cv::circle(img, head, 22, blond, cv::FILLED, cv::LINE_AA);
+  auto best_on_head = [&](const std::string& edges) {
+    Harness<HoughHeadDetector> hd("{ altitude: 3.0, edges: " + edges + " }");
+    hd.push(HoughHeadDetector::kFrame, Frame{img}).tick();
+    const Circles* c = hd.last(HoughHeadDetector::kHeads);
+    return c && !c->items.empty() && cv::norm(c->items[0].center - head) < 0.25 * 22;
+  };
+  EXPECT_TRUE(best_on_head("lab"));
+  EXPECT_FALSE(best_on_head("grey")) << "grey found it: the case does not test colour edges";
+}
+
 // Once the target is confirmed (the final target @-1, with its head), the range locks on its
 // head: a circle twice its size is no longer a candidate; the learned colour ranks its head first.
 TEST(HoughHead, AutoLocksTheScaleOnTheConfirmedHead) {
@@ -214,6 +233,38 @@ TEST(AcmClothes, AcquiresTheClothesModelUnderTheHead) {
   cv::circle(bare, {300, 240}, 22, kHair, cv::FILLED);
   none.push(AcmClothes::kFrame, Frame{bare}).push(AcmClothes::kHeads, heads).tick();
   EXPECT_EQ(none.last(AcmClothes::kBody), nullptr);
+}
+
+// A striped shirt: its main hue is under a third of the ring round the head, the white
+// stripes and the arms the rest. What is not floor (the floor learned from further out) is
+// the clothes; the study's one-hue test misses it.
+TEST(AcmClothes, AStripedShirtIsClothes) {
+  cv::Mat img(480, 640, CV_8UC3, kFloor);
+  const cv::Scalar skin(110, 140, 190);
+  cv::Mat shirt(img.size(), CV_8U, cv::Scalar(0)), stripes(img.size(), CV_8U, cv::Scalar(0));
+  cv::ellipse(shirt, {300, 240}, cv::Size(30, 62), 0, 0, 360, 255, cv::FILLED);
+  for (int x = 270; x < 334; x += 12) cv::rectangle(stripes, cv::Rect(x, 170, 6, 140), 255, cv::FILLED);
+  img.setTo(kShirt, shirt);
+  img.setTo(cv::Scalar(235, 235, 235), shirt & stripes);
+  cv::line(img, {300, 190}, {330, 176}, skin, 12);  // bare arms
+  cv::line(img, {300, 290}, {270, 304}, skin, 12);
+  const Circle head{{311, 240}, 22, 1};
+  cv::circle(img, head.center, 22, skin, cv::FILLED, cv::LINE_AA);  // a bald head
+  cv::Mat hsv;
+  cv::cvtColor(img, hsv, cv::COLOR_BGR2HSV);
+  const double ring = 22 + 0.07 * 220;  // 3 m
+  cv::Mat px(1, 1, CV_8UC3, kShirt), shirt_hsv;
+  cv::cvtColor(px, shirt_hsv, cv::COLOR_BGR2HSV);
+  EXPECT_LT(hue_distance(clothes_hue_around(hsv, head, ring, RingTest{0.35, 7, 0.6, 14}), shirt_hsv.at<cv::Vec3b>(0, 0)[0]), 8);
+  EXPECT_LT(clothes_hue_around(hsv, head, ring, RingTest{0.35, 7, 1, 0}), 0) << "the study's test";
+  // The node acquires it; with floor_distance 0 (every sample counts) it does not.
+  for (const std::string floor : {"14", "0"}) {
+    Harness<AcmClothes> acm("{ altitude: 3.0, floor_distance: " + floor + " }");
+    Circles heads;
+    heads.items.push_back(head);
+    acm.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, heads).tick();
+    EXPECT_EQ(acm.last(AcmClothes::kHead) != nullptr, floor == "14") << "floor_distance " << floor;
+  }
 }
 
 BodyRegion clothes_model(const cv::Mat& img, cv::Point2f c) {
