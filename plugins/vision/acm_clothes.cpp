@@ -7,18 +7,19 @@
 namespace skygraph::vision {
 
 namespace {
-// 72 points on a circle (those inside the picture), with their angles.
-void circle_samples(const cv::Mat& hsv, cv::Point2f c, double radius, std::vector<double>& angles, cv::Mat& pixels) {
+// The pixels at 72 points on a circle (those inside the picture), as one row.
+cv::Mat circle_samples(const cv::Mat& hsv, cv::Point2f c, double radius) {
   std::vector<cv::Vec3b> px;
   for (int k = 0; k < 72; ++k) {
     const double a = k * CV_PI / 36;
     const int x = cvRound(c.x + radius * std::cos(a)), y = cvRound(c.y + radius * std::sin(a));
     if (x < 0 || y < 0 || x >= hsv.cols || y >= hsv.rows) continue;
-    angles.push_back(a);
     px.push_back(hsv.at<cv::Vec3b>(y, x));
   }
-  pixels = cv::Mat(px, true).reshape(3, 1);
+  return px.empty() ? cv::Mat() : cv::Mat(px, true).reshape(3, 1);
 }
+// A pixel whose hue can be trusted (saturated, not dark) and lies within tol of hue.
+bool of_hue(const cv::Vec3b& p, double hue, double tol) { return p[1] >= 60 && p[2] >= 50 && hue_distance(p[0], hue) <= tol; }
 cv::Mat lab_of_hsv(const cv::Mat& hsv_row) {
   cv::Mat bgr, lab;
   if (hsv_row.empty()) return lab;
@@ -30,14 +31,12 @@ cv::Mat lab_of_hsv(const cv::Mat& hsv_row) {
 
 double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px, const RingTest& t) {
   // Sample a ring just outside the head: the shoulders are there whatever the heading.
-  std::vector<double> angles, outer_angles;
-  cv::Mat ring, outer;
-  circle_samples(hsv, head.center, ring_px, angles, ring);
-  const int samples = int(angles.size());
+  const cv::Mat ring = circle_samples(hsv, head.center, ring_px);
+  const int samples = ring.cols;
   if (samples < 36) return -1;
   // The floor is learned on the spot, from a ring further out: a ring sample like one of
   // those is floor, whatever the floor looks like (wood, grass, tiles, a photo).
-  circle_samples(hsv, head.center, 3.2 * ring_px, outer_angles, outer);
+  const cv::Mat outer = circle_samples(hsv, head.center, 3.2 * ring_px);
   std::vector<bool> floor(samples, false);
   if (t.floor_distance > 0 && outer.cols >= 36) {
     const cv::Mat rl = lab_of_hsv(ring), ol = lab_of_hsv(outer);
@@ -48,11 +47,9 @@ double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px
   }
   std::vector<double> hues;
   int clothes = 0;
-  double sx = 0, sy = 0;
   for (int i = 0; i < samples; ++i) {
     if (floor[i]) continue;
     ++clothes;
-    sx += std::cos(angles[i]), sy += std::sin(angles[i]);
     const cv::Vec3b p = ring.at<cv::Vec3b>(0, i);
     if (p[1] >= 60 && p[2] >= 50) hues.push_back(p[0]);
   }
@@ -65,30 +62,19 @@ double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px
     if (n > best_n) best_n = n, best = h;
   }
   // The shoulders cover both sides of the head: what is not floor must take a good share of
-  // the ring, the main hue a good share of that (a pattern's other colour may be the rest)...
+  // the ring, the main hue a good share of that (a pattern's other colour may be the rest).
   if (clothes < t.min_share * samples || best_n < t.min_share * clothes) return -1;
-  // ...and lie all round the head, not on one side (a hand or a ball beside a shirt).
-  if (std::hypot(sx, sy) > t.max_offset * clothes) return -1;
   // The floor further out must be another colour, or the "clothes" are the floor.
   int floor_same = 0;
-  for (int j = 0; j < outer.cols; ++j) {
-    const cv::Vec3b p = outer.at<cv::Vec3b>(0, j);
-    floor_same += p[1] >= 60 && p[2] >= 50 && hue_distance(p[0], best) <= t.tol;
-  }
+  for (int j = 0; j < outer.cols; ++j) floor_same += of_hue(outer.at<cv::Vec3b>(0, j), best, t.tol);
   return (outer.cols > 0 && floor_same > 0.6 * outer.cols) ? -1 : best;
 }
 
 double hue_share_on_circle(const cv::Mat& hsv, cv::Point2f c, double radius, double hue, double tol) {
-  int n = 0, same = 0;
-  for (int k = 0; k < 72; ++k) {
-    const double a = k * CV_PI / 36;
-    const int x = cvRound(c.x + radius * std::cos(a)), y = cvRound(c.y + radius * std::sin(a));
-    if (x < 0 || y < 0 || x >= hsv.cols || y >= hsv.rows) continue;
-    ++n;
-    const cv::Vec3b p = hsv.at<cv::Vec3b>(y, x);
-    same += p[1] >= 60 && p[2] >= 50 && hue_distance(p[0], hue) <= tol;
-  }
-  return n > 0 ? double(same) / n : 0;
+  const cv::Mat px = circle_samples(hsv, c, radius);
+  int same = 0;
+  for (int i = 0; i < px.cols; ++i) same += of_hue(px.at<cv::Vec3b>(0, i), hue, tol);
+  return px.cols > 0 ? double(same) / px.cols : 0;
 }
 
 cv::RotatedRect torso_box(const cv::Mat& clothes, double torso_px) {
@@ -168,7 +154,7 @@ void AcmClothes::process(Context& ctx) {
     const double ppm = px_per_m_at(h, st, f.image.cols);
     // The first head (in that order) with clothes under it is the target, as in the study.
     const double hue = clothes_hue_around(hsv, h, h.radius + 0.07 * ppm,
-                                         {param(kMinClothes), param(kHueTol), param(kMaxOffset), param(kFloorDistance)});
+                                         {param(kMinClothes), param(kHueTol), param(kFloorDistance)});
     if (hue < 0) continue;
     // Head and clothes must agree on the scale: a whole person reaches less than start_radius
     // from the head. Clothes all round that far out mean this "head" is too small for them

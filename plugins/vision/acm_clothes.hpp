@@ -29,11 +29,6 @@ class AcmClothes : public Node {
                                              "share of the ring around the head that is not floor to count as clothes, and "
                                              "the main hue's share of that (a pattern's other colours are the rest)",
                                              range(0, 1)};
-  static constexpr Param<double> kMaxOffset{"max_offset", 0.6,
-                                            "the clothes must lie all round the head (it sits between the shoulders): the "
-                                            "length of their mean direction on the ring, 0 all round, 1 on one side (a hand "
-                                            "beside a shirt)",
-                                            range(0, 1)};
   static constexpr Param<double> kFloorDistance{"floor_distance", 14,
                                                 "a ring sample within this Lab distance of a floor sample (a ring 3.2 times "
                                                 "further out) is floor, not clothes (0: every sample counts, as the study)",
@@ -69,7 +64,7 @@ class AcmClothes : public Node {
   static NodeSpec spec() {
     return skygraph::spec("vision.acm_clothes", Kind::detector, "Active-contour clothes extraction around the head",
                           kFrame, kHeads, kLast, kState, kBody, kHead, kAlpha, kBeta, kGamma, kStart, kPoints, kHueTol,
-                          kMinClothes, kMaxOffset, kFloorDistance, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kWholeShirt, kMaxReach, kPick, kReacquire, kCentreRetries);
+                          kMinClothes, kFloorDistance, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kWholeShirt, kMaxReach, kPick, kReacquire, kCentreRetries);
   }
   void process(Context& ctx) override;
 
@@ -90,7 +85,6 @@ struct ClothesFit {
 struct RingTest {
   double min_share = 0.35;     // not-floor share of the ring, and the main hue's share of that
   double tol = 7;              // hue band
-  double max_offset = 1;       // mean direction of the clothes around the head (0 all round, 1 one side)
   double floor_distance = 0;   // Lab distance to a sample of the floor further out that is floor (0: no floor test)
 };
 // Dominant clothes hue on a ring around the head, or <0 when there are no clothes there.

@@ -198,23 +198,36 @@ void HoughHeadDetector::process(Context& ctx) {
     const cv::Rect near = around(p->position, half, half, f.image.size());
     if (near.width > 2 * rmax && near.height > 2 * rmax) roi = near;
   }
-  // The images searched: grey, or Lab's lightness and its two colour axes (stretched: a
-  // colour step is smaller in numbers than a brightness step the eye sees as alike).
-  std::vector<cv::Mat> planes;
-  if (param(kEdges) == "lab") {
-    cv::Mat lab;
+  // The images searched: grey, and with edges lab Lab's two colour axes (stretched: a colour
+  // step is smaller in numbers than a brightness step the eye sees as alike). While tracking
+  // (scale locked, target seen last frame) only the plane that has been seeing its head best:
+  // one Hough, not three. A plane that misses loses standing and the next one is tried.
+  const bool lab_edges = param(kEdges) == "lab";
+  const bool tracking = lab_edges && locked_r_ > 0 && target && target->present;
+  // Lost with the scale still locked (redetecting the same head): the planes that saw it.
+  std::array<bool, 3> use{true, lab_edges, lab_edges};
+  const size_t best = size_t(std::max_element(plane_hits_.begin(), plane_hits_.end()) - plane_hits_.begin());
+  if (locked_r_ <= 0) {
+    plane_hits_ = {1, 1, 1};  // searching for anyone: every plane
+  } else if (lab_edges && plane_hits_[best] >= 0.3) {
+    for (size_t i = 0; i < use.size(); ++i) use[i] = tracking ? i == best : plane_hits_[i] >= 0.3;
+  }
+  std::array<cv::Mat, 3> planes;
+  if (use[0]) cv::cvtColor(f.image(roi), planes[0], cv::COLOR_BGR2GRAY);
+  if (use[1] || use[2]) {
+    cv::Mat lab, ch[3];
     cv::cvtColor(f.image(roi), lab, cv::COLOR_BGR2Lab);
-    cv::split(lab, planes);
-    for (size_t i = 1; i < planes.size(); ++i) planes[i].convertTo(planes[i], CV_8U, 2.0, -128.0);
-  } else {
-    planes.resize(1);
-    cv::cvtColor(f.image(roi), planes[0], cv::COLOR_BGR2GRAY);
+    cv::split(lab, ch);
+    for (int i = 1; i < 3; ++i) ch[i].convertTo(planes[size_t(i)], CV_8U, 2.0, -128.0);
   }
   // Pixels that are not square (the AR.Drone 2's 4:3 bottom camera stretched into 640x360)
   // make heads ellipses: the circles are sought in the picture stretched back.
   const double aspect = pixel_aspect(target, f.image.size());
   std::vector<cv::Vec3f> found;
-  for (cv::Mat& plane : planes) {
+  std::vector<size_t> plane_of;
+  for (size_t i = 0; i < planes.size(); ++i) {
+    if (!use[i]) continue;
+    cv::Mat& plane = planes[i];
     if (aspect != 1) cv::resize(plane, plane, cv::Size(plane.cols, cvRound(plane.rows / aspect)), 0, 0, cv::INTER_LINEAR);
     cv::GaussianBlur(plane, plane, cv::Size(5, 5), 1.2);
     std::vector<cv::Vec3f> some;
@@ -224,6 +237,16 @@ void HoughHeadDetector::process(Context& ctx) {
     else
       cv::HoughCircles(plane, some, cv::HOUGH_GRADIENT, 1, rmin * 1.5, param(kCanny), param(kVotes), rmin, rmax);
     found.insert(found.end(), some.begin(), some.end());
+    plane_of.insert(plane_of.end(), some.size(), i);
+  }
+  if (tracking) {
+    std::array<bool, 3> hit{false, false, false};
+    for (size_t k = 0; k < found.size(); ++k) {
+      const cv::Point2f c(found[k][0] + float(roi.x), found[k][1] * float(aspect) + float(roi.y));
+      hit[plane_of[k]] = hit[plane_of[k]] || cv::norm(c - target->head.center) < 0.5 * target->head.radius;
+    }
+    for (size_t i = 0; i < plane_hits_.size(); ++i)
+      if (use[i]) plane_hits_[i] = 0.8 * plane_hits_[i] + (hit[i] ? 0.2 : 0);
   }
 
   if (aspect != 1)

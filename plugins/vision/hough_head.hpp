@@ -2,6 +2,8 @@
 
 #include <skygraph/skygraph.hpp>
 
+#include <array>
+
 namespace skygraph::vision {
 
 // The study's head detector: Hough circles in the radius range the altitude
@@ -51,8 +53,9 @@ class HoughHeadDetector : public Node {
   // A blond head on a yellow shirt, a red cap on a green one: as bright as what is under
   // them, so grey has no edge there; their colours differ.
   static constexpr Param<std::string> kEdges{"edges", "lab",
-                                             "images the circles are sought in: grey (the study) or lab (lightness and "
-                                             "both colour axes, the circles of all three)",
+                                             "images the circles are sought in: grey (the study) or lab (grey and Lab's "
+                                             "two colour axes, the circles of all three; while tracking the one that "
+                                             "sees the target's head)",
                                              one_of("grey|lab")};
   static constexpr Param<int> kMax{"max", 8, "at most this many candidates", range(1, 100)};
   static constexpr Param<std::string> kAspect{"pixel_aspect", "auto",
@@ -90,6 +93,9 @@ class HoughHeadDetector : public Node {
   double aspect_ = 1, last_aspect_ = 1;  // pixel aspect in use, and the one of the last frame
   bool aspect_locked_ = false;
   int aspect_turn_ = 0;
+  // edges lab: how often each plane (grey, a, b) put a circle on the tracked head lately;
+  // while tracking only the best is searched (an untried plane keeps 1).
+  std::array<double, 3> plane_hits_{1, 1, 1};
 };
 
 }  // namespace skygraph::vision

@@ -125,12 +125,18 @@ void RedetectionFrame(benchmark::State& state, const std::string& scenario) {
     Harness<vision::HoughHeadDetector> heads;
     Harness<vision::AcmClothes> acm;
     Harness<vision::PfRedetect> pf;
-    heads.push(vision::HoughHeadDetector::kFrame, rec.frames[0]).tick();
-    acm.push(vision::AcmClothes::kFrame, rec.frames[0]).push(vision::AcmClothes::kHeads, *heads.last(vision::HoughHeadDetector::kHeads)).tick();
+    // Acquire as the graph does: frame after frame until the clothes are found (the outline
+    // may not converge on the first).
+    size_t first = 0;
+    for (; first < 30 && !acm.last(vision::AcmClothes::kBody); ++first) {
+      heads.push(vision::HoughHeadDetector::kFrame, rec.frames[first]).tick();
+      acm.push(vision::AcmClothes::kFrame, rec.frames[first]).push(vision::AcmClothes::kHeads, *heads.last(vision::HoughHeadDetector::kHeads)).tick();
+    }
+    if (!acm.last(vision::AcmClothes::kBody)) return state.SkipWithError("no acquisition in 30 frames");
     const BodyRegion model = *acm.last(vision::AcmClothes::kBody);
     // The target was confirmed before it was lost: the detector's scale is locked on it.
-    heads.push(vision::HoughHeadDetector::kFrame, rec.frames[0]).push(vision::HoughHeadDetector::kTarget, truth_target(rec.truth[0])).tick();
-    for (size_t i = 1; i < rec.frames.size(); ++i) {
+    heads.push(vision::HoughHeadDetector::kFrame, rec.frames[first]).push(vision::HoughHeadDetector::kTarget, truth_target(rec.truth[first])).tick();
+    for (size_t i = first + 1; i < rec.frames.size(); ++i) {
       Target lost = truth_target(rec.truth[i]);
       lost.present = false;
       lost.missing = 5;

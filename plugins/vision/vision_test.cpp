@@ -130,6 +130,19 @@ TEST(HoughHead, AHeadAsBrightAsTheShirtIsFoundByItsColour) {
   };
   EXPECT_TRUE(best_on_head("lab"));
   EXPECT_FALSE(best_on_head("grey")) << "grey found it: the case does not test colour edges";
+  // Tracking it (scale locked on it, one plane searched a frame): the detector settles on a
+  // plane that sees this head and keeps finding it.
+  Harness<HoughHeadDetector> hd("{ altitude: auto }");
+  Target t;
+  t.present = true;
+  t.head = Circle{head, 22, 1};
+  int found = 0;
+  for (int i = 0; i < 12; ++i) {
+    hd.push(HoughHeadDetector::kFrame, Frame{img}).push(HoughHeadDetector::kTarget, t).tick();
+    const Circles* c = hd.last(HoughHeadDetector::kHeads);
+    found += i >= 4 && c && std::any_of(c->items.begin(), c->items.end(), [&](const Circle& x) { return cv::norm(x.center - head) < 0.25 * 22; });
+  }
+  EXPECT_EQ(found, 8) << "frames 4-11 with the head among the candidates";
 }
 
 // Once the target is confirmed (the final target @-1, with its head), the range locks on its
@@ -255,8 +268,8 @@ TEST(AcmClothes, AStripedShirtIsClothes) {
   const double ring = 22 + 0.07 * 220;  // 3 m
   cv::Mat px(1, 1, CV_8UC3, kShirt), shirt_hsv;
   cv::cvtColor(px, shirt_hsv, cv::COLOR_BGR2HSV);
-  EXPECT_LT(hue_distance(clothes_hue_around(hsv, head, ring, RingTest{0.35, 7, 0.6, 14}), shirt_hsv.at<cv::Vec3b>(0, 0)[0]), 8);
-  EXPECT_LT(clothes_hue_around(hsv, head, ring, RingTest{0.35, 7, 1, 0}), 0) << "the study's test";
+  EXPECT_LT(hue_distance(clothes_hue_around(hsv, head, ring, RingTest{0.35, 7, 14}), shirt_hsv.at<cv::Vec3b>(0, 0)[0]), 8);
+  EXPECT_LT(clothes_hue_around(hsv, head, ring, RingTest{0.35, 7, 0}), 0) << "the study's test";
   // The node acquires it; with floor_distance 0 (every sample counts) it does not.
   for (const std::string floor : {"14", "0"}) {
     Harness<AcmClothes> acm("{ altitude: 3.0, floor_distance: " + floor + " }");
