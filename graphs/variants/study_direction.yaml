@@ -1,7 +1,7 @@
 # The direction exactly as the study finds and filters it: the shoulder line of the whole
 # clothes component (arms included), its normal only (no head vector or ground motion blended in), a
 # constant turn rate, no outlier gate (our defaults: the torso measured inside an ellipse
-# of its size, head_weight 0.15, motion_weight 0.2, a decaying turn rate and a 25 deg innovation gate).
+# of its size, head_weight 0.15, motion_weight 0.6, a decaying turn rate and a 25 deg innovation gate).
 extends: ../sim_tracking.yaml
 graph: sim_tracking_study_direction
 nodes:

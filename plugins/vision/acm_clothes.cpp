@@ -105,14 +105,20 @@ ClothesFit fit_clothes(const cv::Mat& hsv, const Circle& head, double hue, doubl
   fit.contour.reserve(local.size());
   for (auto& p : local) fit.contour.push_back(p + off);
   // Clothes pixels: inside the contour and of the clothes hue.
-  fit.mask = cv::Mat::zeros(hsv.size(), CV_8U);
+  cv::Mat inside = cv::Mat::zeros(hsv.size(), CV_8U);
   std::vector<cv::Point> poly;
   for (auto& p : fit.contour) poly.emplace_back(cvRound(p.x), cvRound(p.y));
-  cv::fillPoly(fit.mask, std::vector<std::vector<cv::Point>>{poly}, 255);
+  cv::fillPoly(inside, std::vector<std::vector<cv::Point>>{poly}, 255);
+  fit.mask = inside.clone();
   cv::Mat hue_ok = cv::Mat::zeros(hsv.size(), CV_8U);
   like.copyTo(hue_ok(win));
   fit.mask &= hue_ok;
-  fit.torso = torso_box(fit.mask, torso_px);
+  // Seen from above the head covers the middle of the torso (and a dark seam may ring it):
+  // the torso's shape is the clothes with the head's disc filled in, or the opening that
+  // removes the arms may cut the shirt into pieces round the head.
+  cv::Mat body = fit.mask.clone();
+  cv::circle(body, head.center, cvRound(1.15 * head.radius), 255, cv::FILLED);
+  fit.torso = torso_box(body & inside, torso_px);
   return fit;
 }
 

@@ -24,9 +24,9 @@ class Direction : public Node {
   static constexpr Output<Target> kOut{"target", "with direction_deg (0 = +x, 90 = up, CCW)"};
   static constexpr Param<double> kMinOffset{"min_offset", 1.5, "head-to-shoulder-line distance (px) below which the side is ambiguous", range(0, 100)};
   static constexpr Param<double> kMinElongation{"min_elongation", 1.15, "shoulder / depth ratio below which the axis is ambiguous", range(1, 10)};
-  // On the tuning set (every appearance factor drawn) 0.2 raised direction success in all
-  // six cells (one person 30 / 17 / 52 -> 36 / 19 / 54 %): the shape's side test flips often.
-  static constexpr Param<double> kMotionWeight{"motion_weight", 0.2,
+  // Measured on the tuning set (every appearance factor drawn), direction success, mean of the
+  // six cells: 0 -> 0.2 gave 21 -> 28 %, and later, with better heads, 0.2 -> 0.6 gave 37 -> 43 %.
+  static constexpr Param<double> kMotionWeight{"motion_weight", 0.6,
                                                "weight of the motion direction against the shoulder line; it also picks "
                                                "the side (0: the study's shape only)",
                                                range(0, 1)};

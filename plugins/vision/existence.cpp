@@ -10,15 +10,21 @@ void Existence::process(Context& ctx) {
   const Frame& f = ctx.get(kFrame);
   const BodyRegion& head = ctx.get(kHead);
   const BodyRegion& body = ctx.get(kBody);
-  auto share = [&](const cv::RotatedRect& box, double scale, const std::function<bool(const cv::Vec3b&)>& match) {
+  // Share of the window's pixels that match, leaving out those under `skip` (a disc).
+  auto share = [&](const cv::RotatedRect& box, double scale, const std::function<bool(const cv::Vec3b&)>& match,
+                   cv::Point2f skip = {}, float skip_r = 0) {
     const cv::Rect r = around(box.center, box.size.width * float(scale) / 2, box.size.height * float(scale) / 2, f.image.size());
     if (r.area() == 0) return 0.0;
     cv::Mat hsv;
     cv::cvtColor(f.image(r), hsv, cv::COLOR_BGR2HSV);
-    int n = 0;
+    int n = 0, counted = 0;
     for (int y = 0; y < hsv.rows; ++y)
-      for (int x = 0; x < hsv.cols; ++x) n += match(hsv.at<cv::Vec3b>(y, x));
-    return double(n) / r.area();
+      for (int x = 0; x < hsv.cols; ++x) {
+        if (skip_r > 0 && cv::norm(cv::Point2f(float(r.x + x), float(r.y + y)) - skip) < skip_r) continue;
+        ++counted;
+        n += match(hsv.at<cv::Vec3b>(y, x));
+      }
+    return counted > 0 ? double(n) / counted : 0.0;
   };
   const double vh = head.model_value, hc = body.model_value, th = param(kThHead), tc = param(kThClothes);
   // The head window is the inner part of the head; the clothes window the torso box.
@@ -28,9 +34,10 @@ void Existence::process(Context& ctx) {
   });
   const cv::RotatedRect upright(body.box.center, cv::Size2f(std::min(body.box.size.width, body.box.size.height),
                                                             std::min(body.box.size.width, body.box.size.height)), 0);
+  // Seen from above the head covers the middle of the torso: its disc is not clothes to find.
   const double body_share = share(upright, 1.0, [&](const cv::Vec3b& p) {
     return p[1] >= 60 && p[2] >= 50 && hue_distance(p[0], hc) <= tc;
-  });  // small windows: a per-pixel test is cheaper than building masks
+  }, head.box.center, param(kSkipHead) ? head.box.size.width / 2 : 0.f);  // small windows: a per-pixel test is cheaper than building masks
   Target t;
   t.present = head_share >= param(kMinHead) && body_share >= param(kMinBody);
   missing_ = t.present ? 0 : missing_ + 1;

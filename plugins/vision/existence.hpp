@@ -18,9 +18,12 @@ class Existence : public Node {
   static constexpr Param<double> kThClothes{"th_clothes", 7.0, "TH_c: hue tolerance around the clothes model", range(1, 90)};
   static constexpr Param<double> kMinHead{"min_head", 0.35, "share of head-window pixels that must match", range(0, 1)};
   static constexpr Param<double> kMinBody{"min_body", 0.30, "share of clothes-window pixels that must match", range(0, 1)};
+  static constexpr Param<bool> kSkipHead{"skip_head", true,
+                                         "the clothes window leaves out the head's disc (it covers the torso's middle "
+                                         "from above; false: the study's whole window)"};
   static NodeSpec spec() {
     return skygraph::spec("vision.existence", Kind::utility, "Target present or lost, and the missing count N", kFrame,
-                          kHead, kBody, kTarget, kThHead, kThClothes, kMinHead, kMinBody);
+                          kHead, kBody, kTarget, kThHead, kThClothes, kMinHead, kMinBody, kSkipHead);
   }
   void process(Context& ctx) override;
 

@@ -321,6 +321,30 @@ TEST(Existence, PresentThenLostWithMissingCount) {
   EXPECT_EQ(e.last(Existence::kTarget)->missing, 3);
 }
 
+// A striped shirt under the head: the head covers the middle of the clothes window and half of
+// the rest is stripes. Leaving the head's disc out, the shirt is there; the study's whole
+// window (skip_head false) loses the target that is in plain view.
+TEST(Existence, TheHeadOverTheTorsoIsNotMissingClothes) {
+  cv::Mat img(480, 640, CV_8UC3, kFloor);
+  cv::Mat shirt(img.size(), CV_8U, cv::Scalar(0)), stripes(img.size(), CV_8U, cv::Scalar(0));
+  cv::ellipse(shirt, {300, 240}, cv::Size(30, 62), 0, 0, 360, 255, cv::FILLED);
+  for (int x = 270; x < 334; x += 10) cv::rectangle(stripes, cv::Rect(x, 170, 5, 140), 255, cv::FILLED);
+  img.setTo(kShirt, shirt);
+  img.setTo(cv::Scalar(235, 235, 235), shirt & stripes);
+  cv::circle(img, {306, 240}, 22, kHair, cv::FILLED, cv::LINE_AA);
+  BodyRegion body = clothes_model(img, {300, 240});
+  body.box = cv::RotatedRect({300, 240}, {124, 56}, 90);
+  BodyRegion head;
+  head.box = cv::RotatedRect({306, 240}, {44, 44}, 0);
+  head.model_value = 24;
+  head.channel = 2;
+  for (const bool skip : {true, false}) {
+    Harness<Existence> e(skip ? "{}" : "{ skip_head: false }");
+    e.push(Existence::kFrame, Frame{img}).push(Existence::kHead, head).push(Existence::kBody, body).tick();
+    EXPECT_EQ(e.last(Existence::kTarget)->present, skip) << "skip_head " << skip;
+  }
+}
+
 // Seen from above the arms swing beside the torso, one forward and one back: the moments
 // of the whole mask turn with them, the torso inside an ellipse of its size does not.
 TEST(TorsoPose, SwingingArmsDoNotTurnTheShoulders) {
