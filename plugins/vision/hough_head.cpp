@@ -82,6 +82,39 @@ float edge_radius(const cv::Mat& bgr, cv::Point2f c, float r) {
   std::nth_element(edges.begin(), edges.begin() + long(edges.size() / 2), edges.end());
   return std::clamp(edges[edges.size() / 2] + 0.5f, 0.7f * r, 1.5f * r);
 }
+
+struct HoughSettings {
+  bool alt;  // HOUGH_GRADIENT_ALT
+  double canny, votes, perfectness;
+  int rmin, rmax;
+};
+// Circles in grey (plane 0) and Lab's a and b (1, 2: stretched, a colour step is smaller in
+// numbers than a brightness step the eye sees as alike), each plane stretched back to square
+// pixels by `aspect`; plane_of says which plane found each.
+void find_circles(const cv::Mat& bgr, const std::array<bool, 3>& use, double aspect, const HoughSettings& h,
+                  std::vector<cv::Vec3f>& found, std::vector<size_t>& plane_of) {
+  std::array<cv::Mat, 3> planes;
+  if (use[0]) cv::cvtColor(bgr, planes[0], cv::COLOR_BGR2GRAY);
+  if (use[1] || use[2]) {
+    cv::Mat lab, ch[3];
+    cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
+    cv::split(lab, ch);
+    for (int i = 1; i < 3; ++i) ch[i].convertTo(planes[size_t(i)], CV_8U, 2.0, -128.0);
+  }
+  for (size_t i = 0; i < planes.size(); ++i) {
+    if (!use[i]) continue;
+    cv::Mat& plane = planes[i];
+    if (aspect != 1) cv::resize(plane, plane, cv::Size(plane.cols, cvRound(plane.rows / aspect)), 0, 0, cv::INTER_LINEAR);
+    cv::GaussianBlur(plane, plane, cv::Size(5, 5), 1.2);
+    std::vector<cv::Vec3f> some;
+    if (h.alt)
+      cv::HoughCircles(plane, some, cv::HOUGH_GRADIENT_ALT, 1.5, h.rmin * 1.5, h.canny * 3, h.perfectness, h.rmin, h.rmax);
+    else
+      cv::HoughCircles(plane, some, cv::HOUGH_GRADIENT, 1, h.rmin * 1.5, h.canny, h.votes, h.rmin, h.rmax);
+    found.insert(found.end(), some.begin(), some.end());
+    plane_of.insert(plane_of.end(), some.size(), i);
+  }
+}
 }  // namespace
 
 double HoughHeadDetector::auto_score(const cv::Mat& bgr, const Circle& c) const {
@@ -183,6 +216,22 @@ double HoughHeadDetector::pixel_aspect(const Target* target, cv::Size image) {
   return aspect_;
 }
 
+std::array<bool, 3> HoughHeadDetector::planes_to_search(bool tracking) {
+  // Grey always, and with edges lab Lab's two colour axes. While tracking (scale locked, target
+  // seen last frame) only the plane that has been seeing its head best: one Hough, not three;
+  // a plane that misses loses standing and the next one is tried. Lost with the scale still
+  // locked (redetecting the same head): the planes that saw it. Searching anyone: all.
+  const bool lab = param(kEdges) == "lab";
+  std::array<bool, 3> use{true, lab, lab};
+  const size_t best = size_t(std::max_element(plane_hits_.begin(), plane_hits_.end()) - plane_hits_.begin());
+  if (locked_r_ <= 0) {
+    plane_hits_ = {1, 1, 1};
+  } else if (lab && plane_hits_[best] >= 0.3) {
+    for (size_t i = 0; i < use.size(); ++i) use[i] = tracking ? i == best : plane_hits_[i] >= 0.3;
+  }
+  return use;
+}
+
 void HoughHeadDetector::process(Context& ctx) {
   const Frame& f = ctx.get(kFrame);
   if (f.image.empty()) return;  // a frame of no size holds no head: no candidates this tick
@@ -198,48 +247,17 @@ void HoughHeadDetector::process(Context& ctx) {
     const cv::Rect near = around(p->position, half, half, f.image.size());
     if (near.width > 2 * rmax && near.height > 2 * rmax) roi = near;
   }
-  // The images searched: grey, and with edges lab Lab's two colour axes (stretched: a colour
-  // step is smaller in numbers than a brightness step the eye sees as alike). While tracking
-  // (scale locked, target seen last frame) only the plane that has been seeing its head best:
-  // one Hough, not three. A plane that misses loses standing and the next one is tried.
-  const bool lab_edges = param(kEdges) == "lab";
-  const bool tracking = lab_edges && locked_r_ > 0 && target && target->present;
-  // Lost with the scale still locked (redetecting the same head): the planes that saw it.
-  std::array<bool, 3> use{true, lab_edges, lab_edges};
-  const size_t best = size_t(std::max_element(plane_hits_.begin(), plane_hits_.end()) - plane_hits_.begin());
-  if (locked_r_ <= 0) {
-    plane_hits_ = {1, 1, 1};  // searching for anyone: every plane
-  } else if (lab_edges && plane_hits_[best] >= 0.3) {
-    for (size_t i = 0; i < use.size(); ++i) use[i] = tracking ? i == best : plane_hits_[i] >= 0.3;
-  }
-  std::array<cv::Mat, 3> planes;
-  if (use[0]) cv::cvtColor(f.image(roi), planes[0], cv::COLOR_BGR2GRAY);
-  if (use[1] || use[2]) {
-    cv::Mat lab, ch[3];
-    cv::cvtColor(f.image(roi), lab, cv::COLOR_BGR2Lab);
-    cv::split(lab, ch);
-    for (int i = 1; i < 3; ++i) ch[i].convertTo(planes[size_t(i)], CV_8U, 2.0, -128.0);
-  }
+  const bool tracking = param(kEdges) == "lab" && locked_r_ > 0 && target && target->present;
+  const std::array<bool, 3> use = planes_to_search(tracking);
   // Pixels that are not square (the AR.Drone 2's 4:3 bottom camera stretched into 640x360)
   // make heads ellipses: the circles are sought in the picture stretched back.
   const double aspect = pixel_aspect(target, f.image.size());
   std::vector<cv::Vec3f> found;
   std::vector<size_t> plane_of;
-  for (size_t i = 0; i < planes.size(); ++i) {
-    if (!use[i]) continue;
-    cv::Mat& plane = planes[i];
-    if (aspect != 1) cv::resize(plane, plane, cv::Size(plane.cols, cvRound(plane.rows / aspect)), 0, 0, cv::INTER_LINEAR);
-    cv::GaussianBlur(plane, plane, cv::Size(5, 5), 1.2);
-    std::vector<cv::Vec3f> some;
-    if (param(kMethod) == "gradient_alt")
-      cv::HoughCircles(plane, some, cv::HOUGH_GRADIENT_ALT, 1.5, rmin * 1.5, param(kCanny) * 3, param(kPerfectness), rmin,
-                       rmax);
-    else
-      cv::HoughCircles(plane, some, cv::HOUGH_GRADIENT, 1, rmin * 1.5, param(kCanny), param(kVotes), rmin, rmax);
-    found.insert(found.end(), some.begin(), some.end());
-    plane_of.insert(plane_of.end(), some.size(), i);
-  }
+  const HoughSettings hs{param(kMethod) == "gradient_alt", param(kCanny), param(kVotes), param(kPerfectness), rmin, rmax};
+  find_circles(f.image(roi), use, aspect, hs, found, plane_of);
   if (tracking) {
+    // Which searched planes put a circle on the head this frame.
     std::array<bool, 3> hit{false, false, false};
     for (size_t k = 0; k < found.size(); ++k) {
       const cv::Point2f c(found[k][0] + float(roi.x), found[k][1] * float(aspect) + float(roi.y));

@@ -75,6 +75,7 @@ class HoughHeadDetector : public Node {
   // The radius range [lo, hi] in px for this frame (and, auto, the scale bookkeeping).
   std::pair<double, double> radius_range(const DroneState* st, const Target* target, int image_width);
   double pixel_aspect(const Target* target, cv::Size image);
+  std::array<bool, 3> planes_to_search(bool tracking);  // grey, a, b
   void follow_scale(const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset);
 
   double auto_score(const cv::Mat& bgr, const Circle& c) const;

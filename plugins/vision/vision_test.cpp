@@ -642,7 +642,9 @@ TEST(Direction, AlwaysInZeroTo360WhateverComesIn) {
     dir.push(Direction::kTarget, t).push(Direction::kFrame, Frame{img, i, i / 30.0}).push(Direction::kState, s).tick();
     const Target* out = dir.last(Direction::kOut);
     ASSERT_NE(out, nullptr);
-    if (out->present) ASSERT_TRUE(out->direction_deg >= 0 && out->direction_deg < 360) << i << ": " << out->direction_deg;
+    if (out->present) {
+      ASSERT_TRUE(out->direction_deg >= 0 && out->direction_deg < 360) << i << ": " << out->direction_deg;
+    }
   }
 }
 
