@@ -60,9 +60,12 @@ void discriminate(BodyRegion& r, const cv::Mat& hsv, const cv::Mat& around);
 //   class MyTracker : public Node, public HeadSnap { ... head_detection_near(ctx.try_get(kDetections), ...) };
 struct HeadSnap {
   static constexpr OptionalInput<Circles> kDetections{"detections", "head candidates of this frame (vision.hough_head): the head snaps to one on it"};
-  static constexpr Param<double> kSnap{"snap", 0.6,
-                                       "head: a detected circle within this x the head's radius of the tracked centre is the "
-                                       "head's position (its colour model alone drifts on hair like the shirt); 0: never",
+  // 0.6 -> 1.5 on the tuning set: tracking 54 -> 57 %, direction 42 -> 45 % (mean of six cells;
+  // 3 scored the same). A colour tracker that jumped to a hand is more than 0.6 radii off.
+  static constexpr Param<double> kSnap{"snap", 1.5,
+                                       "head: a detected circle within this x the head's radius of the tracked centre (and "
+                                       "within one radius of where the head was) is the head's position (its colour model "
+                                       "alone drifts on hair like the shirt); 0: never",
                                        range(0, 3)};
   static constexpr Param<double> kSnapScore{"snap_score", 0.0,
                                             "head: only a circle this like the head model is snapped to (hough_head's "
