@@ -203,6 +203,18 @@ TEST(MeanShift, HeadSnapsToTheDetectedCircle) {
   EXPECT_GT(cv::norm(ms.last(MeanShiftTracker::kRegion)->box.center - cv::Point2f(345, 244)), 2);
 }
 
+// A colour tracker that slid a radius off the head (onto a hand of the same colour) is pulled
+// back by the detected head beside where the head was: the default snap reaches 1.5 radii.
+TEST(MeanShift, ATrackerARadiusOffIsPulledBackToTheHead) {
+  Circles det;
+  det.items.push_back(Circle{{300, 240}, 20, 1});
+  const cv::Point2f start(306, 240), slid(322, 246);  // the last head; Mean Shift's answer now
+  EXPECT_EQ(head_detection_near(&det, slid, 20, HeadSnap::kSnap.d, start, 0), &det.items[0]);
+  EXPECT_EQ(head_detection_near(&det, slid, 20, 0.6, start, 0), nullptr) << "the old reach";
+  // ...but never to a head further than a radius from where the head was (someone else's).
+  EXPECT_EQ(head_detection_near(&det, slid, 20, HeadSnap::kSnap.d, {330, 240}, 0), nullptr);
+}
+
 // The shirt's histogram against the floor: a colour both share loses its weight, the
 // shirt's own keeps it.
 TEST(Colour, DiscriminateKeepsWhatTellsTheObjectApart) {
