@@ -1,6 +1,6 @@
-# The demo: a synthetic camera, a dark-blob detector, and scoring against the
-# pattern's ground truth. Until the simulated AR.Drone graph exists, this is the
-# main job: `skygraph run graphs/demo.yaml --stats`.
+# The smallest graph: a synthetic camera, a dark-blob detector, and scoring against the
+# pattern's ground truth (`skygraph run graphs/demo.yaml --stats`). The main job is
+# graphs/ardrone_tracking.yaml (the simulated AR.Drone when no drone is attached).
 graph: demo
 nodes:
   camera:

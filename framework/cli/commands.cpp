@@ -366,12 +366,14 @@ int dot(const std::string& graph, const std::vector<std::string>& sets, const st
   os << "}\n";
   if (out.empty()) std::cout << os.str();
   else {
-    std::ofstream o(out);
-    if (!o) {
-      std::cerr << "error: cannot write " << out << "\n";
+    try {  // a full disk or a folder that is not there: an error, not a silently short file
+      OutputFile o(out);
+      o << os.str();
+      o.close();
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
       return 2;
     }
-    o << os.str();
   }
   return 0;
 }

@@ -1,9 +1,10 @@
 // Running a graph: `sync` (one tick at a time through the DAG, every frame,
 // reproducible) or `realtime` (thread groups joined by bounded queues).
 //
-//   RunOptions opt; opt.max_ticks = 300; opt.stats = true;
+//   RunOptions opt; opt.max_ticks = 300;
 //   RunResult r = run(graph, opt);         // picks graph.executor
 //   if (!r.ok()) std::cerr << r.error;
+//   std::cout << format_stats(r);          // per node: calls, time, rate, sink latency
 #pragma once
 
 #include <atomic>

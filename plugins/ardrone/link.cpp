@@ -7,11 +7,13 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <cstring>
 #include <deque>
 #include <map>
@@ -83,6 +85,14 @@ class LinkCore {
     if (c.action == Command::Action::land) want_fly_ = false, commanded_ = true;
     if (c.action == Command::Action::emergency) emergency_ticks_ = 5;  // bit 8 for a few cycles, then released: an edge
     sticks_ = c.action == Command::Action::none ? c : Command{};
+    // A new tilt limit: one more CONFIG through the ACK handshake (after any still queued).
+    if (c.max_tilt_deg > 0 && c.max_tilt_deg != tilt_deg_) {
+      tilt_deg_ = c.max_tilt_deg;
+      char rad[32];
+      std::snprintf(rad, sizeof rad, "%.4f", std::clamp(double(c.max_tilt_deg), 5.0, 30.0) * CV_PI / 180);
+      configs_.emplace_back("control:euler_angle_max", rad);
+      log(std::string("control:euler_angle_max ") + rad + " rad");
+    }
     fresh_ = true;
     cmd_cv_.notify_one();  // out now, not at the next 30 ms slot
   }
@@ -319,6 +329,7 @@ class LinkCore {
   DroneState state_;
   Command sticks_;
   std::deque<std::pair<std::string, std::string>> configs_;
+  float tilt_deg_ = 0;  // the last control:euler_angle_max asked for (0: the drone's own)
 
   std::mutex frame_mu_;
   std::condition_variable frame_cv_;

@@ -23,7 +23,7 @@ class LinkCore;  // sockets and threads, shared by name
 
 class ArdroneLink : public Node {
  public:
-  static constexpr Output<Frame> kFrame{"frame", "bottom camera, BGR 640x360, decoded from the drone's H.264"};
+  static constexpr Output<Frame> kFrame{"frame", "bottom camera, BGR, decoded from the drone's H.264: 640x480 with resize 4:3 (the default), 640x360 as streamed"};
   static constexpr Output<DroneState> kState{"state", "navdata: flying, altitude, attitude, speeds, battery, state bits"};
   static constexpr Param<std::string> kHost{"host", "127.0.0.1", "the drone (192.168.1.1 on its Wi-Fi; default: the simulated one)"};
   static constexpr Param<int> kAtPort{"at_port", 5556, "AT commands (UDP)", range(1, 65535)};

@@ -10,6 +10,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <chrono>
@@ -92,6 +93,8 @@ class FakeDrone {
       std::lock_guard lk(mu_);
       for (auto& c : parse_at(std::string_view(buf, size_t(n)))) {
         if (c.name == "REF") flying_ = c.int_arg(0) & kRefTakeoff;  // takes off / lands at once
+        if (c.name == "CONFIG") ack_ = true;                            // the ACK bit, as the firmware's
+        if (c.name == "CTRL" && c.int_arg(0) == 5) ack_ = false;
         got_.push_back({since(t0_), std::move(c)});
       }
     }
@@ -115,7 +118,7 @@ class FakeDrone {
         d.ctrl = flying_ ? CtrlState::kHovering : CtrlState::kLanded;
         d.battery_pct = std::uint32_t(battery_.load());
         d.altitude_mm = flying_ ? 1500 : 0;
-        p = build_navdata(std::uint32_t(flying_ ? state::kFly : 0) | state::kNavdataDemo | state::kCommandAck, ++seq, &d);
+        p = build_navdata(std::uint32_t(flying_ ? state::kFly : 0) | state::kNavdataDemo | (ack_ ? state::kCommandAck : 0), ++seq, &d);
       } else if (nav_mode_ == Nav::garbage) {  // the size of navdata, bytes from a broken radio
         p.resize(24 + rng() % 400);
         for (auto& c : p) c = std::uint8_t(rng());
@@ -154,7 +157,7 @@ class FakeDrone {
 
   int base_;
   int at_ = -1, nav_ = -1, video_ = -1, client_ = -1;
-  std::atomic<bool> stop_{false}, flying_{false}, streaming_{true}, repeats_{false};
+  std::atomic<bool> stop_{false}, flying_{false}, streaming_{true}, repeats_{false}, ack_{false};
   std::atomic<Nav> nav_mode_{Nav::normal};
   std::atomic<int> battery_{80};
   Clock::time_point t0_ = Clock::now();
@@ -273,6 +276,26 @@ TEST(Link, RepeatedPicturesAreDroppedUnlessKept) {
       EXPECT_GT(same, frames / 4) << "keep passes the repeats on";
     }
   }
+}
+
+// A command asking for another tilt limit becomes one CONFIG control:euler_angle_max (radians),
+// through the ACK handshake, once per change; the sticks keep flowing meanwhile.
+TEST(Link, ATiltLimitInACommandIsConfiguredOncePerChange) {
+  Flying f;
+  Command c = sticks(0.3f);
+  c.max_tilt_deg = 18;
+  for (int i = 0; i < 10; ++i) f.fly.push(ArdroneCommand::kCommand, c).tick(), sleep_s(0.05);
+  c.max_tilt_deg = 25;
+  for (int i = 0; i < 20; ++i) f.fly.push(ArdroneCommand::kCommand, c).tick(), sleep_s(0.05);
+  sleep_s(0.5);
+  std::vector<std::string> tilts;
+  for (const auto& r : f.drone.received())
+    if (r.cmd.name == "CONFIG" && r.cmd.args.size() >= 2 && r.cmd.args[0] == "control:euler_angle_max") tilts.push_back(r.cmd.args[1]);
+  tilts.erase(std::unique(tilts.begin(), tilts.end()), tilts.end());  // a CONFIG not yet acknowledged is sent again
+  ASSERT_EQ(tilts.size(), 2u);
+  EXPECT_NEAR(std::stod(tilts[0]), 18 * CV_PI / 180, 1e-3);
+  EXPECT_NEAR(std::stod(tilts[1]), 25 * CV_PI / 180, 1e-3);
+  EXPECT_GT(f.drone.first("PCMD", 0, moving), 0);
 }
 
 TEST(LinkFailsafe, NothingListeningIsAClearErrorAndNoCommand) {

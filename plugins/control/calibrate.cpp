@@ -10,10 +10,6 @@ namespace skygraph::control {
 
 namespace {
 constexpr const char* kAxisNames[4] = {"lateral", "forward", "vertical", "yaw"};
-double wrap180(double a) {
-  a = std::fmod(a + 180, 360);
-  return (a < 0 ? a + 360 : a) - 180;
-}
 double wall() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 }  // namespace
 

@@ -8,10 +8,6 @@
 namespace skygraph::control {
 
 namespace {
-double wrap180(double a) {
-  a = std::fmod(a + 180, 360);
-  return (a < 0 ? a + 360 : a) - 180;
-}
 bool finite(cv::Point2f p) { return std::isfinite(p.x) && std::isfinite(p.y); }
 constexpr const char* kAxes[4] = {"lateral", "forward", "vertical", "yaw"};
 
@@ -115,6 +111,16 @@ double SpeedLoop::stick(double want, double measured, double dt, const Tuning& t
   return u;
 }
 
+void SpeedLoop::scale(double f) {
+  if (!(f > 0) || !std::isfinite(f)) return;
+  theta_[0] *= f, theta_[1] *= f, prior_.gain *= f, prior_.min_speed *= f;
+  for (int i = 0; i < 2; ++i) {
+    P0_[i] *= f * f;
+    for (int j = 0; j < 2; ++j) P_[i][j] *= f * f;
+  }
+  integral_ /= f;
+}
+
 const char* FollowController::name(Mode m) {
   switch (m) {
     case Mode::landed: return "landed";
@@ -151,6 +157,7 @@ void FollowController::open(const RunInfo& run) {
                                     curve(param(kVertical) / 100, param(kTopVz), 0.3), curve(param(kYaw), param(kTopYaw), 0.3)};
   if (!param(kProfile).empty()) p = read_profile(run.input_file(param(kProfile)).string(), p);
   for (size_t i = 0; i < 4; ++i) loops_[i] = SpeedLoop(p[i]);
+  tilt_ = param(kTiltLimit), short_s_ = 0, tilt_raised_ = false;
 }
 
 // ---- transitions: all of them ------------------------------------------------------------
@@ -295,6 +302,14 @@ cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2f at
   cv::Point2d own(0, 0);
   if (param(kAddOwnVelocity) && st && std::isfinite(st->vx_mps) && std::isfinite(st->vy_mps)) own = {st->vy_mps, -st->vx_mps};
   cv::Point2d ground = cv::Point2d(vel_px) * (m_per_px / n.frame_s) + own;
+  // Yawing swings the whole view round the image centre: clockwise at w rad/s, a ground point at
+  // (x right, y down) m seems to move by (w y, -w x). That is the drone's turn, not the target's
+  // walk: taken out (else a turn feeds a sideways "walk" forward and the drone flies off with it).
+  if (std::isfinite(yaw_rate_.value)) {
+    const double w = yaw_rate_.value * CV_PI / 180;
+    const cv::Point2d img = cv::Point2d(at - centre) * m_per_px;
+    ground -= cv::Point2d(w * img.y, -w * img.x);
+  }
   const double speed = cv::norm(ground), fastest = 3.0;  // a person walks or jogs; faster is the drone's own motion
   if (speed > fastest) ground *= fastest / speed;
   const cv::Point2d ff = ground * param(kFeedForward);
@@ -325,11 +340,44 @@ void FollowController::fly(Command& c, const Now& n, double right, double back, 
   const DroneState* s = n.state;
   const double nan = NAN;
   const double vr = s && std::isfinite(s->vy_mps) ? s->vy_mps : nan, vb = s && std::isfinite(s->vx_mps) ? -s->vx_mps : nan;
+  want_ = {right, back}, got_ = {vr, vb};
   c.roll = float(loops_[0].stick(right, vr, n.dt, tune));
   c.pitch = float(loops_[1].stick(back, vb, n.dt, tune));
   c.gaz = float(loops_[2].stick(up, vz_.value, n.dt, tune));
   if (cw == 0) loops_[3].relax();
   c.yaw = cw == 0 ? 0.f : float(loops_[3].stick(cw, yaw_rate_.value, n.dt, tune));
+}
+
+void FollowController::raise_tilt(const Command& c, const Now& n) {
+  const double full = std::max(std::abs(c.roll), std::abs(c.pitch)), want = cv::norm(want_);
+  const bool flying_on = c.action == Command::Action::none && (mode_ == Mode::center || mode_ == Mode::rotate ||
+                                                               mode_ == Mode::hover || mode_ == Mode::chase);
+  // Short: with the stick at its end, the reported speed along the wanted direction, where it is
+  // heading (speed + lag x acceleration: a lagging drone still speeding up is not short), stays
+  // well under the wanted one.
+  const double along = std::isfinite(got_.x) && std::isfinite(got_.y) && want > 0 ? got_.dot(want_) / want : NAN;
+  if (std::isfinite(along) && std::isfinite(along_) && n.dt > 0) {
+    const double k = 1 - std::exp(-n.dt / 0.2);  // navdata's speeds step at its rate: smooth the slope
+    accel_ += ((along - along_) / n.dt - accel_) * k;
+  }
+  along_ = along;
+  const double heading_to = along + loops_[0].prior().lag_s * std::max(0.0, accel_);
+  const bool short_now = flying_on && full >= 0.95 && std::isfinite(along) && want - heading_to > std::max(0.25, 0.2 * want);
+  short_s_ = short_now ? short_s_ + n.dt : std::max(0.0, short_s_ - n.dt);
+  if (short_s_ < 1.0 || tilt_ >= param(kMaxTilt)) return;
+  short_s_ = 0;
+  // The limit the drone really has: its reported tilt over the stick that held it (full stick
+  // for a second: the attitude has settled). A drone set higher than assumed is not lowered.
+  const DroneState* s = n.state;
+  double shown = tilt_;
+  if (s && std::isfinite(s->roll_deg) && std::isfinite(s->pitch_deg)) {
+    if (std::abs(c.roll) >= 0.95) shown = std::max(shown, std::abs(s->roll_deg) / std::abs(c.roll));
+    if (std::abs(c.pitch) >= 0.95) shown = std::max(shown, std::abs(s->pitch_deg) / std::abs(c.pitch));
+  }
+  const double next = std::min(param(kMaxTilt), 1.5 * std::min(shown, 30.0));
+  if (next <= shown * 1.05) return void(tilt_ = std::max(tilt_, shown));
+  for (int axis : {0, 1}) loops_[size_t(axis)].scale(next / shown);  // more speed per stick: the same speed is a smaller stick
+  tilt_ = next, tilt_raised_ = true;
 }
 
 void FollowController::Rate::update(double now, double t, bool angle) {
@@ -391,6 +439,8 @@ void FollowController::process(Context& ctx) {
     c.roll = c.pitch = c.gaz = c.yaw = 0;  // takeoff/land/hover carry no sticks
     for (auto& l : loops_) l.relax();
   }
+  if (param(kSpeedLoop) && param(kMaxTilt) > 0) raise_tilt(c, n);
+  if (tilt_raised_) c.max_tilt_deg = float(tilt_);  // level-triggered: every command carries it
   const float sent[4] = {c.roll, c.pitch, c.gaz, c.yaw};
   for (size_t i = 0; i < 4; ++i) loops_[i].sent(sent[i]);  // the loops learn from what the drone got
   last_ = c;

@@ -36,6 +36,8 @@ class SpeedLoop {
   double stick(double want, double measured, double dt, const Tuning& t);
   void relax() { integral_ = 0, last_ = 0; }  // a hover or an action: the loop starts again from rest
   void sent(double u) { last_ = u; }           // the stick that went out (after rate limits)
+  // The drone's full stick now means f times what it did (a new control:euler_angle_max).
+  void scale(double f);
   double gain() const { return theta_[1]; }
   double min_speed() const { return theta_[0]; }
   const Prior& prior() const { return prior_; }
@@ -64,6 +66,10 @@ class SpeedLoop {
 // navdata's vx/vy, the altitude's and the heading's rates, with the gains measured in flight
 // (starting from `profile`, a `skygraph calibrate` file, when given). speed_loop: false is the
 // study's open loop: eq. 37's minimum speeds at the smallest stick, `top_speed` at full stick.
+// A drone whose full stick is slower than the walker (a low control:euler_angle_max, a draggy
+// hull) is asked for more tilt: after 1 s of full stick short of the wanted speed (where the
+// speed is heading, not where it lags: speed + lag x acceleration), 1.5x the
+// limit it shows (its reported tilt at full stick), up to max_tilt, the loops' gains scaled alike.
 // Times come from the frames' timestamps. Sticks are clamped to [-1, 1], change by at most
 // max_step per tick; NaN or infinite inputs give hover.
 class FollowController : public Node {
@@ -98,9 +104,11 @@ class FollowController : public Node {
   static constexpr Param<double> kTopSpeed{"top_speed", 5.0, "open loop: speed at full stick (m/s; 18 km/h)", range(0.1, 20)};
   static constexpr Param<double> kTopVz{"top_vz", 1.0, "climb rate at full stick (m/s; the speed loop's prior)", range(0.05, 5)};
   static constexpr Param<double> kTopYaw{"top_yaw", 100, "yaw rate at full stick (deg/s; the speed loop's prior)", range(1, 720)};
+  static constexpr Param<double> kTiltLimit{"tilt_limit", 12, "the drone's control:euler_angle_max when the run starts (deg; the AR.Drone firmware's default 0.2094 rad; a higher reported tilt at full stick overrides it)", range(5, 30)};
+  static constexpr Param<double> kMaxTilt{"max_tilt", 0, "when full stick cannot keep up with the wanted speed, raise control:euler_angle_max step by step up to this (deg, e.g. 25; 0: never change the drone's setting)", range(0, 30)};
   static constexpr Param<double> kDeadZone{"dead_zone", 0.02, "sticks below this do nothing", range(0, 0.5)};
   static constexpr Param<double> kResponse{"response", 0.5, "close a position error in about this long (s)", range(0.05, 20)};
-  static constexpr Param<double> kYawResponse{"yaw_response", 1.5, "close a direction error in about this long (s)", range(0.05, 20)};
+  static constexpr Param<double> kYawResponse{"yaw_response", 4.0, "close a direction error in about this long (s; a faster turn swings the walker out of a slow drone's view: 1.5 lost more courses)", range(0.05, 20)};
   static constexpr Param<double> kFeedForward{"feed_forward", 0.5, "fraction of the target's ground velocity fed forward (1 feeds the drone's own speed back at full gain and runs away)", range(0, 2)};
   static constexpr Param<bool> kTilt{"tilt_compensation", true, "the bottom camera tilts with the drone: take the reported pitch and roll out of the target's offset (else flying tilts the target away and back: the loop rings)"};
   static constexpr Param<bool> kAddOwnVelocity{"add_own_velocity", true, "feed-forward the target's ground velocity (image velocity + the drone's own)"};
@@ -120,7 +128,7 @@ class FollowController : public Node {
     return skygraph::spec("control.follow", Kind::controller, "The study's follow controller: centre, rotate, chase, rise, land",
                           kTarget, kPrediction, kState, kFrame, kCommand, kThPos, kThAngle, kThN, kSpeedLoop, kProfile,
                           kSpeedGain, kMaxSpeed, kBrake, kAdapt, kKpSpeed, kKiSpeed, kClimbRate, kLateral, kForward, kVertical, kYaw,
-                          kTopSpeed, kTopVz, kTopYaw, kDeadZone, kResponse, kYawResponse, kFeedForward, kTilt, kAddOwnVelocity,
+                          kTopSpeed, kTopVz, kTopYaw, kTiltLimit, kMaxTilt, kDeadZone, kResponse, kYawResponse, kFeedForward, kTilt, kAddOwnVelocity,
                           kAltitude, kRiseStep, kMaxRises, kMaxAltitude, kSearchFrames, kMaxStep, kMinBattery, kFps,
                           kViewWidth, kWidth, kHeight, kTakeoff);
   }
@@ -159,6 +167,8 @@ class FollowController : public Node {
   cv::Point2d translate(Command& c, const Now& n, cv::Point2f at, cv::Point2f vel_px, double cw = 0, bool brake = true);
   double climb_to(double want, const Now& n) const;
   void measure(const DroneState* s, double t);
+  // Full stick that falls short of the wanted speed for a while: ask for more tilt.
+  void raise_tilt(const Command& c, const Now& n);
 
   Mode mode_ = Mode::acquire;
   Command last_;
@@ -167,6 +177,10 @@ class FollowController : public Node {
   int rises_ = 0, waited_ = 0;
   double search_alt_ = 0;
   std::array<SpeedLoop, 4> loops_;
+  cv::Point2d want_{0, 0}, got_{NAN, NAN};  // the last wanted and reported horizontal velocity (m/s right, back)
+  double tilt_ = 12, short_s_ = 0;          // the tilt limit now (deg); how long full stick has fallen short
+  double along_ = NAN, accel_ = 0;          // the reported speed along the wanted one, and its slope
+  bool tilt_raised_ = false;
   double last_time_ = NAN, frame_interval_ = NAN;
   // Rates measured from navdata: altitude and heading change between packets.
   struct Rate {  // a rate from readings that change slower than ticks

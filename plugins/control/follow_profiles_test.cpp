@@ -5,6 +5,7 @@
 
 #include <skygraph/harness.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 
@@ -23,11 +24,14 @@ struct Flight {
   double climb_s = -1;       // time to reach 2.9 m from the start
   double gain = 0;           // the lateral loop's measured speed at a quarter stick, per unit of stick
   double worst_t = 0;
+  double final_gap = 0;      // ground distance from the drone to the walker at the end (m)
+  double tilt_limit = 0;     // the drone's control:euler_angle_max at the end (deg)
 };
 
 // A walker at 1.1 m/s: straight 8 s, a 90 degree turn, 6 s more. The drone starts low (0.5 m)
 // and the walk starts at once: the climb and the follow overlap, as in issue 14's flights.
-Flight fly(const sim::DroneProfile& prof, const std::string& params, double start_alt = 3.0) {
+// jog: from 4 s on the walker speeds up to this over a second (m/s); turn: whether he turns at 8.5 s.
+Flight fly(const sim::DroneProfile& prof, const std::string& params, double start_alt = 3.0, double jog = 1.1, bool turn = true) {
   Harness<F> h(params);
   sim::DroneModel d(sim::DronePose{{0, 0}, start_alt, 90, {}, 0, 0, 0, 0, true}, sim::Wind{}, 7, prof);
   sim::PictureClock pictures(prof, 7);
@@ -44,8 +48,9 @@ Flight fly(const sim::DroneProfile& prof, const std::string& params, double star
     t += dt;
     d.step(dt);
     if (t > 0.5) {
-      if (t > 8.5 && t < 9.5) heading = 90 + 90 * (t - 8.5);
-      person += cv::Point2d(std::cos(heading * kDeg), std::sin(heading * kDeg)) * (1.1 * dt);
+      if (turn && t > 8.5 && t < 9.5) heading = 90 + 90 * (t - 8.5);
+      const double speed = 1.1 + (jog - 1.1) * std::clamp(t - 4.0, 0.0, 1.0);
+      person += cv::Point2d(std::cos(heading * kDeg), std::sin(heading * kDeg)) * (speed * dt);
     }
     while (!link.empty() && link.front().first <= t) d.command(link.front().second), link.pop_front();
     const sim::DronePose& p = d.pose();
@@ -84,6 +89,8 @@ Flight fly(const sim::DroneProfile& prof, const std::string& params, double star
     link.emplace_back(t + prof.latency_s, *h.last(F::kCommand));
   }
   out.final_alt = d.pose().z;
+  out.tilt_limit = d.profile().euler_angle_max_deg;
+  out.final_gap = cv::norm(person - d.pose().xy);
   const SpeedLoop& l = h.node().loop(0);
   out.gain = (l.min_speed() + l.gain() * (0.25 - l.prior().dead_zone)) / 0.25;
   return out;
@@ -93,7 +100,7 @@ class EveryProfile : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EveryProfile, TheSpeedLoopMeasuresTheDronesGain) {
   const sim::DroneProfile prof = sim::named_profile(GetParam());
-  const Flight f = fly(prof, "");
+  const Flight f = fly(prof, "max_tilt: 0");  // the drone's own limit throughout (raising it: FollowTilt)
   EXPECT_NEAR(f.final_alt, 3.0, 0.3) << GetParam();
   // The curve it measured is the drone's where it flew (a quarter stick). The stick is lagged by
   // the loop's assumed 0.5 s: a drone that responds slower (ardrone2_outdoor, 0.8 s) reads about
@@ -109,6 +116,21 @@ TEST_P(EveryProfile, ClimbsToWorkingAltitudeAsFastAsTheDroneCan) {
   const double fastest = 2.4 / std::min(prof.max_vz, 0.7);  // climb_rate 0.7 m/s, or the drone's limit
   ASSERT_GT(f.climb_s, 0) << GetParam() << " never reached 2.9 m";
   EXPECT_LT(f.climb_s, 1.6 * fastest + 1.5) << GetParam();
+}
+
+// A walker who starts jogging faster than the drone's full stick (the indoor hull at 12 deg:
+// 2.04 m/s): full stick falls short, so the controller asks for more tilt and keeps up with him;
+// left at the drone's own limit it falls further behind every second. (At 2.4 m/s the camera,
+// tilted 14 deg, looks 0.75 m behind the drone: keeping pace is not yet keeping him in view.)
+TEST(FollowTilt, ADroneTooSlowForTheWalkerIsAskedForMoreTilt) {
+  const sim::DroneProfile prof = sim::named_profile("ardrone2_indoor");
+  const Flight raised = fly(prof, "max_tilt: 25", 3.0, 2.4, false);
+  EXPECT_GT(raised.tilt_limit, 12.5);
+  EXPECT_LE(raised.tilt_limit, 25.0);
+  EXPECT_LT(raised.final_gap, 1.5);
+  const Flight kept = fly(prof, "max_tilt: 0", 3.0, 2.4, false);
+  EXPECT_DOUBLE_EQ(kept.tilt_limit, 12.0);
+  EXPECT_GT(kept.final_gap, 2.5);
 }
 
 INSTANTIATE_TEST_SUITE_P(Profiles, EveryProfile,

@@ -56,6 +56,26 @@ TEST(Follow, TakesOffThenHoldsCentresAndRotates) {
   EXPECT_EQ(c.action, Command::Action::hover);
 }
 
+// The drone yawing clockwise at 60 deg/s swings a standing target ahead of it leftwards in the
+// picture: that is the drone's turn, not a walk to feed forward. A target moving the same way
+// while the drone holds its heading is a walk.
+TEST(Follow, ADronesTurnIsNotTheTargetsWalk) {
+  auto fly = [](double yaw_per_tick, cv::Point2f velocity) {
+    Harness<F> h;
+    DroneState s = flying();
+    Prediction p;
+    p.position = {320, 120}, p.velocity = velocity;
+    Command c;
+    for (int i = 0; i < 20; ++i, s.yaw_deg += yaw_per_tick) c = step(h, at(320, 120, 90), s, &p);
+    return c.roll;
+  };
+  // 60 deg/s at 0.55 m ahead (3 m up): 0.57 m/s to the left, 4.2 px per frame. Seen while
+  // turning, it is a target standing still: the same sticks as for one seen still, not turning.
+  const cv::Point2f swing(-4.2f, 0);
+  EXPECT_NEAR(fly(2.0, swing), fly(0.0, {0, 0}), 0.02);
+  EXPECT_LT(fly(0.0, swing), fly(0.0, {0, 0}) - 0.04);  // the same image motion without a turn: a walk
+}
+
 TEST(Follow, KeepsPaceWithAWalkerItIsAlreadyMatching) {
   // Flying forward at 2 m/s with the walker centred and still in the image: the walker walks
   // at 2 m/s too. Feeding the drone's own velocity forward keeps the pace; without it the

@@ -99,9 +99,7 @@ void TruthEval::process(Context& ctx) {
   diagnose(ctx, gt, *truth, tracked);
   ticks_.push_back({true, tracked, airborne});
   if (truth->moving && head) {  // someone else's direction is no success
-    double d = std::fmod(std::abs(t->direction_deg - truth->direction_deg), 360.0);
-    d = std::min(d, 360.0 - d);
-    c_.direction += d < param(kTolerance);
+    c_.direction += angle_between(t->direction_deg, truth->direction_deg) < param(kTolerance);
   }
 }
 

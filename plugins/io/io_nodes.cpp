@@ -158,7 +158,7 @@ void FlightCsv::open(const RunInfo& run) {
   const auto p = run.output_file(param(kFile));
   out_.open(p);
   t0_ = std::chrono::steady_clock::now();
-  out_ << "frame,time_s,state,action,roll,pitch,gaz,yaw,flying,altitude_m,yaw_deg,vx_mps,vy_mps,battery_pct\n";
+  out_ << "frame,time_s,state,action,roll,pitch,gaz,yaw,flying,altitude_m,yaw_deg,vx_mps,vy_mps,battery_pct,roll_deg,pitch_deg,max_tilt_deg\n";
 }
 
 void FlightCsv::process(Context& ctx) {
@@ -168,12 +168,12 @@ void FlightCsv::process(Context& ctx) {
   char buf[320];
   DroneState s;
   if (const DroneState* st = ctx.try_get(kState)) s = *st;
-  std::snprintf(buf, sizeof buf, "%lld,%.4f,%s,%s,%.4f,%.4f,%.4f,%.4f,%d,%.3f,%.2f,%.3f,%.3f,%.1f\n",
+  std::snprintf(buf, sizeof buf, "%lld,%.4f,%s,%s,%.4f,%.4f,%.4f,%.4f,%d,%.3f,%.2f,%.3f,%.3f,%.1f,%.2f,%.2f,%.1f\n",
                 static_cast<long long>(f ? f->index : n_),
                 // In a control thread without frames: when the command was logged (real time).
                 f ? f->time_s : std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(), c.state.empty() ? "-" : c.state.c_str(),
                 actions[int(c.action)], c.roll, c.pitch, c.gaz, c.yaw, int(s.flying), s.altitude_m, s.yaw_deg, s.vx_mps,
-                s.vy_mps, s.battery_pct);
+                s.vy_mps, s.battery_pct, s.roll_deg, s.pitch_deg, c.max_tilt_deg);
   out_ << buf;
   out_.check();
   ++n_;

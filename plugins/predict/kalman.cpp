@@ -4,17 +4,10 @@
 
 namespace skygraph::predict {
 
-double wrap180(double a) {
-  if (!std::isfinite(a)) return 0;
-  a = std::fmod(a + 180.0, 360.0);
-  if (a < 0) a += 360.0;
-  return a - 180.0;
-}
-double wrap360(double a) {
-  if (!std::isfinite(a)) return 0;
-  a = std::fmod(a, 360.0);
-  return a < 0 ? a + 360.0 : a;
-}
+namespace {
+// A measurement variance so large the update takes nothing from that component.
+constexpr double kIgnored = 1e12;
+}  // namespace
 
 void KalmanPredictor::init_from_history() {
   // Velocity: the average change over the seed frames (angles unwrapped first).
@@ -73,7 +66,7 @@ void KalmanPredictor::process(Context& ctx) {
         P_(2, 2) = param(kRAng), P_(5, 5) = 25;
         outliers_ = 0;
       } else {
-        R(2, 2) = 1e12;  // a glitch: keep the direction, still use the position
+        R(2, 2) = kIgnored;  // a glitch: keep the direction, still use the position
       }
       y.z() = wrap180(z.z() - x_(2));
     } else {

@@ -64,7 +64,4 @@ class KalmanPredictor : public Node {
   Target last_;
 };
 
-double wrap180(double a);  // to [-180, 180)
-double wrap360(double a);  // to [0, 360)
-
 }  // namespace skygraph::predict

@@ -1,5 +1,6 @@
 #include "drone.hpp"
 
+#include <skygraph/angles.hpp>
 #include <skygraph/node.hpp>
 
 #include <algorithm>
@@ -132,6 +133,7 @@ void DroneModel::configure(const std::string& key, double v) {
 
 void DroneModel::command(const Command& c) {
   using A = Command::Action;
+  if (c.max_tilt_deg > 0) configure("control:euler_angle_max", c.max_tilt_deg * kDeg);  // as a CONFIG would
   Command k = c;
   k.roll = clamp1(c.roll), k.pitch = clamp1(c.pitch), k.gaz = clamp1(c.gaz), k.yaw = clamp1(c.yaw);
   switch (c.action) {
@@ -219,7 +221,7 @@ void DroneModel::step(double dt) {
   pose_.yaw_rate += (wr - pose_.yaw_rate) * ky;
   pose_.xy += (pose_.v + drift_) * dt;
   pose_.z = std::clamp(pose_.z + pose_.vz * dt, 0.0, p_.max_altitude);
-  pose_.yaw_deg = std::fmod(std::fmod(pose_.yaw_deg + pose_.yaw_rate * dt, 360) + 360, 360);
+  pose_.yaw_deg = wrap360(pose_.yaw_deg + pose_.yaw_rate * dt);
   pose_.pitch_deg = tilt_.y + shake_.y;
   pose_.roll_deg = tilt_.x + shake_.x;
   if (landing_ && pose_.z <= 0.0) {

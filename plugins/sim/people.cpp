@@ -1,5 +1,7 @@
 #include "people.hpp"
 
+#include <skygraph/angles.hpp>
+
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
@@ -60,7 +62,7 @@ void Walker::step(double dt) {
       seg_t_ = 0;
     }
   }
-  heading_deg_ = std::fmod(std::fmod(heading_deg_, 360) + 360, 360);
+  heading_deg_ = wrap360(heading_deg_);
 }
 
 cv::Point2d Walker::head_position() const {

@@ -233,6 +233,14 @@ TEST(Profile, TheFirmwareLimitsAClientSetsAreHonoured) {
   EXPECT_NEAR(d.profile().euler_angle_max_deg, 30, 1e-9);
   d.configure("control:control_vz_max", 1000);  // mm/s
   EXPECT_NEAR(d.steady_speed(1, 1), 1.0, 1e-9);
+  // The same limit asked for in a command (what sim.drone gets from control.follow); 0 keeps it.
+  Command c;
+  c.max_tilt_deg = 18;
+  d.command(c);
+  EXPECT_NEAR(d.profile().euler_angle_max_deg, 18, 1e-9);
+  c.max_tilt_deg = 0;
+  d.command(c);
+  EXPECT_NEAR(d.profile().euler_angle_max_deg, 18, 1e-9);
 }
 
 TEST(Profile, FirmwareHoverHoldsPositionAgainstTheWind) {

@@ -1,5 +1,7 @@
 #include "world.hpp"
 
+#include <skygraph/angles.hpp>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -22,7 +24,6 @@ DronePose start_pose(const Scenario& s) {
   return p;
 }
 
-double wrap360(double a) { return std::fmod(std::fmod(a, 360) + 360, 360); }
 }  // namespace
 
 CameraModel CameraModel::study(int w, int h, bool square) {

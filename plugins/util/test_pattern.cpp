@@ -53,7 +53,7 @@ void TestPattern::process(Context& ctx) {
   p.moving = true;
   p.head = Circle{c, float(r), 1.0f};
   const double dx = 0.35 * w * 0.7 * std::cos(0.7 * a), dy = 0.3 * h * 1.1 * std::cos(1.1 * a);
-  p.direction_deg = std::fmod(std::atan2(-dy, dx) * 180.0 / CV_PI + 360.0, 360.0);
+  p.direction_deg = wrap360(std::atan2(-dy, dx) * 180.0 / CV_PI);
   truth.people.push_back(p);
   ctx.emit(kFrame, Frame{img, t, double(t) / 30.0});
   ctx.emit(kTruth, std::move(truth));

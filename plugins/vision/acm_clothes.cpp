@@ -19,7 +19,7 @@ cv::Mat circle_samples(const cv::Mat& hsv, cv::Point2f c, double radius) {
   return px.empty() ? cv::Mat() : cv::Mat(px, true).reshape(3, 1);
 }
 // A pixel whose hue can be trusted (saturated, not dark) and lies within tol of hue.
-bool of_hue(const cv::Vec3b& p, double hue, double tol) { return p[1] >= 60 && p[2] >= 50 && hue_distance(p[0], hue) <= tol; }
+bool of_hue(const cv::Vec3b& p, double hue, double tol) { return hue_trusted(p) && hue_distance(p[0], hue) <= tol; }
 cv::Mat lab_of_hsv(const cv::Mat& hsv_row) {
   cv::Mat bgr, lab;
   if (hsv_row.empty()) return lab;
@@ -51,7 +51,7 @@ double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px
     if (floor[i]) continue;
     ++clothes;
     const cv::Vec3b p = ring.at<cv::Vec3b>(0, i);
-    if (p[1] >= 60 && p[2] >= 50) hues.push_back(p[0]);
+    if (hue_trusted(p)) hues.push_back(p[0]);
   }
   if (hues.empty()) return -1;
   double best = -1;

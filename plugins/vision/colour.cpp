@@ -87,11 +87,11 @@ double hue_distance(double a, double b) {
 cv::Mat hue_band(const cv::Mat& hsv, double hue, double tol) {
   const double lo = hue - tol, hi = hue + tol;
   cv::Mat m;
-  cv::inRange(hsv, cv::Scalar(std::max(0.0, lo), 60, 50), cv::Scalar(std::min(179.0, hi), 255, 255), m);
+  cv::inRange(hsv, cv::Scalar(std::max(0.0, lo), kTrustS, kTrustV), cv::Scalar(std::min(179.0, hi), 255, 255), m);
   if (lo < 0 || hi > 179) {  // the band wraps around red
     cv::Mat w;
-    if (lo < 0) cv::inRange(hsv, cv::Scalar(180 + lo, 60, 50), cv::Scalar(179, 255, 255), w);
-    else cv::inRange(hsv, cv::Scalar(0, 60, 50), cv::Scalar(hi - 180, 255, 255), w);
+    if (lo < 0) cv::inRange(hsv, cv::Scalar(180 + lo, kTrustS, kTrustV), cv::Scalar(179, 255, 255), w);
+    else cv::inRange(hsv, cv::Scalar(0, kTrustS, kTrustV), cv::Scalar(hi - 180, 255, 255), w);
     m |= w;
   }
   return m;

@@ -15,8 +15,12 @@ constexpr int kHueBins = 30, kValueBins = 32;
 cv::Rect clip(const cv::Rect& r, const cv::Size& s);
 cv::Rect around(cv::Point2f c, float half_w, float half_h, const cv::Size& s);
 
-// Pixels whose hue is trustworthy: saturated and not too dark.
-cv::Mat hue_mask(const cv::Mat& hsv, int min_s = 60, int min_v = 50);
+// A hue is trustworthy on a pixel saturated and bright enough: grey, white, black and deep
+// shadow carry none (their hue is noise). One rule for every mask, ring and count.
+constexpr int kTrustS = 60, kTrustV = 50;
+inline bool hue_trusted(const cv::Vec3b& hsv) { return hsv[1] >= kTrustS && hsv[2] >= kTrustV; }
+// Pixels whose hue is trustworthy.
+cv::Mat hue_mask(const cv::Mat& hsv, int min_s = kTrustS, int min_v = kTrustV);
 
 // Histogram over one HSV channel of `hsv` under `mask`, normalised to max 255.
 cv::Mat histogram(const cv::Mat& hsv, const cv::Mat& mask, int channel);

@@ -9,7 +9,7 @@ namespace skygraph::vision {
 
 namespace {
 // An image vector's direction in the targets.csv convention: 0 = +x, 90 = up, [0, 360).
-double image_deg(cv::Point2d v) { return std::fmod(std::atan2(-v.y, v.x) * 180 / CV_PI + 360, 360); }
+double image_deg(cv::Point2d v) { return wrap360(std::atan2(-v.y, v.x) * 180 / CV_PI); }
 }  // namespace
 
 double walking_direction(const cv::RotatedRect& b, cv::Point2f head, double min_offset, double min_elong, double prev) {
@@ -27,26 +27,18 @@ double walking_direction(const cv::RotatedRect& b, cv::Point2f head, double min_
     // Head on the line: the axis is known, the side is not; take the side nearer the previous direction.
     if (prev < 0) return -1;
     const double d1 = image_deg(normal), d2 = image_deg(-normal);
-    auto diff = [&](double x) { double d = std::fmod(std::abs(x - prev), 360); return std::min(d, 360 - d); };
-    return diff(d1) <= diff(d2) ? d1 : d2;
+    return angle_between(d1, prev) <= angle_between(d2, prev) ? d1 : d2;
   }
   return image_deg(side > 0 ? normal : -normal);
 }
 
-namespace {
-double angle_diff(double a, double b) {
-  const double d = std::fmod(std::abs(a - b), 360);
-  return std::min(d, 360 - d);
-}
-}  // namespace
-
 double fuse_directions(double shape, double motion, double w) {
   if (motion < 0 || w <= 0) return shape;
   if (shape < 0) return motion;
-  if (angle_diff(shape, motion) > 90) shape = std::fmod(shape + 180, 360);  // the head test chose the wrong side
+  if (angle_between(shape, motion) > 90) shape = wrap360(shape + 180);  // the head test chose the wrong side
   const double a = shape * CV_PI / 180, b = motion * CV_PI / 180;
   const double x = (1 - w) * std::cos(a) + w * std::cos(b), y = (1 - w) * std::sin(a) + w * std::sin(b);
-  return std::fmod(std::atan2(y, x) * 180 / CV_PI + 360, 360);
+  return wrap360(std::atan2(y, x) * 180 / CV_PI);
 }
 
 double Direction::motion_direction(Context& ctx, const Target& t) {

@@ -30,13 +30,13 @@ void Existence::process(Context& ctx) {
   // The head window is the inner part of the head; the clothes window the torso box.
   // Hair: brightness within TH_h of the head's; a cap: its hue.
   const double head_share = share(head.box, 0.7, [&](const cv::Vec3b& p) {
-    return head.channel == 2 ? std::abs(p[2] - vh) <= th : (p[1] >= 60 && p[2] >= 50 && hue_distance(p[0], vh) <= tc);
+    return head.channel == 2 ? std::abs(p[2] - vh) <= th : (hue_trusted(p) && hue_distance(p[0], vh) <= tc);
   });
   const cv::RotatedRect upright(body.box.center, cv::Size2f(std::min(body.box.size.width, body.box.size.height),
                                                             std::min(body.box.size.width, body.box.size.height)), 0);
   // Seen from above the head covers the middle of the torso: its disc is not clothes to find.
   const double body_share = share(upright, 1.0, [&](const cv::Vec3b& p) {
-    return p[1] >= 60 && p[2] >= 50 && hue_distance(p[0], hc) <= tc;
+    return hue_trusted(p) && hue_distance(p[0], hc) <= tc;
   }, head.box.center, param(kSkipHead) ? head.box.size.width / 2 : 0.f);  // small windows: a per-pixel test is cheaper than building masks
   Target t;
   t.present = head_share >= param(kMinHead) && body_share >= param(kMinBody);

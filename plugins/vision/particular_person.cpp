@@ -42,7 +42,8 @@ void ParticularPerson::process(Context& ctx) {
   cv::Point2d ego(0, 0);
   if (const DroneState* s = ctx.try_get(kState)) {
     ego = ego_.step(*s, f.time_s, f.image.size());
-    ego_rate_ = 0.7 * ego_rate_ + 0.3 * ego;
+    constexpr double kEgoSmoothing = 0.3;  // this frame's share: the drone's motion changes over several frames
+    ego_rate_ = (1 - kEgoSmoothing) * ego_rate_ + kEgoSmoothing * ego;
   }
   const bool tracked = last && last->present;
   // A target the trackers lost right after it was seen may be merged with someone

@@ -708,17 +708,26 @@ TEST(VisionNodes, ZeroSizeFrameIsSkippedOrRefusedClearly) {
   DroneState state;
   state.altitude_m = 3;
   const Frame empty{cv::Mat(), 0};
+  // Refused: the message says it is the frame; skipped: nothing is claimed from it (no target
+  // present, no circle found).
   auto survives = [](const char* name, auto&& run) {
     try {
       run();
-    } catch (const skygraph::Error&) {
+    } catch (const skygraph::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("frame"), std::string::npos) << name << " refused it unclearly: " << e.what();
     } catch (const std::exception& e) {
       ADD_FAILURE() << name << ": " << e.what();
     }
   };
-  survives("hough_head", [&] { Harness<HoughHeadDetector>().push(HoughHeadDetector::kFrame, empty).push(HoughHeadDetector::kState, state).tick(); });
+  survives("hough_head", [&] {
+    Harness<HoughHeadDetector> h;
+    h.push(HoughHeadDetector::kFrame, empty).push(HoughHeadDetector::kState, state).tick();
+    if (const Circles* c = h.last(HoughHeadDetector::kHeads)) EXPECT_TRUE(c->items.empty()) << "heads found in no picture";
+  });
   survives("acm_clothes", [&] {
-    Harness<AcmClothes>().push(AcmClothes::kFrame, empty).push(AcmClothes::kHeads, heads).push(AcmClothes::kState, state).tick();
+    Harness<AcmClothes> a;
+    a.push(AcmClothes::kFrame, empty).push(AcmClothes::kHeads, heads).push(AcmClothes::kState, state).tick();
+    EXPECT_EQ(a.last(AcmClothes::kBody), nullptr) << "a clothes model taken from no picture";
   });
   survives("meanshift", [&] {
     Harness<MeanShiftTracker> m("{ part: body }");
@@ -728,7 +737,9 @@ TEST(VisionNodes, ZeroSizeFrameIsSkippedOrRefusedClearly) {
   survives("existence", [&] {
     BodyRegion head = model;
     head.channel = 2;
-    Harness<Existence>().push(Existence::kFrame, empty).push(Existence::kHead, head).push(Existence::kBody, model).tick();
+    Harness<Existence> e;
+    e.push(Existence::kFrame, empty).push(Existence::kHead, head).push(Existence::kBody, model).tick();
+    if (const Target* out = e.last(Existence::kTarget)) EXPECT_FALSE(out->present) << "present in no picture";
   });
   survives("particular_person", [&] {
     Harness<ParticularPerson>().push(ParticularPerson::kFrame, empty).push(ParticularPerson::kTarget, t)

@@ -198,6 +198,13 @@ TEST(Cli, DotDrawsTheGraph) {
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("digraph \"demo\""), std::string::npos);
   EXPECT_NE(r.out.find("\"camera\" -> \"head\" [label=\"frame → frame\\nFrame\"]"), std::string::npos) << r.out;
+  // -o: the same text into the file; a file it cannot write is an error naming it, exit 2.
+  auto d = temp("dot");
+  ASSERT_EQ(skygraph("dot " + demo + " -o " + (d / "g.dot").string()).code, 0);
+  EXPECT_EQ(read(d / "g.dot"), r.out);
+  auto bad = skygraph("dot " + demo + " -o " + (d / "missing" / "g.dot").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find((d / "missing" / "g.dot").string()), std::string::npos) << bad.out;
 }
 
 TEST(Cli, SimRenderWritesVideoAndTruthDeterministically) {
@@ -494,7 +501,7 @@ TEST(Chain, ClosedLoopEpisodeOnTheSheet) {
   std::stringstream ss(read(d / "flight.csv"));
   std::string line;
   std::getline(ss, line);
-  EXPECT_EQ(line, "frame,time_s,state,action,roll,pitch,gaz,yaw,flying,altitude_m,yaw_deg,vx_mps,vy_mps,battery_pct");
+  EXPECT_EQ(line, "frame,time_s,state,action,roll,pitch,gaz,yaw,flying,altitude_m,yaw_deg,vx_mps,vy_mps,battery_pct,roll_deg,pitch_deg,max_tilt_deg");
   std::map<std::string, int> states;
   int rows = 0;
   while (std::getline(ss, line)) {

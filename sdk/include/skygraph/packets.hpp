@@ -68,10 +68,14 @@ struct Prediction {
 //   gaz   + climb, - descend        (fraction of control:control_vz_max)
 //   yaw   + clockwise seen from above, - counter-clockwise (fraction of control:control_yaw)
 // An action other than none carries no sticks; hover is the firmware's position hold.
+// max_tilt_deg > 0 asks the drone for that control:euler_angle_max (5-30 deg: what full roll or
+// pitch means); it is level-triggered like REF (sent with every command, applied when it changes);
+// 0 leaves the drone's own setting.
 struct Command {
   enum class Action { none, takeoff, land, hover, emergency };
   Action action = Action::none;
   float roll = 0, pitch = 0, gaz = 0, yaw = 0;
+  float max_tilt_deg = 0;
   std::string state;  // controller state for logs (hover, rotate, search, ...)
 };
 

@@ -16,7 +16,7 @@
 #include "skygraph/node.hpp"
 
 #ifndef SKYGRAPH_ABI_VERSION
-#define SKYGRAPH_ABI_VERSION 2  // 2: Packet carries its origin time
+#define SKYGRAPH_ABI_VERSION 3  // 2: Packet carries its origin time; 3: Command carries max_tilt_deg
 #endif
 
 #define SKYGRAPH_STR2_(x) #x

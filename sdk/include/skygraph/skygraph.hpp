@@ -6,6 +6,7 @@
 //   SKYGRAPH_PLUGIN(MyNode)                    // see plugin.hpp
 #pragma once
 
+#include "skygraph/angles.hpp"
 #include "skygraph/csv.hpp"
 #include "skygraph/node.hpp"
 #include "skygraph/output_file.hpp"
