@@ -508,7 +508,7 @@ TEST(Chain, ClosedLoopEpisodeOnTheSheet) {
     std::vector<std::string> f;
     std::stringstream ls(line);
     for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
-    ASSERT_EQ(f.size(), 14u) << line;
+    ASSERT_EQ(f.size(), 17u) << line;
     ++states[f[2]], ++rows;
     for (int k = 4; k < 8; ++k) EXPECT_LE(std::abs(std::stod(f[k])), 1.0) << line;
   }
@@ -532,9 +532,9 @@ TEST(Chain, FollowsTheWalkerOnEveryDroneProfile) {
     EXPECT_EQ(r.code, 0) << r.out;
     return read(out / "metrics.json");
   };
-  // sluggish (1.44 m/s at full stick, about a walker's pace) loses the walker on this course
-  // since the Lab-plane head detector (0 of 33 course episodes in the issue-14 sweep): not
-  // asserted until the controller can raise the tilt limit.
+  // sluggish (1.44 m/s at full stick, about a walker's pace, 0.9 s from stick to speed) loses the
+  // walker at the start of this seed: 4 of 33 course episodes in the issue-14 sweep, 3 of 3 on
+  // this course's seeds 1-3. Not asserted until it holds.
   for (const char* p : {"study", "ardrone2_indoor", "ardrone2_outdoor", "twitchy"}) {
     const auto m = episode(p, "");
     EXPECT_NE(m.find("\"episode_success\": true"), std::string::npos) << p << ": " << m;
