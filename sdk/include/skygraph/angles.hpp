@@ -18,8 +18,8 @@ inline double wrap360(double a) {
   return a >= 360.0 ? a - 360.0 : a;  // -1e-17 + 360 rounds to 360
 }
 
-// To [-180, 180).
-inline double wrap180(double a) { return wrap360(a + 180.0) - 180.0; }
+// To [-180, 180); NaN or infinite is 0, as for wrap360.
+inline double wrap180(double a) { return std::isfinite(a) ? wrap360(a + 180.0) - 180.0 : 0.0; }
 
 // The unsigned difference of two directions, in [0, 180].
 inline double angle_between(double a, double b) {
