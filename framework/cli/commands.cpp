@@ -186,7 +186,7 @@ int calibrate(const CalibrateArgs& c) {
 }
 
 int sim_serve(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
-              const std::string& host, const std::array<int, 3>& ports, const std::string& profile) {
+              const std::string& host, const std::array<int, 3>& ports, const std::string& profile, bool hovering, bool wait) {
   std::error_code ec;
   if (!fs::is_regular_file(scenario, ec)) {
     std::cerr << "error: cannot open scenario file '" << scenario << "'\n";
@@ -198,7 +198,8 @@ int sim_serve(const std::string& scenario, const std::string& out, std::int64_t 
           ", seed: " + std::to_string(seed) + ", at_port: " + std::to_string(ports[0]) +
           ", navdata_port: " + std::to_string(ports[1]) + ", video_port: " + std::to_string(ports[2]) +
           (profile.empty() ? std::string() : ", profile: " + yaml_quoted(fs::exists(profile) ? fs::absolute(profile).string() : profile)) +
-          (frames > 0 ? ", frames: " + std::to_string(frames) : std::string()) + " } }\n";
+          (frames > 0 ? ", frames: " + std::to_string(frames) : std::string()) +
+          (hovering ? ", start_landed: false" : "") + (wait ? ", wait_for_client: true" : "") + " } }\n";
   text += "  truth: { type: io.truth_csv, inputs: { truth: drone.truth } }\n";
   RunArgs a;
   a.graph = scenario;

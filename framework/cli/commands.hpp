@@ -33,10 +33,12 @@ int run_doc(engine::GraphDoc doc, const RunArgs& a);
 int sim_render(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
                const std::string& codec);
 // skygraph sim serve SCENARIO: the simulated AR.Drone on the real ports of `host`, in real
-// time, until the scenario ends or Ctrl-C; the truth goes to OUT/truth.csv.
+// time, until the scenario ends or Ctrl-C; the truth goes to OUT/truth.csv. The drone starts on
+// the floor, or `hovering` at the scenario's altitude; with `wait`, the scenario's clock starts
+// when a client first connects.
 int sim_serve(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
               const std::string& host, const std::array<int, 3>& ports = {5556, 5554, 5555},
-              const std::string& profile = "");
+              const std::string& profile = "", bool hovering = false, bool wait = true);
 // skygraph calibrate: ardrone.link -> control.calibrate -> ardrone.command in the realtime
 // executor; the profile goes to `out`.
 struct CalibrateArgs {

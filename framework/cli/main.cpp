@@ -69,6 +69,13 @@ int main(int argc, char** argv) {
   serve->add_option("--at-port", serve_ports[0], "AT commands, UDP (default 5556)")->check(CLI::Range(1, 65535));
   serve->add_option("--navdata-port", serve_ports[1], "Navdata, UDP (default 5554)")->check(CLI::Range(1, 65535));
   serve->add_option("--video-port", serve_ports[2], "Video, TCP (default 5555)")->check(CLI::Range(1, 65535));
+  bool serve_hovering = false;
+  serve->add_flag("--hovering", serve_hovering,
+                  "Start hovering at the scenario's altitude, as graphs/ardrone_tracking.yaml's own simulator does "
+                  "(default: on the floor, a client takes off)");
+  bool serve_no_wait = false;
+  serve->add_flag("--no-wait", serve_no_wait,
+                  "Start the scenario's clock at once (default: when a client first connects, so walkers wait for it)");
 
   std::vector<std::string> cap_images;
   std::string cap_out = "cap.yaml";
@@ -120,7 +127,7 @@ int main(int argc, char** argv) {
     if (*learn) return c::learn_cap(cap_images, cap_out);
     if (*calib) return c::calibrate(cal);
     if (*render) return c::sim_render(scenario, sim_out, sim_frames, sim_seed, codec);
-    if (*serve) return c::sim_serve(scenario, sim_out, sim_frames, sim_seed, serve_host, serve_ports, serve_profile);
+    if (*serve) return c::sim_serve(scenario, sim_out, sim_frames, sim_seed, serve_host, serve_ports, serve_profile, serve_hovering, !serve_no_wait);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

@@ -9,7 +9,10 @@
 
 #include <filesystem>
 
+#include <skygraph/harness.hpp>
+
 #include "ardrone_server.hpp"
+#include "nodes.hpp"
 #include "at.hpp"
 #include "h264.hpp"
 #include "navdata.hpp"
@@ -165,6 +168,26 @@ TEST(SimArdrone, APortInUseIsAClearError) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("cannot bind AT port 127.0.0.1:" + std::to_string(base)), std::string::npos) << e.what();
   }
+}
+
+// `skygraph sim serve` (wait_for_client): the walkers wait for the client, so how long a client
+// takes to start does not decide the episode; the first simulated frame is frame 0 at the start.
+TEST(SimArdrone, AServedWorldWaitsForItsFirstClient) {
+  const int base = 41000 + int(::getpid() % 20000);
+  const std::string params = "{ scenario: " + (kSource / "graphs/scenarios/course_sheet_10m.yaml").string() +
+                             ", realtime: false, wait_for_client: true, at_port: " + std::to_string(base) +
+                             ", navdata_port: " + std::to_string(base + 1) + ", video_port: " + std::to_string(base + 2) + " }";
+  Harness<SimArdrone> h(params);
+  for (int i = 0; i < 20; ++i) h.tick();
+  EXPECT_TRUE(h.outputs(SimArdrone::kTruth).empty()) << "the world ran with nobody connected";
+  Client c(base, base + 1);
+  c.send(c.enc.ctrl(5));
+  for (int i = 0; i < 200 && h.outputs(SimArdrone::kTruth).empty(); ++i) h.tick();
+  const auto truth = h.outputs(SimArdrone::kTruth);
+  ASSERT_FALSE(truth.empty()) << "an AT command did not start the world";
+  // (Frame 1: a drone on the floor takes one step to switch its motors off before anyone sees it.)
+  EXPECT_EQ(truth.front().frame, 1) << "the walker set off before the client came";
+  EXPECT_LT(truth.front().time_s, 0.05);
 }
 
 }  // namespace

@@ -97,18 +97,29 @@ void SimArdrone::open(const RunInfo& run) {
   std::cerr << "sim.ardrone: listening on " << o.host << " (AT " << o.at_port << "/udp, navdata " << o.navdata_port
             << "/udp, video " << o.video_port << "/tcp)" << std::endl;
   t0_ = std::chrono::steady_clock::now();
+  started_ = !param(kWaitForClient);
 }
 
 void SimArdrone::process(Context& ctx) {
-  if (ctx.tick() >= frames_) {
+  if (step_ >= frames_) {
     server_.reset();  // the scenario is over: the drone powers off (a connected link sees it go)
     return ctx.end_of_stream();
   }
+  if (!started_) {
+    // A served drone's walkers wait for the client, as a person waits for the drone to be ready:
+    // otherwise the time a client takes to start decides the episode. Navdata flows meanwhile.
+    if (!server_->has_video_clients() && server_->at_commands() == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      return;
+    }
+    started_ = true;
+    t0_ = std::chrono::steady_clock::now();
+  }
   if (param(kRealtime))
     std::this_thread::sleep_until(t0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                            std::chrono::duration<double>(double(ctx.tick()) / world_->scenario().fps)));
+                                            std::chrono::duration<double>(double(step_) / world_->scenario().fps)));
   world_->command(server_->command());
-  if (ctx.tick() > 0) world_->step();
+  if (step_++ > 0) world_->step();
   // The bottom stream at the profile's picture rate: a repeat is the encoder's skip frame.
   const PictureClock::Kind k = pictures_->at(world_->time_s());
   if (k != PictureClock::none && server_->has_video_clients())

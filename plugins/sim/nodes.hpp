@@ -83,10 +83,12 @@ class SimArdrone : public Node {
   static constexpr Param<bool> kRealtime{"realtime", true, "pace the world to the wall clock (false: as fast as it goes)"};
   static constexpr Param<bool> kStartLanded{"start_landed", true, "on the floor at start (false: hovering at the scenario's altitude)"};
   static constexpr Param<std::string> kProfile = AerialCamera::kProfile;
+  static constexpr Param<bool> kWaitForClient{
+      "wait_for_client", false, "the scenario's clock starts when a client first connects (video or AT), not at open"};
   static NodeSpec spec() {
     return skygraph::spec("sim.ardrone", Kind::source, "Simulated AR.Drone 2.0 on the real protocol (loopback)", kTruth,
                           kScenario, kSeed, kFrames, kHost, kAtPort, kNavdataPort, kVideoPort, kIdrInterval, kRealtime,
-                          kStartLanded, kProfile);
+                          kStartLanded, kProfile, kWaitForClient);
   }
   void open(const RunInfo& run) override;
   void process(Context& ctx) override;
@@ -97,6 +99,8 @@ class SimArdrone : public Node {
   std::unique_ptr<ArdroneServer> server_;
   std::optional<PictureClock> pictures_;
   int frames_ = 0;
+  int step_ = 0;          // simulated frames so far (ticks spent waiting for a client do not count)
+  bool started_ = false;  // the scenario's clock runs
   std::chrono::steady_clock::time_point t0_;
 };
 
