@@ -121,6 +121,54 @@ void SpeedLoop::scale(double f) {
   integral_ /= f;
 }
 
+// ---- the target on the ground -------------------------------------------------------------
+
+cv::Point2d GroundTrack::to_ground(cv::Point2d b, double yaw) {
+  // A fixed ground point seen from a drone turning clockwise at w moves by (w y, -w x) in the
+  // body frame (x right, y back): the ground frame is the body frame turned by the heading.
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  return {c * b.x - s * b.y, s * b.x + c * b.y};
+}
+
+cv::Point2d GroundTrack::to_body(cv::Point2d g, double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  return {c * g.x + s * g.y, -s * g.x + c * g.y};
+}
+
+void GroundTrack::move(cv::Point2d own_body, double yaw, double dt) {
+  if (std::isfinite(own_body.x) && std::isfinite(own_body.y) && std::isfinite(yaw) && dt > 0) odo_ += to_ground(own_body, yaw) * dt;
+}
+
+void GroundTrack::observe(double t, cv::Point2d offset_body, double yaw) {
+  if (!std::isfinite(offset_body.x) || !std::isfinite(offset_body.y) || !std::isfinite(yaw) || !std::isfinite(t)) return;
+  const cv::Point2d p = odo_ + to_ground(offset_body, yaw);
+  // Far from where the track expected him (another person taken, a redetection): a new track.
+  if (!seen_.empty() && (t < seen_.back().first || cv::norm(p - (odo_ + to_ground(offset_at(t, yaw), yaw))) > 1.0)) seen_.clear();
+  seen_.emplace_back(t, p);
+  while (seen_.size() > 2 && t - seen_.front().first > window_s) seen_.pop_front();
+}
+
+cv::Point2d GroundTrack::velocity() const {
+  if (seen_.size() < 3 || seen_.back().first - seen_.front().first < 0.2) return {0, 0};
+  // Least-squares slope of x(t) and y(t).
+  double mt = 0;
+  cv::Point2d mp(0, 0);
+  for (const auto& [t, p] : seen_) mt += t, mp += p;
+  mt /= double(seen_.size()), mp *= 1.0 / double(seen_.size());
+  double stt = 0;
+  cv::Point2d stp(0, 0);
+  for (const auto& [t, p] : seen_) stt += (t - mt) * (t - mt), stp += (p - mp) * (t - mt);
+  cv::Point2d v = stp * (1 / stt);
+  const double speed = cv::norm(v), fastest = 3.0;  // a person walks or jogs
+  return speed > fastest ? v * (fastest / speed) : v;
+}
+
+cv::Point2d GroundTrack::offset_at(double t, double yaw) const {
+  if (seen_.empty()) return {NAN, NAN};
+  const double ahead = std::clamp(t - seen_.back().first, 0.0, max_gap_s);
+  return to_body(seen_.back().second + velocity() * ahead - odo_, yaw);
+}
+
 const char* FollowController::name(Mode m) {
   switch (m) {
     case Mode::landed: return "landed";
@@ -245,7 +293,9 @@ Command FollowController::follow(const Now& n) {
     if (param(kSpeedLoop)) cw *= std::clamp(1.5 - off * 1.5, 0.0, 1.0);
     else cw = stick(cw, param(kYaw), param(kTopYaw), param(kDeadZone)) * param(kTopYaw);
   }
-  const cv::Point2d want = translate(c, n, mode_ == Mode::hover ? centre : t.body.center, vel, cw);
+  const cv::Point2f at = mode_ == Mode::hover ? centre : t.body.center;
+  const cv::Point2d ground = param(kGroundTrack) ? ground_.velocity_body(yaw_rad(n)) : image_velocity(n, at, vel);
+  const cv::Point2d want = translate(c, n, offset_m(n, at), ground, cw);
   // Centred over a target that stands still: the firmware's own position hold does it best.
   const bool still = param(kSpeedLoop) ? cv::norm(want) < 0.1 && std::abs(n.altitude - param(kAltitude)) < 0.05
                                        : c.roll == 0 && c.pitch == 0 && c.gaz == 0 && c.yaw == 0;
@@ -256,8 +306,16 @@ Command FollowController::follow(const Now& n) {
 Command FollowController::chase(const Now& n) {
   Command c;
   const Prediction* p = n.prediction;
-  if (p && finite(p->position)) translate(c, n, p->position, finite(p->velocity) ? p->velocity : cv::Point2f(0, 0), 0, false);
-  else c.action = Command::Action::hover;
+  if (param(kGroundTrack) && ground_.tracking(n.t)) {
+    // Where he walks on the ground, whatever the drone did meanwhile.
+    const double yaw = yaw_rad(n);
+    translate(c, n, ground_.offset_at(n.t, yaw), ground_.velocity_body(yaw), 0, false);
+  } else if (p && finite(p->position)) {
+    const cv::Point2f vel = finite(p->velocity) ? p->velocity : cv::Point2f(0, 0);
+    translate(c, n, offset_m(n, p->position), image_velocity(n, p->position, vel), 0, false);
+  } else {
+    c.action = Command::Action::hover;
+  }
   return c;
 }
 
@@ -282,11 +340,15 @@ double FollowController::climb_to(double want, const Now& n) const {
   return std::abs(want - n.altitude) < 0.05 ? 0 : std::clamp(v, -param(kClimbRate), param(kClimbRate));
 }
 
-cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2f at, cv::Point2f vel_px, double cw, bool brake) {
+double FollowController::yaw_rad(const Now& n) const {
+  return n.state && std::isfinite(n.state->yaw_deg) ? n.state->yaw_deg * CV_PI / 180 : 0;
+}
+
+cv::Point2d FollowController::offset_m(const Now& n, cv::Point2f px) const {
   // Image right = drone right (roll +); image down = behind the drone (pitch + = back).
   const double m_per_px = param(kViewWidth) * n.altitude / n.image.width;
   const cv::Point2f centre(n.image.width / 2.f, n.image.height / 2.f);
-  cv::Point2d e = cv::Point2d(at - centre) * m_per_px;
+  cv::Point2d e = cv::Point2d(px - centre) * m_per_px;
   const DroneState* st = n.state;
   if (param(kTilt) && st && std::isfinite(st->pitch_deg) && std::isfinite(st->roll_deg) && std::abs(st->pitch_deg) < 45 &&
       std::abs(st->roll_deg) < 45) {
@@ -296,9 +358,15 @@ cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2f at
     e.y -= n.altitude * std::tan(st->pitch_deg * kDeg);
     e.x -= n.altitude * std::tan(st->roll_deg * kDeg);
   }
+  return e;
+}
+
+cv::Point2d FollowController::image_velocity(const Now& n, cv::Point2f px, cv::Point2f vel_px) const {
   // The target's image velocity is relative to the moving drone: its ground velocity adds the
   // drone's own (navdata vy = image right, vx = image up). Without it a follower that keeps
   // pace sees no motion and slows down, lagging a fast walker out of view.
+  const double m_per_px = param(kViewWidth) * n.altitude / n.image.width;
+  const DroneState* st = n.state;
   cv::Point2d own(0, 0);
   if (param(kAddOwnVelocity) && st && std::isfinite(st->vx_mps) && std::isfinite(st->vy_mps)) own = {st->vy_mps, -st->vx_mps};
   cv::Point2d ground = cv::Point2d(vel_px) * (m_per_px / n.frame_s) + own;
@@ -307,11 +375,15 @@ cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2f at
   // walk: taken out (else a turn feeds a sideways "walk" forward and the drone flies off with it).
   if (std::isfinite(yaw_rate_.value)) {
     const double w = yaw_rate_.value * CV_PI / 180;
-    const cv::Point2d img = cv::Point2d(at - centre) * m_per_px;
+    const cv::Point2f centre(n.image.width / 2.f, n.image.height / 2.f);
+    const cv::Point2d img = cv::Point2d(px - centre) * m_per_px;
     ground -= cv::Point2d(w * img.y, -w * img.x);
   }
   const double speed = cv::norm(ground), fastest = 3.0;  // a person walks or jogs; faster is the drone's own motion
-  if (speed > fastest) ground *= fastest / speed;
+  return speed > fastest ? ground * (fastest / speed) : ground;
+}
+
+cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2d e, cv::Point2d ground, double cw, bool brake) {
   const cv::Point2d ff = ground * param(kFeedForward);
   cv::Point2d close = e / param(kResponse);
   if (param(kSpeedLoop) && brake) {
@@ -424,6 +496,9 @@ void FollowController::process(Context& ctx) {
   const DroneState* s = n.state;
   n.altitude = s && std::isfinite(s->altitude_m) && s->altitude_m > 0.1 ? s->altitude_m : param(kAltitude);
   n.seen = n.target && n.target->present && n.target->missing == 0 && finite(n.target->body.center);
+  n.t = t;
+  if (s && std::isfinite(s->vx_mps) && std::isfinite(s->vy_mps)) ground_.move({s->vy_mps, -s->vx_mps}, yaw_rad(n), n.dt);
+  if (n.seen && n.state && n.state->flying) ground_.observe(t, offset_m(n, n.target->body.center), yaw_rad(n));
 
   mode_ = next_mode(n);
   Command c = act(mode_, n);

@@ -3,6 +3,7 @@
 #include <skygraph/skygraph.hpp>
 
 #include <array>
+#include <deque>
 #include <optional>
 #include <string>
 
@@ -47,6 +48,36 @@ class SpeedLoop {
   double theta_[2] = {0, 3};              // min_speed, gain
   double P_[2][2] = {{0, 0}, {0, 0}}, P0_[2] = {0, 0};  // their covariance, and its prior (a cap)
   double integral_ = 0, last_ = 0, lagged_ = 0;
+};
+
+// The target on the ground, in a frame that stays with the ground: the drone's odometry (navdata's
+// speeds integrated along its heading) plus the target's offset from the drone. Its velocity is a
+// line fitted to the last `window_s` of sightings. Unlike the image's velocity it does not change
+// when the drone speeds up, slows down or turns (the image's does, a lag later: fed forward, that
+// lag rings a slow drone), and a lost target is predicted where he walks on the ground.
+//
+//   GroundTrack g;  g.move({vy, -vx}, yaw_rad, dt);  g.observe(t, offset_m, yaw_rad);
+//   if (g.tracking(t)) { cv::Point2d v = g.velocity_body(yaw_rad); cv::Point2d e = g.offset_at(t, yaw_rad); }
+class GroundTrack {
+ public:
+  double window_s = 0.6;  // seconds of sightings the velocity is fitted to
+  double max_gap_s = 2;   // predict a lost target this long at most
+  // Body vectors are (m right, m back) as the image shows them; the ground frame is the body
+  // frame turned by the heading (yaw_rad, clockwise positive as navdata's psi).
+  void move(cv::Point2d own_body, double yaw_rad, double dt);
+  void observe(double t, cv::Point2d offset_body, double yaw_rad);
+  bool tracking(double t) const { return !seen_.empty() && t - seen_.back().first <= max_gap_s; }
+  cv::Point2d velocity() const;  // ground frame, m/s (0 until the sightings span 0.2 s)
+  cv::Point2d velocity_body(double yaw_rad) const { return to_body(velocity(), yaw_rad); }
+  // Where the target is expected at t, from the drone (body frame, m).
+  cv::Point2d offset_at(double t, double yaw_rad) const;
+  void reset() { seen_.clear(); }
+
+ private:
+  static cv::Point2d to_body(cv::Point2d g, double yaw_rad);
+  static cv::Point2d to_ground(cv::Point2d b, double yaw_rad);
+  cv::Point2d odo_{0, 0};
+  std::deque<std::pair<double, cv::Point2d>> seen_;  // (time, ground position)
 };
 
 // The study's flying-robot control (design step 9) as a state machine: one Mode at a time,
@@ -111,6 +142,7 @@ class FollowController : public Node {
   static constexpr Param<double> kYawResponse{"yaw_response", 4.0, "close a direction error in about this long (s; a faster turn swings the walker out of a slow drone's view: 1.5 lost more courses)", range(0.05, 20)};
   static constexpr Param<double> kFeedForward{"feed_forward", 0.5, "fraction of the target's ground velocity fed forward (1 feeds the drone's own speed back at full gain and runs away)", range(0, 2)};
   static constexpr Param<bool> kTilt{"tilt_compensation", true, "the bottom camera tilts with the drone: take the reported pitch and roll out of the target's offset (else flying tilts the target away and back: the loop rings)"};
+  static constexpr Param<bool> kGroundTrack{"ground_track", true, "the target's velocity (feed-forward) and a lost target's place come from its track on the ground (odometry + offset), not from the image's Kalman velocity (which moves with the drone)"};
   static constexpr Param<bool> kAddOwnVelocity{"add_own_velocity", true, "feed-forward the target's ground velocity (image velocity + the drone's own)"};
   static constexpr Param<double> kAltitude{"altitude", 3.0, "working altitude (m), held while following", range(0.3, 20)};
   static constexpr Param<double> kRiseStep{"rise_step", 0.5, "each search rise (m)", range(0.05, 10)};
@@ -128,7 +160,7 @@ class FollowController : public Node {
     return skygraph::spec("control.follow", Kind::controller, "The study's follow controller: centre, rotate, chase, rise, land",
                           kTarget, kPrediction, kState, kFrame, kCommand, kThPos, kThAngle, kThN, kSpeedLoop, kProfile,
                           kSpeedGain, kMaxSpeed, kBrake, kAdapt, kKpSpeed, kKiSpeed, kClimbRate, kLateral, kForward, kVertical, kYaw,
-                          kTopSpeed, kTopVz, kTopYaw, kTiltLimit, kMaxTilt, kDeadZone, kResponse, kYawResponse, kFeedForward, kTilt, kAddOwnVelocity,
+                          kTopSpeed, kTopVz, kTopYaw, kTiltLimit, kMaxTilt, kDeadZone, kResponse, kYawResponse, kFeedForward, kTilt, kGroundTrack, kAddOwnVelocity,
                           kAltitude, kRiseStep, kMaxRises, kMaxAltitude, kSearchFrames, kMaxStep, kMinBattery, kFps,
                           kViewWidth, kWidth, kHeight, kTakeoff);
   }
@@ -149,6 +181,7 @@ class FollowController : public Node {
     const DroneState* state = nullptr;
     cv::Size image;
     double altitude = 0, dt = 1.0 / 30, frame_s = 1.0 / 30;  // seconds since the last tick, per frame
+    double t = 0;                                              // this tick's time (s)
     bool flying = true, seen = false;
   };
   Mode next_mode(const Now& n);  // every transition
@@ -164,7 +197,11 @@ class FollowController : public Node {
   void fly(Command& c, const Now& n, double right, double back, double up, double cw);
   // Returns the wanted horizontal velocity (m/s right, back).
   // brake: limit the approach (following); a chase after a lost target goes at full speed.
-  cv::Point2d translate(Command& c, const Now& n, cv::Point2f at, cv::Point2f vel_px, double cw = 0, bool brake = true);
+  // at: where the drone should be (m right, m back of it); ground: the target's velocity there.
+  cv::Point2d translate(Command& c, const Now& n, cv::Point2d at, cv::Point2d ground, double cw = 0, bool brake = true);
+  cv::Point2d offset_m(const Now& n, cv::Point2f px) const;  // an image point, from the drone (tilt taken out)
+  cv::Point2d image_velocity(const Now& n, cv::Point2f px, cv::Point2f vel_px) const;  // ground_track: false
+  double yaw_rad(const Now& n) const;
   double climb_to(double want, const Now& n) const;
   void measure(const DroneState* s, double t);
   // Full stick that falls short of the wanted speed for a while: ask for more tilt.
@@ -188,6 +225,7 @@ class FollowController : public Node {
     void update(double now, double t, bool angle);
   };
   Rate vz_, yaw_rate_;
+  GroundTrack ground_;
 };
 
 }  // namespace skygraph::control

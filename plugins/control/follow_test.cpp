@@ -61,7 +61,7 @@ TEST(Follow, TakesOffThenHoldsCentresAndRotates) {
 // while the drone holds its heading is a walk.
 TEST(Follow, ADronesTurnIsNotTheTargetsWalk) {
   auto fly = [](double yaw_per_tick, cv::Point2f velocity) {
-    Harness<F> h;
+    Harness<F> h("ground_track: false");  // the image's velocity (the ground track has its own test)
     DroneState s = flying();
     Prediction p;
     p.position = {320, 120}, p.velocity = velocity;
@@ -84,21 +84,27 @@ TEST(Follow, KeepsPaceWithAWalkerItIsAlreadyMatching) {
   s.vx_mps = 2.0;
   Prediction still;
   still.position = {320, 240};
-  Harness<F> with("feed_forward: 1"), without("{ feed_forward: 1, add_own_velocity: false }");
+  Harness<F> with("{ feed_forward: 1, ground_track: false }"), without("{ feed_forward: 1, ground_track: false, add_own_velocity: false }");
+  Harness<F> ground("feed_forward: 1");  // the ground track: odometry moves 2 m/s, the walker stays under it
   Command a, b;
-  for (int i = 0; i < 10; ++i) a = step(with, at(320, 240, 90), s, &still), b = step(without, at(320, 240, 90), s, &still);
+  Command g;
+  for (int i = 0; i < 10; ++i)
+    a = step(with, at(320, 240, 90), s, &still), b = step(without, at(320, 240, 90), s, &still), g = step(ground, at(320, 240, 90), s);
   EXPECT_LT(a.pitch, -0.05) << "forward (pitch negative): it wants the walker's 2 m/s (feed_forward 1)";
+  EXPECT_LT(g.pitch, -0.05) << "the ground track sees the same 2 m/s walk";
+  EXPECT_EQ(g.roll, 0);
   EXPECT_EQ(a.roll, 0);
   EXPECT_EQ(b.action, Command::Action::hover) << "without the drone's own velocity it wants to stand still: the hold brakes";
   // The study's open loop: 1 m/s forward (feed_forward 0.5) is stick 0.062 on eq. 37's curve; without, nothing.
-  Harness<F> open("{ speed_loop: false, feed_forward: 0.5 }"), open_without("{ speed_loop: false, add_own_velocity: false }");
+  Harness<F> open("{ speed_loop: false, feed_forward: 0.5, ground_track: false }"),
+      open_without("{ speed_loop: false, add_own_velocity: false, ground_track: false }");
   for (int i = 0; i < 10; ++i) a = step(open, at(320, 240, 90), s, &still), b = step(open_without, at(320, 240, 90), s, &still);
   EXPECT_NEAR(a.pitch, -F::stick(1.0, 0.8206, 5, 0.02), 1e-6);
   EXPECT_EQ(b.pitch, 0);
 }
 
 TEST(Follow, ChasesThePredictionThenRisesSearchesAndLands) {
-  Harness<F> h("{ th_n: 5, search_frames: 3, max_rises: 2, rise_step: 0.5 }");
+  Harness<F> h("{ th_n: 5, search_frames: 3, max_rises: 2, rise_step: 0.5, ground_track: false }");
   step(h, at(320, 240, 90), flying());
   Prediction p;
   p.position = {100, 240};  // the target went off to the left
@@ -130,6 +136,49 @@ TEST(Follow, ChasesThePredictionThenRisesSearchesAndLands) {
   // Once landing it stays landing; on the ground it does not take off again.
   EXPECT_EQ(step(h, at(320, 240, 90), flying(alt)).action, Command::Action::land);
   EXPECT_EQ(step(h, at(320, 240, 90), DroneState{}).state, "landed");
+}
+
+// The ground track (ground_track, default): a drone flying and turning sees a standing target
+// move in its picture; on the ground he stands still. A walker's ground velocity is his walk.
+TEST(GroundTrack, StandsStillWhileTheDroneFliesAndTurnsAndWalksWhenHeWalks) {
+  auto body = [](cv::Point2d g, double yaw) {  // ground -> body (x right, y back), yaw clockwise
+    return cv::Point2d(std::cos(yaw) * g.x + std::sin(yaw) * g.y, -std::sin(yaw) * g.x + std::cos(yaw) * g.y);
+  };
+  for (cv::Point2d walk : {cv::Point2d(0, 0), cv::Point2d(0.8, -0.6)}) {
+    GroundTrack g;
+    cv::Point2d drone(0, 0), person(2, 1);
+    const cv::Point2d drone_v_ground(0.7, 1.2);  // m/s
+    double yaw = 0.3, t = 0;
+    const double dt = 1.0 / 25, turn = 0.5;  // rad/s
+    for (int i = 0; i < 40; ++i, t += dt) {
+      g.observe(t, body(person - drone, yaw), yaw);
+      g.move(body(drone_v_ground, yaw), yaw, dt);  // what navdata reports: the body-frame speed
+      drone += drone_v_ground * dt, person += walk * dt, yaw += turn * dt;
+    }
+    EXPECT_NEAR(g.velocity().x, walk.x, 0.05);
+    EXPECT_NEAR(g.velocity().y, walk.y, 0.05);
+    ASSERT_TRUE(g.tracking(t + 1));
+    // Lost for a second: he is expected where his walk takes him, from where the drone is then.
+    const cv::Point2d expect = body(person + walk - drone - drone_v_ground, yaw);
+    for (int i = 0; i < 26; ++i) g.move(body(drone_v_ground, yaw), yaw, 1.0 / 26);
+    const cv::Point2d got = g.offset_at(t + 1, yaw);
+    EXPECT_NEAR(got.x, expect.x, 0.1) << walk;
+    EXPECT_NEAR(got.y, expect.y, 0.1) << walk;
+    EXPECT_FALSE(g.tracking(t + 3)) << "predicted for max_gap_s at most";
+  }
+}
+
+// Lost after walking left across the picture: the chase goes left, where he walks, even when the
+// image's Kalman prediction (dragged by the drone's own motion) says right.
+TEST(Follow, AChaseGoesWhereTheLostWalkerWalks) {
+  Harness<F> h("{ th_angle: 180 }");
+  Command c;
+  for (int i = 0; i < 20; ++i) c = step(h, at(320.f - 4 * float(i), 240, 180), flying());
+  Prediction wrong;
+  wrong.position = {500, 240}, wrong.velocity = {6, 0}, wrong.predicted_only = true;
+  for (int m = 1; m < 10; ++m) c = step(h, at(0, 0, 180, m), flying(), &wrong);
+  EXPECT_EQ(c.state, "chase");
+  EXPECT_LT(c.roll, -0.05);
 }
 
 TEST(Follow, LandsOnLowBattery) {

@@ -7,6 +7,7 @@
 # "keeps the walker" when the target is visible in >= 95 % of the server's frames (truth.csv)
 # from the first frame the drone is 0.5 m up.
 #   tests/bench/realtime_profiles.sh [BUILD] [RUNS] [PROFILES...]
+# Environment: OUT (default out/realtime_profiles), EXTRA (more `--set k=v` for the graph).
 # Prints one row per run and per profile: runs kept, in-view fraction (min / median), fly p95 (ms).
 set -uo pipefail
 here=$(cd "$(dirname "$0")/../.." && pwd)
@@ -30,7 +31,7 @@ for p in "${profiles[@]}"; do
     spid=$!
     sleep 0.5
     timeout 300 "$sky" run "$here/graphs/variants/external_drone.yaml" --quiet --out "$d/graph" \
-      --set drone.at_port=$at --set drone.navdata_port=$nav --set drone.video_port=$vid >"$d/run.log" 2>&1
+      --set drone.at_port=$at --set drone.navdata_port=$nav --set drone.video_port=$vid ${EXTRA:-} >"$d/run.log" 2>&1
     rc=$?
     wait $spid
     # In view: target rows with visible=1 over the frames from take-off (drone up 0.5 m) on.
