@@ -66,11 +66,11 @@ ArdroneServer::ArdroneServer(std::shared_ptr<World> world, ArdroneServerOptions 
       if (fd >= 0) ::close(fd);
     throw;
   }
-  if (opt_.start_landed) {  // motors off, on the floor: applied by one step before anyone can see navdata
-    Command motors_off;
-    motors_off.action = Command::Action::emergency;
-    world_->command(motors_off);
+  if (opt_.start_landed) {  // motors off, on the floor, before anyone can see navdata
     world_->step();
+    // (After the step: a profile's link latency would hold a queued command back, and a world
+    // that waits for its client shows this state until it comes.)
+    world_->put_down();
   }
   state_ = world_->drone_state();
   at_thread_ = std::thread([this] { at_loop(); });

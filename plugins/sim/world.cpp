@@ -131,6 +131,15 @@ void World::configure(const std::string& key, double value) {
   configs_.emplace_back(key, value);  // applied by step(), on the world's own thread
 }
 
+void World::put_down() {
+  Command off;
+  off.action = Command::Action::emergency;
+  drone_.command(off);
+  std::lock_guard lk(cmd_mu_);
+  pending_.clear();
+  navdata_ = measure();
+}
+
 void World::step() {
   const double dt = 1.0 / scenario_.fps;
   const double t = time_s();

@@ -61,6 +61,7 @@ class World {
 
   void command(const Command& c);     // from a controller (thread safe), applied after the link's latency
   void configure(const std::string& key, double value);  // a client's CONFIG (DroneModel::configure)
+  void put_down();                    // motors off on the floor now, navdata saying so (no latency)
   void set_pilot(Pilot p) { pilot_ = p; }
   Pilot pilot() const { return pilot_; }
 
