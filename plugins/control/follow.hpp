@@ -88,7 +88,7 @@ class GroundTrack {
 //   rotate   target seen, |direction - forward| >= th_angle: yaw towards it (and keep centring)
 //   center   target seen, |P - centre| >= th_pos: translate under it
 //   hover    target seen and centred
-//   chase    lost, N < th_n: fly towards the prediction
+//   chase    lost, N < th_n: fly towards where he is expected (his GroundTrack; else the prediction)
 //   rise     lost, N >= th_n: climb rise_step (at most max_rises, below max_altitude) ...
 //   search   ... and look search_frames at each height
 //   land     battery low, or the search is exhausted
