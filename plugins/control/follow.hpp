@@ -121,7 +121,7 @@ class FollowController : public Node {
   static constexpr Param<int> kThN{"th_n", 30, "Th_N: lost frames before the search rises", range(1, 100000)};
   static constexpr Param<bool> kSpeedLoop{"speed_loop", true, "close each axis on the drone's reported speed and measure its gain (false: the study's open-loop curve)"};
   static constexpr Param<std::string> kProfile{"profile", "", "a speed profile from `skygraph calibrate` (YAML): the loop's starting gains", existing_path()};
-  static constexpr Param<double> kSpeedGain{"speed_gain", 5.0, "speed loop: m/s per unit of stick it starts from without a profile, from no minimum speed (the AR.Drone's 18 km/h; 0: the study's curve from the eq. 37 params and top_speed, measured worse on the other drones); it measures the real one", range(0, 25)};
+  static constexpr Param<double> kSpeedGain{"speed_gain", 3.0, "speed loop: m/s per unit of stick it starts from without a profile, from no minimum speed (an AR.Drone 2.0 at its firmware's 12 deg: 2-3 m/s; the study's AR.Drone 18 km/h = 5 kept a 2 m/s drone's sticks too small while it learned; 0: the study's curve from the eq. 37 params and top_speed, measured worse on the other drones); it measures the real one", range(0, 25)};
   static constexpr Param<double> kBrake{"brake", 0.8, "speed loop: a position error is closed no faster than it can be stopped at this deceleration (m/s^2)", range(0.1, 20)};
   static constexpr Param<double> kMaxSpeed{"max_speed", 3.0, "speed loop: fastest wanted horizontal speed (m/s)", range(0.1, 20)};
   static constexpr Param<double> kAdapt{"adapt", 0.6, "speed loop: how fast old speed measurements are forgotten (1/s; 0: keep the prior)", range(0, 10)};
