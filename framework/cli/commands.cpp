@@ -204,7 +204,7 @@ int sim_serve(const std::string& scenario, const std::string& out, std::int64_t 
   RunArgs a;
   a.graph = scenario;
   a.out = out.empty() ? (fs::path("out") / ("serve_" + abs.stem().string())).string() : out;
-  a.frames = frames;
+  // The node counts --frames itself: ticks spent waiting for a client are not simulated frames.
   std::cerr << "simulated AR.Drone 2.0, scenario " << abs.stem().string() << "; Ctrl-C stops\n";
   try {
     return run_doc(load_graph_text(text, "<sim serve " + scenario + ">"), a);
