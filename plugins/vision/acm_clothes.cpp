@@ -29,6 +29,30 @@ cv::Mat lab_of_hsv(const cv::Mat& hsv_row) {
 }
 }  // namespace
 
+cv::Mat unlike_floor(const cv::Mat& hsv, const cv::Mat& mask, const Circle& head, double ring_px, double floor_distance) {
+  const cv::Mat outer = lab_of_hsv(circle_samples(hsv, head.center, 3.2 * ring_px));
+  cv::Mat out = mask.clone();
+  if (floor_distance <= 0 || outer.cols < 36) return out;
+  const cv::Rect box = cv::boundingRect(mask);
+  if (box.area() == 0) return out;
+  cv::Mat bgr, lab;
+  cv::cvtColor(hsv(box), bgr, cv::COLOR_HSV2BGR);
+  cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
+  const double d2 = floor_distance * floor_distance;
+  for (int y = 0; y < box.height; ++y)
+    for (int x = 0; x < box.width; ++x) {
+      uchar& m = out.at<uchar>(box.y + y, box.x + x);
+      if (!m) continue;
+      const cv::Vec3b p = lab.at<cv::Vec3b>(y, x);
+      for (int j = 0; j < outer.cols && m; ++j) {
+        const cv::Vec3b q = outer.at<cv::Vec3b>(0, j);
+        const double a = p[0] - q[0], b = p[1] - q[1], c = p[2] - q[2];
+        if (a * a + b * b + c * c < d2) m = 0;
+      }
+    }
+  return out;
+}
+
 double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px, const RingTest& t) {
   // Sample a ring just outside the head: the shoulders are there whatever the heading.
   const cv::Mat ring = circle_samples(hsv, head.center, ring_px);
@@ -224,6 +248,17 @@ void AcmClothes::process(Context& ctx) {
       outside &= ~inside;
       cv::circle(outside, h.center, cvRound(1.3 * h.radius), 0, cv::FILLED);
       discriminate(body, hsv, outside);
+      // Joint colours (the trackers, existence and labelling use them): the shirt against the
+      // same surroundings; the head against everything within a shoulder width of it (shirt,
+      // arms, floor), so existence no longer sees a head in a tracker that slid onto the floor.
+      // The shirt's pixels are those of its hue band inside the outline; floor of that hue the
+      // outline took in would teach the model the floor: what looks like the floor further out
+      // (as the ring test learns it) is left out.
+      body.colours = joint_likelihood(hsv, unlike_floor(hsv, shirt, h, h.radius + 0.07 * ppm, param(kFloorDistance)), outside);
+      cv::Mat near = cv::Mat::zeros(hsv.size(), CV_8U);
+      cv::circle(near, h.center, std::max(cvRound(2.2 * h.radius), cvRound(param(kBodyWidth) * ppm)), 255, cv::FILLED);
+      cv::circle(near, h.center, cvRound(1.3 * h.radius), 0, cv::FILLED);
+      head.colours = joint_likelihood(hsv, hm, near);
     }
     ctx.emit(kBody, std::move(body));
     ctx.emit(kHead, std::move(head));

@@ -91,6 +91,9 @@ struct RingTest {
 double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px, const RingTest& test);
 ClothesFit fit_clothes(const cv::Mat& hsv, const Circle& head, double hue, double hue_tol,
                        double start_radius_px, double torso_px, int points, const SnakeParams& sp);
+// `mask` without the pixels within floor_distance (Lab) of a floor sample on the ring 3.2 x
+// ring_px round the head (the floor, learned on the spot as clothes_hue_around does).
+cv::Mat unlike_floor(const cv::Mat& hsv, const cv::Mat& mask, const Circle& head, double ring_px, double floor_distance);
 // Share of the points on a circle whose hue is within tol of `hue` (and trustworthy).
 double hue_share_on_circle(const cv::Mat& hsv, cv::Point2f centre, double radius, double hue, double tol);
 // Torso only: clothes pixels opened with a disc that removes arms.

@@ -55,9 +55,69 @@ void discriminate(BodyRegion& r, const cv::Mat& hsv, const cv::Mat& around) {
   if (mx > 0) r.histogram = w * (255.0 / mx);
 }
 
+namespace {
+cv::Mat joint_histogram(const cv::Mat& hsv, const cv::Mat& mask) {
+  const int sizes[] = {kJointH, kJointS, kJointV}, channels[] = {0, 1, 2};
+  const float h[] = {0, 180}, sv[] = {0, 256};
+  const float* ranges[] = {h, sv, sv};
+  cv::Mat hist;
+  cv::calcHist(&hsv, 1, channels, mask, hist, 3, sizes, ranges);
+  return hist;
+}
+// [1 2 1] along each axis (hue wraps round red), then normalised to sum 1.
+cv::Mat smooth_joint(const cv::Mat& in) {
+  cv::Mat a = in.clone(), b = cv::Mat::zeros(in.dims, in.size.p, CV_32F);
+  const int n[] = {kJointH, kJointS, kJointV};
+  for (int axis = 0; axis < 3; ++axis) {
+    b.setTo(0);
+    for (int i = 0; i < kJointH; ++i)
+      for (int j = 0; j < kJointS; ++j)
+        for (int k = 0; k < kJointV; ++k) {
+          int idx[] = {i, j, k};
+          const float mid = a.at<float>(idx);
+          float sum = 2 * mid, w = 2;
+          for (int d : {-1, 1}) {
+            int q[] = {i, j, k};
+            q[axis] += d;
+            if (axis == 0) q[0] = (q[0] + kJointH) % kJointH;
+            else if (q[axis] < 0 || q[axis] >= n[axis]) continue;
+            sum += a.at<float>(q), w += 1;
+          }
+          b.at<float>(idx) = sum / w;
+        }
+    std::swap(a, b);
+  }
+  const double total = cv::sum(a)[0];
+  if (total > 0) a /= total;
+  return a;
+}
+}  // namespace
+
+cv::Mat joint_likelihood(const cv::Mat& hsv, const cv::Mat& object, const cv::Mat& around) {
+  if (cv::countNonZero(object) < 16 || cv::countNonZero(around) < 16) return {};
+  const cv::Mat o = smooth_joint(joint_histogram(hsv, object)), b = smooth_joint(joint_histogram(hsv, around));
+  // A small pseudo-count: a colour neither showed has no opinion (0.5), and a trace of one
+  // is not certainty.
+  constexpr float kPrior = 1.f / (kJointH * kJointS * kJointV);
+  cv::Mat lik = (o + kPrior) / (o + b + 2 * kPrior);
+  return lik * 255.0;
+}
+
+cv::Mat joint_back_project(const cv::Mat& hsv, const cv::Mat& colours) {
+  if (!joint_model(colours)) return cv::Mat(hsv.size(), CV_8U, cv::Scalar(128));
+  const int channels[] = {0, 1, 2};
+  const float h[] = {0, 180}, sv[] = {0, 256};
+  const float* ranges[] = {h, sv, sv};
+  cv::Mat bp;
+  cv::calcBackProject(&hsv, 1, channels, colours, bp, ranges);
+  return bp;
+}
+
 cv::Mat clothes_pixels(const cv::Mat& hsv, const BodyRegion& model, double tol) {
   cv::Mat m = hue_band(hsv, model.model_value, tol);
   if (!model.histogram.empty() && model.channel == 0) m |= back_project(hsv, model.histogram, 0) >= 128;
+  // A floor of the shirt's hue is not the shirt: its other two channels tell (when learned).
+  if (joint_model(model.colours)) m &= joint_back_project(hsv, model.colours) >= 128;
   return m;
 }
 

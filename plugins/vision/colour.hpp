@@ -4,6 +4,8 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
+
 #include <skygraph/packets.hpp>
 #include <skygraph/spec.hpp>
 
@@ -59,6 +61,26 @@ cv::RotatedRect with_model_size(const cv::RotatedRect& measured, const cv::Rotat
 // is: P(object | colour) times the object's own share. A shirt near the floor's hue, hair like
 // the shirt: the tracker follows what tells them apart. model_value is left as it was.
 void discriminate(BodyRegion& r, const cv::Mat& hsv, const cv::Mat& around);
+// BodyRegion::colours: P(region | colour) over joint HSV bins, hue x saturation x value.
+constexpr int kJointH = 16, kJointS = 8, kJointV = 8;
+// From the pixels under `object` and under `around`, equal priors, each histogram smoothed
+// over neighbouring bins (an exposure step or shading moves a colour by a bin); 128 where
+// neither was seen. Empty when either mask has fewer than 16 pixels.
+//   r.colours = joint_likelihood(hsv, shirt_mask, ring_mask);
+cv::Mat joint_likelihood(const cv::Mat& hsv, const cv::Mat& object, const cv::Mat& around);
+// A model of that shape (another plugin's BodyRegion may carry anything): else none.
+inline bool joint_model(const cv::Mat& c) {
+  return c.dims == 3 && c.type() == CV_32F && c.size[0] == kJointH && c.size[1] == kJointS && c.size[2] == kJointV;
+}
+// The likelihood of one HSV pixel (0..255); 128 (no opinion) without a model.
+inline int joint_at(const cv::Mat& colours, const cv::Vec3b& p) {
+  if (!joint_model(colours)) return 128;
+  const int h = std::min(kJointH - 1, p[0] * kJointH / 180), s = p[1] * kJointS / 256, v = p[2] * kJointV / 256;
+  return cvRound(colours.at<float>(h, s, v));
+}
+// The likelihood image (CV_8U) of a model; all 128 without one.
+cv::Mat joint_back_project(const cv::Mat& hsv, const cv::Mat& colours);
+
 // The head snap that every head tracker shares (vision.meanshift and trackers.*: the same
 // ports and params, so a swap keeps the wiring):
 //   class MyTracker : public Node, public HeadSnap { ... head_detection_near(ctx.try_get(kDetections), ...) };

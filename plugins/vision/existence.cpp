@@ -27,16 +27,26 @@ void Existence::process(Context& ctx) {
     return counted > 0 ? double(n) / counted : 0.0;
   };
   const double vh = head.model_value, hc = body.model_value, th = param(kThHead), tc = param(kThClothes);
+  static const cv::Mat kNone;
+  // A clothes pixel must be at least as likely the shirt's as the surroundings' colour. A head
+  // pixel is refused only when its colour is clearly the surroundings' (3 to 1): a head is a
+  // few dozen pixels, and hair often has the colour of the arms beside it (at 128 on the tuning
+  // set: 61.6 instead of 62.9 %, mean of six tracking cells; dark hair over dark bare arms lost).
+  constexpr int kBodyAsLikely = 128, kHeadClearly = 64;
+  const bool contrast = param(kContrast);
+  const cv::Mat& head_colours = contrast ? head.colours : kNone;
+  const cv::Mat& body_colours = contrast ? body.colours : kNone;
   // The head window is the inner part of the head; the clothes window the torso box.
   // Hair: brightness within TH_h of the head's; a cap: its hue.
   const double head_share = share(head.box, 0.7, [&](const cv::Vec3b& p) {
-    return head.channel == 2 ? std::abs(p[2] - vh) <= th : (hue_trusted(p) && hue_distance(p[0], vh) <= tc);
+    return (head.channel == 2 ? std::abs(p[2] - vh) <= th : (hue_trusted(p) && hue_distance(p[0], vh) <= tc)) &&
+           joint_at(head_colours, p) >= kHeadClearly;
   });
   const cv::RotatedRect upright(body.box.center, cv::Size2f(std::min(body.box.size.width, body.box.size.height),
                                                             std::min(body.box.size.width, body.box.size.height)), 0);
   // Seen from above the head covers the middle of the torso: its disc is not clothes to find.
   const double body_share = share(upright, 1.0, [&](const cv::Vec3b& p) {
-    return hue_trusted(p) && hue_distance(p[0], hc) <= tc;
+    return hue_trusted(p) && hue_distance(p[0], hc) <= tc && joint_at(body_colours, p) >= kBodyAsLikely;
   }, head.box.center, param(kSkipHead) ? head.box.size.width / 2 : 0.f);  // small windows: a per-pixel test is cheaper than building masks
   Target t;
   t.present = head_share >= param(kMinHead) && body_share >= param(kMinBody);

@@ -21,9 +21,13 @@ class Existence : public Node {
   static constexpr Param<bool> kSkipHead{"skip_head", true,
                                          "the clothes window leaves out the head's disc (it covers the torso's middle "
                                          "from above; false: the study's whole window)"};
+  static constexpr Param<bool> kContrast{"contrast", true,
+                                         "a pixel matches only if its joint colour is at least as likely the region's as "
+                                         "its surroundings' (BodyRegion::colours, learned at acquisition): a floor of the "
+                                         "shirt's hue is not the shirt (false: the study's one-channel test)"};
   static NodeSpec spec() {
     return skygraph::spec("vision.existence", Kind::utility, "Target present or lost, and the missing count N", kFrame,
-                          kHead, kBody, kTarget, kThHead, kThClothes, kMinHead, kMinBody, kSkipHead);
+                          kHead, kBody, kTarget, kThHead, kThClothes, kMinHead, kMinBody, kSkipHead, kContrast);
   }
   void process(Context& ctx) override;
 

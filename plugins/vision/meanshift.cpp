@@ -81,7 +81,15 @@ void MeanShiftTracker::process(Context& ctx) {
   if (search.width < 4 || search.height < 4) return;  // wandered off the image
   cv::Mat hsv;
   cv::cvtColor(f.image(search), hsv, cv::COLOR_BGR2HSV);
-  const cv::Mat bp = back_project(hsv, model_.histogram, model_.channel);
+  // The head keeps its one-channel histogram: on the tuning set shifting a head on joint
+  // colours tracked worse (mean of six cells 61.6 -> 58.3 %); a bald head's hands share them.
+  cv::Mat bp = back_project(hsv, model_.histogram, model_.channel);
+  if (param(kJoint) && param(kPart) == "body" && joint_model(model_.colours)) {
+    // The histogram's weight times the joint likelihood over "no opinion" (128): the
+    // surroundings' colours drop out, a colour not seen at acquisition (the shirt in sun
+    // after shade) keeps the histogram's weight.
+    cv::multiply(bp, joint_back_project(hsv, model_.colours), bp, 1.0 / 128);
+  }
   cv::Rect w(cvRound(window_.x) - search.x, cvRound(window_.y) - search.y, cvRound(window_.width), cvRound(window_.height));
   w = clip(w, bp.size());
   if (w.width < 2 || w.height < 2) return;

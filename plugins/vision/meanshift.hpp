@@ -24,10 +24,15 @@ class MeanShiftTracker : public Node, public HeadSnap, public SizeFollow {
   static constexpr Param<int> kIterations{"iterations", 10, "mean shift iterations per frame", range(1, 100)};
   static constexpr Param<double> kSearch{"search", 3.0, "colour work window, in region sizes", range(1.2, 10)};
   static constexpr Param<int> kRecenterMax{"recenter_max_missing", 45, "follow the target's prediction for at most this many lost frames", at_least(0)};
+  static constexpr Param<bool> kJoint{"joint", true,
+                                      "part body: shift on the clothes model's joint colour likelihood "
+                                      "(BodyRegion::colours: colours more the shirt's than its surroundings') when it "
+                                      "has one; a head keeps its one-channel histogram (false: the one-channel "
+                                      "histogram, as the study)"};
   static NodeSpec spec() {
     return skygraph::spec("vision.meanshift", Kind::tracker, "Mean Shift on a colour back-projection", kFrame, kInit,
                           kRecenter, kDetections, kScale, kState, kRegion, kPart, kIterations, kSearch, kRecenterMax, kSnap,
-                          kSnapScore, kRescale);
+                          kSnapScore, kRescale, kJoint);
   }
   void process(Context& ctx) override;
 

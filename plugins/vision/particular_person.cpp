@@ -36,7 +36,8 @@ PersonMask person_mask(const cv::Mat& hsv, const BodyRegion& model, double band,
 void ParticularPerson::process(Context& ctx) {
   const Frame& f = ctx.get(kFrame);
   Target t = ctx.get(kTarget);
-  const BodyRegion& model = ctx.get(kBody);
+  BodyRegion model = ctx.get(kBody);  // a copy shares the pixels of its histograms
+  if (!param(kContrast)) model.colours.release();
   const Target* last = ctx.try_get(kLast);
   const Prediction* pred = ctx.try_get(kPrediction);
   cv::Point2d ego(0, 0);

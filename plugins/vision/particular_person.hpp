@@ -55,10 +55,14 @@ class ParticularPerson : public Node {
                                                 one_of("auto|true|false")};
   static constexpr Param<int> kDarkV{"dark_value", 70, "pixels this dark (HSV value) count as hair or shade in the person mask",
                                      range(0, 255)};
+  static constexpr Param<bool> kContrast{"contrast", true,
+                                         "clothes pixels must also be at least as likely the shirt's as the surroundings' "
+                                         "joint colour (BodyRegion::colours): a floor of the shirt's hue does not join it "
+                                         "(false: hue alone, as the study)"};
   static NodeSpec spec() {
     return skygraph::spec("vision.particular_person", Kind::utility,
                           "Nearest same-clothes component, direction breaks ties, no jumps", kFrame, kTarget, kBody, kLast,
-                          kPrediction, kState, kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTorsoKernel, kTie, kHeadBody, kMerge, kCoastMax, kHeadGate, kJoinHead, kDarkV, kHeadReach);
+                          kPrediction, kState, kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTorsoKernel, kTie, kHeadBody, kMerge, kCoastMax, kHeadGate, kJoinHead, kDarkV, kHeadReach, kContrast);
   }
   void process(Context& ctx) override;
 

@@ -304,6 +304,100 @@ BodyRegion clothes_model(const cv::Mat& img, cv::Point2f c) {
   return r;
 }
 
+// A teal shirt on a light-blue floor, their hues a few steps apart (tune/simple_3m_one_r2: the
+// chain tracked bare floor for 540 frames). Hue alone cannot tell them; saturation and
+// brightness can. The model is the one acquisition gives (joint colours against the floor).
+// A tiled floor, a quarter of its tiles within the shirt's hue band (the rest just outside it:
+// acquisition still sees a shirt there); `plain`: all of it in the band.
+const cv::Scalar kTealShirt(137, 125, 20), kBlueFloor(210, 175, 80), kBlueTile(220, 160, 80);
+cv::Mat teal_floor(bool plain = false) {
+  cv::Mat img(480, 640, CV_8UC3, plain ? kBlueFloor : kBlueTile);
+  for (int y = 0; y < img.rows && !plain; y += 32)
+    for (int x = 0; x < img.cols; x += 32) cv::rectangle(img, cv::Rect(x, y, 16, 16), kBlueFloor, cv::FILLED);
+  return img;
+}
+cv::Mat teal_person(cv::Point2f body) {
+  cv::Mat img = teal_floor();
+  cv::ellipse(img, body, cv::Size(55, 26), 90, 0, 360, kTealShirt, cv::FILLED, cv::LINE_AA);
+  cv::circle(img, body + cv::Point2f(11, 0), 22, kHair, cv::FILLED, cv::LINE_AA);
+  return img;
+}
+std::pair<BodyRegion, BodyRegion> acquire_teal(cv::Point2f body) {
+  Harness<AcmClothes> acm("{ altitude: 3.0 }");
+  Circles heads;
+  heads.items.push_back(Circle{body + cv::Point2f(11, 0), 22, 1});
+  acm.push(AcmClothes::kFrame, Frame{teal_person(body)}).push(AcmClothes::kHeads, heads).tick();
+  if (!acm.last(AcmClothes::kBody) || !acm.last(AcmClothes::kHead)) return {};
+  return {*acm.last(AcmClothes::kBody), *acm.last(AcmClothes::kHead)};
+}
+cv::Vec3b hsv_of(const cv::Scalar& bgr) {
+  cv::Mat px(1, 1, CV_8UC3, bgr), hsv;
+  cv::cvtColor(px, hsv, cv::COLOR_BGR2HSV);
+  return hsv.at<cv::Vec3b>(0, 0);
+}
+
+TEST(Colour, JointColoursTellAShirtFromAFloorOfItsHue) {
+  const cv::Vec3b shirt = hsv_of(kTealShirt), floor = hsv_of(kBlueFloor);
+  ASSERT_LE(hue_distance(shirt[0], floor[0]), 7) << "the scene must fool the one-channel test";
+  const auto [body, head] = acquire_teal({300, 240});
+  ASSERT_FALSE(body.colours.empty());
+  EXPECT_EQ(body.colours.dims, 3);
+  EXPECT_GT(joint_at(body.colours, shirt), 200);
+  EXPECT_LT(joint_at(body.colours, floor), 40);
+  EXPECT_EQ(joint_at(body.colours, hsv_of(cv::Scalar(0, 0, 255))), 128) << "a colour neither showed: no opinion";
+  EXPECT_EQ(joint_at(cv::Mat(), floor), 128) << "no model: no opinion";
+  EXPECT_EQ(joint_at(cv::Mat(4, 4, CV_32F, cv::Scalar(0)), floor), 128) << "a model of another shape: none";
+  // The labelling's clothes pixels: the shirt, not the floor (without the joint model, both).
+  cv::Mat hsv;
+  cv::cvtColor(teal_person({300, 240}), hsv, cv::COLOR_BGR2HSV);
+  const cv::Mat with = clothes_pixels(hsv, body, 7);
+  BodyRegion hue_only = body;
+  hue_only.colours.release();
+  const cv::Mat without = clothes_pixels(hsv, hue_only, 7);
+  EXPECT_TRUE(with.at<uchar>(280, 300) && without.at<uchar>(280, 300)) << "the shirt";
+  EXPECT_EQ(with.at<uchar>(8, 8), 0) << "a floor tile of the shirt's hue";
+  EXPECT_NE(without.at<uchar>(8, 8), 0);
+}
+
+TEST(Existence, AFloorOfTheShirtsHueIsNotTheShirt) {
+  auto [body, head] = acquire_teal({300, 240});
+  ASSERT_FALSE(body.colours.empty());
+  const cv::Mat img = teal_person({300, 240});
+  for (const bool contrast : {true, false}) {
+    Harness<Existence> e(contrast ? "{}" : "{ contrast: false }");
+    e.push(Existence::kFrame, Frame{img}).push(Existence::kHead, head).push(Existence::kBody, body).tick();
+    EXPECT_TRUE(e.last(Existence::kTarget)->present) << "on the person, contrast " << contrast;
+    // Trackers that slid onto a floor of the shirt's hue, the head window onto a dark patch there.
+    cv::Mat slid = teal_floor(true);
+    cv::circle(slid, {511, 100}, 22, kHair, cv::FILLED);
+    BodyRegion b = body, h = head;
+    b.box.center = {500, 100}, h.box.center = {511, 100};
+    e.push(Existence::kFrame, Frame{slid}).push(Existence::kHead, h).push(Existence::kBody, b).tick();
+    EXPECT_EQ(e.last(Existence::kTarget)->present, !contrast) << "on the floor, contrast " << contrast;
+  }
+}
+
+// The clothes tracker shifts on the joint colours: the floor's tiles of the shirt's hue do not
+// pull it (with joint: false they do, off the shirt within 10 frames).
+TEST(MeanShift, AShirtOnAFloorOfItsHueIsFollowed) {
+  const auto [body, head] = acquire_teal({200, 240});
+  ASSERT_FALSE(body.colours.empty());
+  for (const bool joint : {true, false}) {
+    Harness<MeanShiftTracker> ms(joint ? "{}" : "{ joint: false }");
+    ms.push(MeanShiftTracker::kInit, body);
+    double worst = 0;
+    for (int i = 0; i < 30; ++i) {
+      const cv::Point2f c(200.f + 6 * i, 240.f + 2 * i);
+      ms.push(MeanShiftTracker::kFrame, Frame{teal_person(c)}).tick();
+      const BodyRegion* r = ms.last(MeanShiftTracker::kRegion);
+      ASSERT_NE(r, nullptr);
+      worst = std::max(worst, cv::norm(r->box.center - c));
+    }
+    if (joint) EXPECT_LT(worst, 8);
+    else EXPECT_GT(worst, 20) << "the one-channel histogram should slide onto the floor here";
+  }
+}
+
 TEST(MeanShift, FollowsAMovingShirt) {
   Harness<MeanShiftTracker> ms;
   cv::Mat first = person({200, 240}, 0);

@@ -44,6 +44,11 @@ struct BodyRegion {
   cv::Scalar mean_bgr;                // mean colour of the region's model pixels
   double sigma_bgr = 0;               // spread of those pixels (BGR Euclidean)
   double model_value = 0;             // the model's main mode (hue or brightness)
+  // P(region | colour) against its surroundings at acquisition, over joint HSV: a 3-D CV_32F
+  // histogram (vision::kJoint bins), 0..255, 128 where neither was seen. Empty: not learned.
+  // One channel alone cannot tell a teal shirt from a light-blue floor; hue, saturation
+  // and value together can.
+  cv::Mat colours;
 };
 
 // The particular person: one row of targets.csv.

@@ -16,7 +16,7 @@
 #include "skygraph/node.hpp"
 
 #ifndef SKYGRAPH_ABI_VERSION
-#define SKYGRAPH_ABI_VERSION 3  // 2: Packet carries its origin time; 3: Command carries max_tilt_deg
+#define SKYGRAPH_ABI_VERSION 4  // 2: Packet carries its origin time; 3: Command carries max_tilt_deg; 4: BodyRegion carries colours
 #endif
 
 #define SKYGRAPH_STR2_(x) #x
