@@ -35,9 +35,7 @@ cv::Mat unlike_floor(const cv::Mat& hsv, const cv::Mat& mask, const Circle& head
   if (floor_distance <= 0 || outer.cols < 36) return out;
   const cv::Rect box = cv::boundingRect(mask);
   if (box.area() == 0) return out;
-  cv::Mat bgr, lab;
-  cv::cvtColor(hsv(box), bgr, cv::COLOR_HSV2BGR);
-  cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
+  const cv::Mat lab = lab_of_hsv(hsv(box));
   const double d2 = floor_distance * floor_distance;
   for (int y = 0; y < box.height; ++y)
     for (int x = 0; x < box.width; ++x) {
