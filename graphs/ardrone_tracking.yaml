@@ -25,7 +25,7 @@ nodes:
   clothes:  { type: vision.acm_clothes, inputs: { frame: drone.frame, heads: heads.heads, last: kalman.target@-1, state: drone.state }, thread: image }
   head:     { type: vision.meanshift, params: { part: head }, inputs: { frame: drone.frame, init: clothes.head, recenter: kalman.target@-1, detections: heads.heads }, thread: image }
   body:     { type: vision.meanshift, params: { part: body }, inputs: { frame: drone.frame, init: clothes.body, recenter: kalman.target@-1, scale: head.region }, thread: image }
-  exist:    { type: vision.existence, inputs: { frame: drone.frame, head: head.region, body: body.region }, thread: image }
+  exist:    { type: vision.existence, inputs: { frame: drone.frame, head: head.region, body: body.region, acquired: clothes.body }, thread: image }
   person:   { type: vision.particular_person, inputs: { frame: drone.frame, target: exist.target, body: body.region, last: kalman.target@-1, prediction: kalman.prediction@-1, state: drone.state }, thread: image }
   redetect: { type: vision.pf_redetect, inputs: { frame: drone.frame, target: person.target, body: body.region, heads: heads.heads, last: kalman.target@-1 }, thread: image }
   direction: { type: vision.direction, inputs: { target: redetect.target, frame: drone.frame, state: drone.state }, thread: image }

@@ -14,7 +14,7 @@ nodes:
               inputs: { frame: source.frame, init: clothes.head, recenter: kalman.target@-1, detections: heads.heads } }
   body:     { type: vision.meanshift, params: { part: body },
               inputs: { frame: source.frame, init: clothes.body, recenter: kalman.target@-1, scale: head.region } }
-  exist:    { type: vision.existence, inputs: { frame: source.frame, head: head.region, body: body.region } }
+  exist:    { type: vision.existence, inputs: { frame: source.frame, head: head.region, body: body.region, acquired: clothes.body } }
   person:   { type: vision.particular_person, inputs: { frame: source.frame, target: exist.target, body: body.region, last: kalman.target@-1, prediction: kalman.prediction@-1 } }
   redetect: { type: vision.pf_redetect, inputs: { frame: source.frame, target: person.target, body: body.region, heads: heads.heads, last: kalman.target@-1 } }
   direction: { type: vision.direction, inputs: { target: redetect.target } }

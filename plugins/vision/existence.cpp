@@ -48,8 +48,13 @@ void Existence::process(Context& ctx) {
   const double body_share = share(upright, 1.0, [&](const cv::Vec3b& p) {
     return hue_trusted(p) && hue_distance(p[0], hc) <= tc && joint_at(body_colours, p) >= kBodyAsLikely;
   }, head.box.center, param(kSkipHead) ? head.box.size.width / 2 : 0.f);  // small windows: a per-pixel test is cheaper than building masks
+  // The trackers start on the acquired model this tick: its share here is what this shirt gives.
+  if (ctx.try_get(kAcquired)) acquired_share_ = body_share;
+  double min_body = param(kMinBody);
+  if (acquired_share_ >= 0 && param(kMinBodyRelative) > 0)
+    min_body = std::min(min_body, std::max(0.05, param(kMinBodyRelative) * acquired_share_));
   Target t;
-  t.present = head_share >= param(kMinHead) && body_share >= param(kMinBody);
+  t.present = head_share >= param(kMinHead) && body_share >= min_body;
   missing_ = t.present ? 0 : missing_ + 1;
   t.missing = missing_;
   t.head = Circle{head.box.center, head.box.size.width / 2, float(head_share)};

@@ -1,7 +1,11 @@
 #include "pf_redetect.hpp"
 
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <cmath>
+
+#include "colour.hpp"
 
 namespace skygraph::vision {
 
@@ -39,10 +43,17 @@ void PfRedetect::process(Context& ctx) {
   }
   // Constant velocity: F = [[1,0,1,0],[0,1,0,1],[0,0,1,0],[0,0,0,1]], plus noise.
   const float s = float(param(kSpread));
-  const double inject = param(kInject);
+  const double inject = param(kInject), at_heads = param(kAtHeads);
+  const Circles* heads = ctx.try_get(kHeads);
+  const bool near_heads = heads && !heads->items.empty() && at_heads > 0;
   for (auto& q : p_) {
     if (inject > 0 && rng_.uniform(0.0, 1.0) < inject) {
-      q.x = float(rng_.uniform(0.0, double(f.image.cols))), q.y = float(rng_.uniform(0.0, double(f.image.rows)));
+      if (near_heads && rng_.uniform(0.0, 1.0) < at_heads) {  // the clothes lie within a body size of a head
+        const Circle& h = heads->items[size_t(rng_.uniform(0, int(heads->items.size())))];
+        q.x = h.center.x + float(rng_.gaussian(size / 2)), q.y = h.center.y + float(rng_.gaussian(size / 2));
+      } else {
+        q.x = float(rng_.uniform(0.0, double(f.image.cols))), q.y = float(rng_.uniform(0.0, double(f.image.rows)));
+      }
       q.u = q.v = 0;
       continue;
     }
@@ -51,9 +62,12 @@ void PfRedetect::process(Context& ctx) {
     q.u += float(rng_.gaussian(1.0));
     q.v += float(rng_.gaussian(1.0));
   }
-  // Likelihood: Gaussian of the BGR distance to the clothes colour.
+  // Likelihood: Gaussian of the BGR distance to the clothes colour; times, with a joint
+  // model, how much more the colour is the shirt's than its surroundings' (capped at 1, so a
+  // colour neither was seen in keeps the study's likelihood: a shirt now in sunlight).
   const double sigma = std::max(12.0, model.sigma_bgr);
   const cv::Scalar m = model.mean_bgr;
+  const bool joint = param(kJoint) && joint_model(model.colours);
   float best = 0;
   for (auto& q : p_) {
     const int x = cvRound(q.x), y = cvRound(q.y);
@@ -71,6 +85,12 @@ void PfRedetect::process(Context& ctx) {
     acc /= 9.0;
     for (int c = 0; c < 3; ++c) e2 += (acc[c] - m[c]) * (acc[c] - m[c]);
     q.w = float(std::exp(-e2 / (2 * sigma * sigma)));
+    if (joint) {
+      const cv::Mat3b px(1, 1, cv::Vec3b(cv::saturate_cast<uchar>(acc[0]), cv::saturate_cast<uchar>(acc[1]), cv::saturate_cast<uchar>(acc[2])));
+      cv::Mat3b hsv;
+      cv::cvtColor(px, hsv, cv::COLOR_BGR2HSV);
+      q.w *= std::clamp(float(joint_at(model.colours, hsv(0, 0))) / 128.f, 0.f, 1.f);  // clamp: any plugin's model
+    }
     if (!std::isfinite(q.w)) q.w = 0;  // a NaN model colour: no evidence, not NaN evidence
     best = std::max(best, q.w);
   }
@@ -86,7 +106,6 @@ void PfRedetect::process(Context& ctx) {
     double vx = 0, vy = 0;
     for (const auto& q : kept) vx += q.w * (q.x - c.x) * (q.x - c.x), vy += q.w * (q.y - c.y) * (q.y - c.y);
     const double spread = std::sqrt((vx + vy) / sw);
-    const Circles* heads = ctx.try_get(kHeads);
     if (heads && spread < size) {
       const Circle* head = nullptr;
       double hd = param(kHeadDistance) * size;

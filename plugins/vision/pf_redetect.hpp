@@ -9,6 +9,11 @@ namespace skygraph::vision {
 // BGR distance to the clothes colour, sigma from the clothes model; particles
 // below keep x max likelihood are dropped and the survivors' spread is the body
 // region), confirmed by a Hough head next to it. Seeded: reproducible.
+// Two additions over the study, both measured on graphs/scenarios/tune (see the params):
+// the BGR likelihood is weighed by the clothes model's joint colours (BodyRegion::colours,
+// P(shirt | colour) against the surroundings it was learned on), so a floor near the shirt's
+// mean colour no longer holds the cloud; and some of the redrawn particles start at Hough
+// head candidates (a detection-driven proposal), where a lost person most likely is.
 // A present target passes through untouched.
 class PfRedetect : public Node {
  public:
@@ -27,10 +32,14 @@ class PfRedetect : public Node {
   // elsewhere (or a cloud that drifted out of it) needs a few particles everywhere.
   static constexpr Param<double> kInject{"inject", 0.1,
                                          "share of particles redrawn anywhere in the image each frame", range(0, 1)};
+  static constexpr Param<bool> kJoint{"joint", true,
+                                      "weigh the BGR likelihood by the model's joint colours (min(1, P(shirt|colour)/0.5))"};
+  static constexpr Param<double> kAtHeads{"at_heads", 0.2,
+                                          "share of the redrawn particles placed around Hough head candidates", range(0, 1)};
   static NodeSpec spec() {
     return skygraph::spec("vision.pf_redetect", Kind::redetector, "Particle-filter clothes + Hough head redetection",
                           kFrame, kTarget, kBody, kHeads, kLast, kOut, kParticles, kSpread, kKeep, kMinLikelihood,
-                          kHeadDistance, kInject);
+                          kHeadDistance, kInject, kJoint, kAtHeads);
   }
   void open(const RunInfo& run) override { rng_ = cv::RNG(run.seed ? run.seed : 0x5eed); }
   void process(Context& ctx) override;

@@ -451,6 +451,50 @@ TEST(Existence, TheHeadOverTheTorsoIsNotMissingClothes) {
   }
 }
 
+// A shirt whose stripes have the floor's colour, 7 px of floor colour to 3 of shirt: under 30 %
+// of the clothes window is ever the shirt's hue, on any frame (tune/outdoors_3m_one_r2). With
+// the acquisition's share as the bar the person is there; the floor beside him is not; a fixed
+// bar (min_body_relative 0, or no `acquired`) loses him in plain view.
+TEST(Existence, TheBarAdaptsToAShirtStripedWithTheFloorsColour) {
+  auto striped = [](cv::Point2f at) {
+    cv::Mat img(480, 640, CV_8UC3, kFloor);
+    cv::Mat shirt(img.size(), CV_8U, cv::Scalar(0)), stripes(img.size(), CV_8U, cv::Scalar(0));
+    cv::ellipse(shirt, at, cv::Size(30, 62), 0, 0, 360, 255, cv::FILLED);
+    for (int x = 0; x < img.cols; x += 10) cv::rectangle(stripes, cv::Rect(x + 3, 0, 7, img.rows), 255, cv::FILLED);
+    img.setTo(kShirt, shirt & ~stripes);
+    cv::circle(img, at + cv::Point2f(6, 0), 22, kHair, cv::FILLED, cv::LINE_AA);
+    return img;
+  };
+  const cv::Mat first = striped({300, 240});
+  BodyRegion body = clothes_model(first, {300, 240});
+  body.box = cv::RotatedRect({300, 240}, {124, 56}, 90);
+  BodyRegion head;
+  head.box = cv::RotatedRect({306, 240}, {44, 44}, 0);
+  head.model_value = 24;
+  head.channel = 2;
+  auto judge = [&](const std::string& params, bool acquired) {
+    Harness<Existence> e(params);
+    e.push(Existence::kFrame, Frame{first}).push(Existence::kHead, head).push(Existence::kBody, body);
+    if (acquired) e.push(Existence::kAcquired, body);
+    e.tick();
+    std::vector<bool> seen{e.last(Existence::kTarget)->present};
+    // He walks on (the trackers with him); then the trackers slide onto bare floor.
+    BodyRegion b = body, h = head;
+    b.box.center = {340, 250}, h.box.center = {346, 250};
+    e.push(Existence::kFrame, Frame{striped({340, 250})}).push(Existence::kHead, h).push(Existence::kBody, b).tick();
+    seen.push_back(e.last(Existence::kTarget)->present);
+    b.box.center = {520, 100}, h.box.center = {526, 100};
+    cv::Mat floor = striped({340, 250});
+    cv::circle(floor, {526, 100}, 22, kHair, cv::FILLED, cv::LINE_AA);  // a dark patch where the head window went
+    e.push(Existence::kFrame, Frame{floor}).push(Existence::kHead, h).push(Existence::kBody, b).tick();
+    seen.push_back(e.last(Existence::kTarget)->present);
+    return seen;
+  };
+  EXPECT_EQ(judge("{}", true), (std::vector<bool>{true, true, false}));
+  EXPECT_EQ(judge("{ min_body_relative: 0 }", true), (std::vector<bool>{false, false, false}));
+  EXPECT_EQ(judge("{}", false), (std::vector<bool>{false, false, false}));
+}
+
 // Seen from above the arms swing beside the torso, one forward and one back: the moments
 // of the whole mask turn with them, the torso inside an ellipse of its size does not.
 TEST(TorsoPose, SwingingArmsDoNotTurnTheShoulders) {
@@ -643,6 +687,79 @@ TEST(PfRedetect, FindsATargetThatComesBackElsewhere) {
   EXPECT_EQ(redetect(scene, "inject: 0", 3, 40).first, -1);
 }
 
+// A brown shirt half in shade, half in sun, on grey tiles (tune/outdoors_4m_one_r1: the model's
+// BGR spread was 46, so every tile looked as much like the shirt as the shirt did and the cloud
+// never gathered; tracked 11 %). The joint colours, learned against those tiles, gather it.
+struct ShadedShirt {
+  cv::Mat img;
+  BodyRegion model;
+  Circles heads;
+};
+ShadedShirt shaded_shirt(cv::Point2f at) {
+  ShadedShirt s;
+  s.img = cv::Mat(480, 640, CV_8UC3, cv::Scalar(112, 112, 112));
+  for (int y = 0; y < s.img.rows; y += 40)
+    for (int x = (y / 40 % 2) * 40; x < s.img.cols; x += 80) cv::rectangle(s.img, cv::Rect(x, y, 40, 40), cv::Scalar(96, 104, 100), cv::FILLED);
+  const cv::RotatedRect shirt(at, {110, 53}, 90);
+  cv::ellipse(s.img, shirt, cv::Scalar(84, 120, 150), cv::FILLED);
+  cv::ellipse(s.img, at, cv::Size(53 / 2, 55), 0, 0, 180, cv::Scalar(40, 57, 72), cv::FILLED);  // the shaded half
+  cv::circle(s.img, at + cv::Point2f(11, 0), 22, kHair, cv::FILLED, cv::LINE_AA);
+  cv::Mat hsv, mask = cv::Mat::zeros(s.img.size(), CV_8U), ring = cv::Mat::zeros(s.img.size(), CV_8U);
+  cv::cvtColor(s.img, hsv, cv::COLOR_BGR2HSV);
+  cv::ellipse(mask, cv::RotatedRect(at, {100, 45}, 90), cv::Scalar(255), cv::FILLED);
+  cv::circle(mask, at + cv::Point2f(11, 0), 24, cv::Scalar(0), cv::FILLED);
+  cv::ellipse(ring, cv::RotatedRect(at, {220, 160}, 90), cv::Scalar(255), cv::FILLED);
+  cv::ellipse(ring, cv::RotatedRect(at, {130, 75}, 90), cv::Scalar(0), cv::FILLED);
+  describe(s.model, s.img, hsv, mask, 0);
+  s.model.box = shirt;
+  s.model.colours = joint_likelihood(hsv, mask, ring);
+  s.heads.items.push_back(Circle{at + cv::Point2f(11, 0), 22, 1});
+  return s;
+}
+// Frames until found (-1: not within `frames`) and where, lost at `last` for 5 frames.
+std::pair<int, cv::Point2f> redetect_shirt(const ShadedShirt& s, cv::Point2f last, const std::string& params, int frames) {
+  RunInfo info;
+  info.seed = 5;
+  Harness<PfRedetect> pf(params, info);
+  Target lost;
+  lost.missing = 5;
+  lost.body = cv::RotatedRect(last, {110, 53}, 90);
+  for (int i = 0; i < frames; ++i) {
+    pf.push(PfRedetect::kFrame, Frame{s.img, i}).push(PfRedetect::kTarget, lost).push(PfRedetect::kBody, s.model)
+        .push(PfRedetect::kHeads, s.heads).push(PfRedetect::kLast, lost).tick();
+    if (const Target* out = pf.last(PfRedetect::kOut); out->present) return {i, out->body.center};
+  }
+  return {-1, {}};
+}
+
+TEST(PfRedetect, AShirtLearnedHalfInShadeIsFoundOnAFloorOfItsMeanColour) {
+  const ShadedShirt s = shaded_shirt({450, 330});
+  ASSERT_GT(s.model.sigma_bgr, 35) << "the scene must give the wide BGR model of the data";
+  ASSERT_FALSE(s.model.colours.empty());
+  const auto found = redetect_shirt(s, {400, 300}, "{ at_heads: 0 }", 30);
+  ASSERT_GE(found.first, 0) << "not redetected with the joint colours";
+  EXPECT_LT(cv::norm(found.second - cv::Point2f(450, 330)), 25) << found.second;
+  EXPECT_EQ(redetect_shirt(s, {400, 300}, "{ at_heads: 0, joint: false }", 30).first, -1)
+      << "the study's BGR likelihood alone should not gather here";
+}
+
+// A person back in the picture far from where he was lost, few particles redrawn each frame:
+// those drawn at the Hough heads find him; drawn anywhere, not within the same frames.
+TEST(PfRedetect, ParticlesDrawnAtHeadCandidatesFindTheTargetSooner) {
+  const LostScene scene = lost_scene({560, 420}, {30, 30}, 40);
+  int sooner = 0, never_uniform = 0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const auto heads = redetect(scene, "{ inject: 0.01, at_heads: 1 }", seed, 12);
+    ASSERT_GE(heads.first, 0) << "seed " << seed << ": not found from the head candidates";
+    EXPECT_LT(cv::norm(heads.second - cv::Point2f(560, 420)), 55) << heads.second;  // on the person
+    const int uniform = redetect(scene, "{ inject: 0.01, at_heads: 0 }", seed, 12).first;
+    sooner += uniform < 0 || heads.first < uniform;
+    never_uniform += uniform < 0;
+  }
+  EXPECT_GE(sooner, 9);
+  EXPECT_GE(never_uniform, 3) << "drawn anywhere, 4 particles a frame often miss him for 12 frames";
+}
+
 // Property: whatever the model, the last position and the picture (NaN, inf, huge, empty
 // colours), the particles' weights stay finite in [0, 1] and a redetected target is finite.
 TEST(PfRedetect, WeightsNeverNaNWhateverComesIn) {
@@ -666,6 +783,11 @@ TEST(PfRedetect, WeightsNeverNaNWhateverComesIn) {
                                   float(pick(-180, 180)));
       model.mean_bgr = cv::Scalar(pick(0, 255), pick(0, 255), pick(0, 255));
       model.sigma_bgr = pick(0, 80);
+      if (rng() % 2) {  // joint colours of the right shape, holding anything
+        const int dims[] = {kJointH, kJointS, kJointV};
+        model.colours.create(3, dims, CV_32F);
+        for (auto it = model.colours.begin<float>(); it != model.colours.end<float>(); ++it) *it = float(pick(0, 255));
+      }
       Target lost, last;
       lost.missing = tick + 1;
       last.body = cv::RotatedRect({float(pick(0, 320)), float(pick(0, 240))}, {40, 20}, 0);
@@ -816,7 +938,7 @@ TEST(VisionNodes, ZeroSizeFrameIsSkippedOrRefusedClearly) {
   survives("hough_head", [&] {
     Harness<HoughHeadDetector> h;
     h.push(HoughHeadDetector::kFrame, empty).push(HoughHeadDetector::kState, state).tick();
-    if (const Circles* c = h.last(HoughHeadDetector::kHeads)) EXPECT_TRUE(c->items.empty()) << "heads found in no picture";
+    if (const Circles* c = h.last(HoughHeadDetector::kHeads)) { EXPECT_TRUE(c->items.empty()) << "heads found in no picture"; }
   });
   survives("acm_clothes", [&] {
     Harness<AcmClothes> a;
@@ -833,7 +955,7 @@ TEST(VisionNodes, ZeroSizeFrameIsSkippedOrRefusedClearly) {
     head.channel = 2;
     Harness<Existence> e;
     e.push(Existence::kFrame, empty).push(Existence::kHead, head).push(Existence::kBody, model).tick();
-    if (const Target* out = e.last(Existence::kTarget)) EXPECT_FALSE(out->present) << "present in no picture";
+    if (const Target* out = e.last(Existence::kTarget)) { EXPECT_FALSE(out->present) << "present in no picture"; }
   });
   survives("particular_person", [&] {
     Harness<ParticularPerson>().push(ParticularPerson::kFrame, empty).push(ParticularPerson::kTarget, t)
