@@ -7,6 +7,10 @@
 namespace skygraph::vision {
 
 namespace {
+// A torso seen from above without the arms (m): shoulders 0.44 wide; its core 0.36 (the chest
+// between the arm holes). With body_depth they size the smallest clothes a person has and the
+// core whose colour is the shirt's.
+constexpr double kTorsoWidth = 0.44, kCoreWidth = 0.36;
 // The pixels at 72 points on a circle (those inside the picture), as one row.
 cv::Mat circle_samples(const cv::Mat& hsv, cv::Point2f c, double radius) {
   std::vector<cv::Vec3b> px;
@@ -189,7 +193,7 @@ void AcmClothes::process(Context& ctx) {
     // (a circle inside a head, a button): not this person's head.
     if (hue_share_on_circle(hsv, h.center, param(kStart) * ppm, hue, param(kHueTol)) > param(kMaxReach)) continue;
     ClothesFit fit = fit_clothes(hsv, h, hue, param(kHueTol), param(kStart) * ppm, param(kBodyDepth) * ppm, param(kPoints), sp);
-    if (fit.torso.size.area() < 0.25 * (0.44 * 0.24) * ppm * ppm) {  // too little clothes: not a person
+    if (fit.torso.size.area() < 0.25 * (kTorsoWidth * param(kBodyDepth)) * ppm * ppm) {  // too little clothes: not a person
       // Unless it is the one the drone started over: clothes under its head, the outline
       // did not converge this time (noise). Try it again on the next frames before
       // settling for someone further out.
@@ -214,7 +218,7 @@ void AcmClothes::process(Context& ctx) {
       for (auto& p : fit.contour) poly.emplace_back(cvRound(p.x), cvRound(p.y));
       cv::fillPoly(shirt, std::vector<std::vector<cv::Point>>{poly}, 255);
       cv::Mat chest = cv::Mat::zeros(hsv.size(), CV_8U);
-      const cv::RotatedRect core = with_model_size(fit.torso, cv::RotatedRect({}, cv::Size2f(float(0.36 * ppm), float(param(kBodyDepth) * ppm * 0.8)), 0));
+      const cv::RotatedRect core = with_model_size(fit.torso, cv::RotatedRect({}, cv::Size2f(float(kCoreWidth * ppm), float(param(kBodyDepth) * ppm * 0.8)), 0));
       cv::ellipse(chest, core, cv::Scalar(255), cv::FILLED);
       shirt &= chest & hue_mask(hsv);
       cv::circle(shirt, h.center, cvRound(1.2 * h.radius), 0, cv::FILLED);

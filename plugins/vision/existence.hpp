@@ -31,7 +31,8 @@ class Existence : public Node {
                                          "a pixel matches only if its joint colour is at least as likely the region's as "
                                          "its surroundings' (BodyRegion::colours, learned at acquisition): a floor of the "
                                          "shirt's hue is not the shirt (false: the study's one-channel test)"};
-  // 0.5 and 0.7 on the tuning set: tracking mean of six cells 71.4 and 70.7 % (67.1 without).
+  // 0.5 and 0.7 on the tuning set: tracking mean of six cells 71.4 and 70.7 % (67.1 without;
+  // measured with pf_redetect at_heads 0.2).
   static constexpr Param<double> kMinBodyRelative{
       "min_body_relative", 0.5,
       "with `acquired`: the clothes share needed is at most this fraction of the share on the acquisition frame "

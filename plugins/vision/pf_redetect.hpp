@@ -12,8 +12,8 @@ namespace skygraph::vision {
 // Two additions over the study, both measured on graphs/scenarios/tune (see the params):
 // the BGR likelihood is weighed by the clothes model's joint colours (BodyRegion::colours,
 // P(shirt | colour) against the surroundings it was learned on), so a floor near the shirt's
-// mean colour no longer holds the cloud; and some of the redrawn particles start at Hough
-// head candidates (a detection-driven proposal), where a lost person most likely is.
+// mean colour no longer holds the cloud; and, with at_heads, some of the redrawn particles
+// start at Hough head candidates (a detection-driven proposal).
 // A present target passes through untouched.
 class PfRedetect : public Node {
  public:
@@ -34,7 +34,10 @@ class PfRedetect : public Node {
                                          "share of particles redrawn anywhere in the image each frame", range(0, 1)};
   static constexpr Param<bool> kJoint{"joint", true,
                                       "weigh the BGR likelihood by the model's joint colours (min(1, P(shirt|colour)/0.5))"};
-  static constexpr Param<double> kAtHeads{"at_heads", 0.2,
+  // Off by default: 0.2 lifted the tuning set's one-person tracking (outdoors 60 -> 71 %) but
+  // took the other same-clothes walker in closed loop (sync sim_follow, 5 profiles x 11
+  // courses x 3 seeds: 124 episodes against 128 at 0).
+  static constexpr Param<double> kAtHeads{"at_heads", 0.0,
                                           "share of the redrawn particles placed around Hough head candidates", range(0, 1)};
   static NodeSpec spec() {
     return skygraph::spec("vision.pf_redetect", Kind::redetector, "Particle-filter clothes + Hough head redetection",

@@ -411,13 +411,19 @@ TEST(MeanShift, FollowsAMovingShirt) {
   }
 }
 
+// A dark-haired head's tracked region at `c`: hair is judged by brightness.
+BodyRegion dark_head(cv::Point2f c) {
+  BodyRegion head;
+  head.box = cv::RotatedRect(c, {44, 44}, 0);
+  head.model_value = 24;
+  head.channel = 2;
+  return head;
+}
+
 TEST(Existence, PresentThenLostWithMissingCount) {
   cv::Mat img = person({300, 240}, 0);
   BodyRegion body = clothes_model(img, {300, 240});
-  BodyRegion head;
-  head.box = cv::RotatedRect({311, 240}, {44, 44}, 0);
-  head.model_value = 24;
-  head.channel = 2;  // hair: judged by brightness
+  const BodyRegion head = dark_head({311, 240});
   Harness<Existence> e;
   e.push(Existence::kFrame, Frame{img}).push(Existence::kHead, head).push(Existence::kBody, body).tick();
   EXPECT_TRUE(e.last(Existence::kTarget)->present);
@@ -440,10 +446,7 @@ TEST(Existence, TheHeadOverTheTorsoIsNotMissingClothes) {
   cv::circle(img, {306, 240}, 22, kHair, cv::FILLED, cv::LINE_AA);
   BodyRegion body = clothes_model(img, {300, 240});
   body.box = cv::RotatedRect({300, 240}, {124, 56}, 90);
-  BodyRegion head;
-  head.box = cv::RotatedRect({306, 240}, {44, 44}, 0);
-  head.model_value = 24;
-  head.channel = 2;
+  const BodyRegion head = dark_head({306, 240});
   for (const bool skip : {true, false}) {
     Harness<Existence> e(skip ? "{}" : "{ skip_head: false }");
     e.push(Existence::kFrame, Frame{img}).push(Existence::kHead, head).push(Existence::kBody, body).tick();
@@ -468,10 +471,7 @@ TEST(Existence, TheBarAdaptsToAShirtStripedWithTheFloorsColour) {
   const cv::Mat first = striped({300, 240});
   BodyRegion body = clothes_model(first, {300, 240});
   body.box = cv::RotatedRect({300, 240}, {124, 56}, 90);
-  BodyRegion head;
-  head.box = cv::RotatedRect({306, 240}, {44, 44}, 0);
-  head.model_value = 24;
-  head.channel = 2;
+  const BodyRegion head = dark_head({306, 240});
   auto judge = [&](const std::string& params, bool acquired) {
     Harness<Existence> e(params);
     e.push(Existence::kFrame, Frame{first}).push(Existence::kHead, head).push(Existence::kBody, body);
