@@ -68,8 +68,9 @@ void PfRedetect::process(Context& ctx) {
   const double sigma = std::max(12.0, model.sigma_bgr);
   const cv::Scalar m = model.mean_bgr;
   const bool joint = param(kJoint) && joint_model(model.colours);
-  float best = 0;
-  for (auto& q : p_) {
+  cv::Mat3b seen(int(p_.size()), 1, cv::Vec3b(0, 0, 0));  // each particle's mean colour, for the joint model
+  for (size_t i = 0; i < p_.size(); ++i) {
+    auto& q = p_[i];
     const int x = cvRound(q.x), y = cvRound(q.y);
     if (x < 1 || y < 1 || x >= f.image.cols - 1 || y >= f.image.rows - 1) {
       q.w = 0;
@@ -85,12 +86,13 @@ void PfRedetect::process(Context& ctx) {
     acc /= 9.0;
     for (int c = 0; c < 3; ++c) e2 += (acc[c] - m[c]) * (acc[c] - m[c]);
     q.w = float(std::exp(-e2 / (2 * sigma * sigma)));
-    if (joint) {
-      const cv::Mat3b px(1, 1, cv::Vec3b(cv::saturate_cast<uchar>(acc[0]), cv::saturate_cast<uchar>(acc[1]), cv::saturate_cast<uchar>(acc[2])));
-      cv::Mat3b hsv;
-      cv::cvtColor(px, hsv, cv::COLOR_BGR2HSV);
-      q.w *= std::clamp(float(joint_at(model.colours, hsv(0, 0))) / 128.f, 0.f, 1.f);  // clamp: any plugin's model
-    }
+    seen(int(i), 0) = cv::Vec3b(cv::saturate_cast<uchar>(acc[0]), cv::saturate_cast<uchar>(acc[1]), cv::saturate_cast<uchar>(acc[2]));
+  }
+  if (joint && !p_.empty()) cv::cvtColor(seen, seen, cv::COLOR_BGR2HSV);  // all particles in one conversion
+  float best = 0;
+  for (size_t i = 0; i < p_.size(); ++i) {
+    auto& q = p_[i];
+    if (joint) q.w *= std::clamp(float(joint_at(model.colours, seen(int(i), 0))) / 128.f, 0.f, 1.f);  // clamp: any plugin's model
     if (!std::isfinite(q.w)) q.w = 0;  // a NaN model colour: no evidence, not NaN evidence
     best = std::max(best, q.w);
   }
