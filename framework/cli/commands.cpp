@@ -105,6 +105,7 @@ int run_doc(GraphDoc doc, const RunArgs& a) {
   opt.max_ticks = a.frames;
   opt.interrupt = &g_interrupt;
   opt.record_trace = !a.trace.empty();
+  opt.monitor_s = a.monitor_s, opt.monitor_file = out / "monitor.csv";
   RunResult r = engine::run(g, opt);
   std::signal(SIGINT, old);
   std::signal(SIGTERM, old_term);

@@ -20,6 +20,7 @@ struct RunArgs {
   std::int64_t frames = -1;
   bool stats = false;
   std::string trace;
+  double monitor_s = 0;  // > 0: OUT/monitor.csv, a row every monitor_s seconds
   std::uint64_t seed = 0;
   bool quiet = false;
   int cv_threads = 1;  // OpenCV's own pool: 1 keeps nodes from competing with the executor's threads

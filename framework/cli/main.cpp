@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   run->add_option("--frames", ra.frames, "Stop after N ticks");
   run->add_flag("--stats", ra.stats, "Print per-node calls, mean/p50/p95 time and rate at the end");
   run->add_option("--trace", ra.trace, "Write a Chrome trace JSON to this file");
+  run->add_option("--monitor", ra.monitor_s, "Every SECONDS, a row of OUT/monitor.csv: resident memory, queue depths and drops, sink latency p95 (a soak's record)")
+      ->check(CLI::Range(0.05, 86400.0));
   run->add_option("--seed", ra.seed, "Run seed (each node gets it mixed with its name)");
   run->add_option("--cv-threads", ra.cv_threads, "OpenCV worker threads inside nodes (default 1: no gain measured from more)")
       ->check(CLI::Range(0, 64));

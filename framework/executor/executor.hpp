@@ -5,6 +5,7 @@
 //   RunResult r = run(graph, opt);         // picks graph.executor
 //   if (!r.ok()) std::cerr << r.error;
 //   std::cout << format_stats(r);          // per node: calls, time, rate, sink latency
+//   opt.monitor_s = 10, opt.monitor_file = "out/monitor.csv";  // memory, queues, latency over time
 #pragma once
 
 #include <atomic>
@@ -19,9 +20,17 @@
 namespace skygraph::engine {
 
 struct RunOptions {
+  RunOptions() = default;
+  RunOptions(std::int64_t ticks, const std::atomic<bool>* stop = nullptr, bool trace = false)
+      : max_ticks(ticks), interrupt(stop), record_trace(trace) {}
   std::int64_t max_ticks = -1;                  // -1: until a source ends
   const std::atomic<bool>* interrupt = nullptr;  // set (e.g. by SIGINT) to stop cleanly
   bool record_trace = false;                    // keep per-call events for write_trace
+  // Every monitor_s seconds (0: never) one row of monitor_file (CSV): the process's resident
+  // memory, each cross-thread queue's depth (now, the most since the last row, packets a `latest`
+  // queue dropped) and each sink's latency p95 over the interval. A soak reads flatness from it.
+  double monitor_s = 0;
+  std::filesystem::path monitor_file;
 };
 
 struct NodeStats {

@@ -39,12 +39,13 @@ class Channel {
       std::unique_lock lk(m_);
       if (closed_) return;
       if (policy_ == Policy::latest) {
-        while (q_.size() >= cap_) q_.pop_front();
+        while (q_.size() >= cap_) q_.pop_front(), ++dropped_;
       } else {
         space_.wait(lk, [&] { return q_.size() < cap_ || closed_; });
         if (closed_) return;
       }
       q_.push_back(std::move(p));
+      most_ = std::max(most_, q_.size());
     }
     if (ring) bell_->ring();
   }
@@ -54,6 +55,7 @@ class Channel {
     if (q_.empty()) return false;
     if (policy_ == Policy::latest) {
       out = std::move(q_.back());
+      dropped_ += std::int64_t(q_.size()) - 1;  // older ones nobody will read
       q_.clear();
     } else {
       out = std::move(q_.front());
@@ -83,6 +85,12 @@ class Channel {
     std::lock_guard lk(m_);
     q_.clear();
   }
+  detail::QueueProbe::Sample look() {
+    std::lock_guard lk(m_);
+    detail::QueueProbe::Sample s{q_.size(), most_, dropped_};
+    most_ = q_.size(), dropped_ = 0;
+    return s;
+  }
 
  private:
   Policy policy_;
@@ -92,6 +100,8 @@ class Channel {
   std::condition_variable space_;
   std::deque<Packet> q_;
   bool closed_ = false;
+  std::size_t most_ = 0;      // deepest since the monitor's last look
+  std::int64_t dropped_ = 0;  // latest: packets replaced before anyone read them, since then
 };
 
 struct Inbound {
@@ -116,8 +126,14 @@ class Realtime {
   RunResult run() {
     setup();
     if (s_.open_all()) {
+      std::vector<detail::QueueProbe> probes;
+      for (const auto& grp : groups_)
+        for (const auto& in : grp->inbound)
+          probes.push_back({g_.nodes[size_t(in.node)].name + "." + g_.nodes[size_t(in.node)].spec.inputs[size_t(in.input)].name,
+                            [ch = in.ch] { return ch->look(); }});
       std::vector<std::thread> threads;
-      for (size_t gi = 0; gi < groups_.size(); ++gi) threads.emplace_back([this, gi] { loop(int(gi)); });
+      if (s_.start_monitor(std::move(probes)))
+        for (size_t gi = 0; gi < groups_.size(); ++gi) threads.emplace_back([this, gi] { loop(int(gi)); });
       for (auto& t : threads) t.join();
     }
     for (auto& c : channels_) c->clear();  // packets hold plugin deleters: drop before close

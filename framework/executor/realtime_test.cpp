@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <thread>
+
+#include <unistd.h>
 
 #include "engine/test_nodes.hpp"
 #include "loader/build.hpp"
@@ -58,6 +63,48 @@ nodes:
   EXPECT_LT(v.size(), 100u);  // the consumer is 30x slower: most packets were dropped
   EXPECT_TRUE(increasing(v));
   EXPECT_EQ(v.back(), 199);  // the newest is never dropped
+}
+
+// A soak reads flatness from the monitor: a row per interval with resident memory, each
+// cross-thread queue's depth and drops, and the sink's latency over that interval.
+TEST_F(Realtime, TheMonitorRecordsMemoryQueuesAndLatencyOverTime) {
+  const auto file = std::filesystem::temp_directory_path() / ("skygraph_monitor_" + std::to_string(::getpid()) + ".csv");
+  RunOptions opt;
+  opt.monitor_s = 0.05, opt.monitor_file = file;
+  auto r = run_yaml(R"(executor: realtime
+threads: { image: {}, control: {} }
+nodes:
+  src: { type: test.counter, params: { count: 100, sleep_us: 2000 }, thread: image }
+  sink: { type: test.collect, inputs: { in: { from: src.out, policy: latest } }, params: { sleep_us: 5000 }, thread: control }
+)", opt);
+  ASSERT_TRUE(r.ok()) << r.error;
+  std::ifstream f(file);
+  std::string header, line;
+  ASSERT_TRUE(std::getline(f, header));
+  EXPECT_EQ(header, "time_s,rss_mb,depth:sink.in,most:sink.in,dropped:sink.in,latency_p95_ms:sink,latency_max_ms:sink");
+  std::vector<std::vector<double>> rows;
+  while (std::getline(f, line)) {
+    std::vector<double> v;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) v.push_back(cell.empty() ? -1 : std::stod(cell));
+    rows.push_back(v);
+  }
+  std::filesystem::remove(file);
+  ASSERT_GE(rows.size(), 3u) << "0.2 s or more at a row per 0.05 s";
+  double dropped = 0;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    ASSERT_GE(rows[i].size(), 5u);
+    EXPECT_GT(rows[i][1], 1.0) << "resident memory (MB)";
+    EXPECT_LE(rows[i][3], 1.0) << "a latest queue of capacity 1 never holds more";
+    dropped += rows[i][4];
+    if (i > 0) {
+      EXPECT_GT(rows[i][0], rows[i - 1][0]);
+    }
+  }
+  EXPECT_GT(dropped, 20) << "the consumer is 2.5x slower: more than a fifth of the 100 were replaced unread";
+  bool latency = false;
+  for (const auto& row : rows) latency |= row.size() == 7 && row[5] > 0 && row[6] >= row[5];
+  EXPECT_TRUE(latency) << "some interval carries the sink's latency";
 }
 
 TEST_F(Realtime, ErrorInOneThreadStopsAllAndClosesEveryNode) {

@@ -6,6 +6,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <skygraph/output_file.hpp>
 
 namespace skygraph::engine {
@@ -203,7 +205,13 @@ Outcome Session::call(int i, const Packet* in, Packet* out, std::int64_t tick, i
   if (ins.empty()) origin = now_ns;
   for (size_t k = 0; k < n.spec.outputs.size(); ++k)
     if (!out[k].empty() && out[k].origin_ns() == 0) out[k].set_origin_ns(origin);
-  if (n.spec.outputs.empty() && origin > 0) st.latency_ns.push_back(now_ns - origin);
+  if (n.spec.outputs.empty() && origin > 0) {
+    st.latency_ns.push_back(now_ns - origin);
+    if (monitor_.joinable()) {
+      std::lock_guard lk(window_mu_);
+      window_[size_t(i)].push_back(now_ns - origin);
+    }
+  }
   const std::int64_t start = std::chrono::duration_cast<std::chrono::nanoseconds>(t - t0_).count();
   const std::int64_t dur = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t).count();
   ++st.calls;
@@ -219,7 +227,83 @@ Outcome Session::call(int i, const Packet* in, Packet* out, std::int64_t tick, i
   return Outcome::ran;
 }
 
+bool Session::start_monitor(std::vector<QueueProbe> queues) {
+  if (!(opt_.monitor_s > 0) || opt_.monitor_file.empty()) return true;
+  monitor_out_.open(opt_.monitor_file);
+  if (!monitor_out_) {
+    fail("cannot write the monitor file '" + opt_.monitor_file.string() + "'");
+    return false;
+  }
+  queues_ = std::move(queues);
+  window_.assign(g_.nodes.size(), {});
+  monitor_out_ << "time_s,rss_mb";
+  for (const auto& q : queues_) monitor_out_ << ",depth:" << q.name << ",most:" << q.name << ",dropped:" << q.name;
+  for (const auto& n : g_.nodes)
+    if (n.spec.outputs.empty()) monitor_out_ << ",latency_p95_ms:" << n.name << ",latency_max_ms:" << n.name;
+  monitor_out_ << "\n";
+  monitor_out_.flush();
+  monitor_ = std::thread([this] { monitor_loop(); });
+  return true;
+}
+
+namespace {
+double resident_mb() {
+  // Linux: /proc/self/statm's second field is the resident set in pages.
+  std::ifstream f("/proc/self/statm");
+  long pages = 0, resident = 0;
+  if (!(f >> pages >> resident)) return -1;
+  return double(resident) * double(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+}  // namespace
+
+void Session::monitor_loop() {
+  const auto every = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(opt_.monitor_s));
+  auto next = Clock::now() + every;
+  std::unique_lock lk(monitor_mu_);
+  while (!monitor_cv_.wait_until(lk, next, [&] { return monitor_stop_; })) {
+    monitor_row();
+    next += every;
+  }
+  monitor_row();  // the last interval, up to the end
+}
+
+void Session::monitor_row() {
+  std::vector<std::vector<std::int64_t>> lat(window_.size());
+  {
+    std::lock_guard lk(window_mu_);
+    for (size_t i = 0; i < window_.size(); ++i) lat[i].swap(window_[i]);
+  }
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3f,%.2f", std::chrono::duration<double>(Clock::now() - t0_).count(), resident_mb());
+  monitor_out_ << buf;
+  for (const auto& q : queues_) {
+    const auto s = q.look();
+    monitor_out_ << "," << s.depth << "," << s.most << "," << s.dropped;
+  }
+  for (size_t i = 0; i < g_.nodes.size(); ++i) {
+    if (!g_.nodes[i].spec.outputs.empty()) continue;
+    if (lat[i].empty()) {
+      monitor_out_ << ",,";
+      continue;
+    }
+    std::snprintf(buf, sizeof buf, ",%.3f,%.3f", percentile_ns(lat[i], 0.95) / 1e6, percentile_ns(lat[i], 1.0) / 1e6);
+    monitor_out_ << buf;
+  }
+  monitor_out_ << "\n";
+  monitor_out_.flush();  // a soak killed half way keeps its rows
+}
+
 RunResult Session::finish() {
+  if (monitor_.joinable()) {
+    {
+      std::lock_guard lk(monitor_mu_);
+      monitor_stop_ = true;
+    }
+    monitor_cv_.notify_all();
+    monitor_.join();
+    monitor_out_.close();
+    if (!monitor_out_) fail("cannot write the monitor file '" + opt_.monitor_file.string() + "'");
+  }
   close_all();
   result_.wall_s = std::chrono::duration<double>(Clock::now() - t0_).count();
   for (auto& v : trace_) result_.trace.insert(result_.trace.end(), v.begin(), v.end());

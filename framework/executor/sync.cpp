@@ -16,7 +16,7 @@ RunResult run_sync(Graph& g, const RunOptions& opt) {
     prev[i].resize(g.nodes[i].spec.outputs.size());
     in[i].resize(g.nodes[i].spec.inputs.size());
   }
-  if (s.open_all()) {
+  if (s.open_all() && s.start_monitor()) {
     for (std::int64_t tick = 0; opt.max_ticks < 0 || tick < opt.max_ticks; ++tick) {
       if (s.interrupted()) {
         s.result().interrupted = true;

@@ -321,14 +321,30 @@ Command FollowController::chase(const Now& n) {
 
 Command FollowController::rise(const Now& n) {
   Command c;
-  fly(c, n, 0, 0, climb_to(search_alt_, n), 0);
+  const cv::Point2d v = toward_last_place(n);
+  fly(c, n, v.x, v.y, climb_to(search_alt_, n), 0);
   return c;
 }
 
-Command FollowController::search(const Now&) {
+Command FollowController::search(const Now& n) {
   Command c;
-  c.action = Command::Action::hover;
+  const cv::Point2d v = toward_last_place(n);
+  if (cv::norm(v) < 0.1) c.action = Command::Action::hover;  // over it (or nowhere known): the firmware holds
+  else fly(c, n, v.x, v.y, 0, 0);
   return c;
+}
+
+cv::Point2d FollowController::toward_last_place(const Now& n) {
+  // A search looks where he was going: the ground track's last expected place (it stops moving
+  // max_gap_s after the last sighting), reached without overshoot. A walker that outran the chase
+  // is then near the middle of a view that widens as the search rises; without a track, hold.
+  if (!param(kGroundTrack) || !param(kSpeedLoop) || !ground_.known()) return {0, 0};
+  const cv::Point2d e = ground_.offset_at(n.t, yaw_rad(n));
+  if (!std::isfinite(e.x) || !std::isfinite(e.y) || cv::norm(e) < 0.15) return {0, 0};
+  cv::Point2d v = e / param(kResponse);
+  const double limit = std::sqrt(2 * param(kBrake) * cv::norm(e));
+  if (cv::norm(v) > limit) v *= limit / cv::norm(v);
+  return v;
 }
 
 // ---- speeds to sticks --------------------------------------------------------------------

@@ -67,6 +67,7 @@ class GroundTrack {
   void move(cv::Point2d own_body, double yaw_rad, double dt);
   void observe(double t, cv::Point2d offset_body, double yaw_rad);
   bool tracking(double t) const { return !seen_.empty() && t - seen_.back().first <= max_gap_s; }
+  bool known() const { return !seen_.empty(); }  // seen at least once since the last reset
   cv::Point2d velocity() const;  // ground frame, m/s (0 until the sightings span 0.2 s)
   cv::Point2d velocity_body(double yaw_rad) const { return to_body(velocity(), yaw_rad); }
   // Where the target is expected at t, from the drone (body frame, m).
@@ -90,7 +91,7 @@ class GroundTrack {
 //   hover    target seen and centred
 //   chase    lost, N < th_n: fly towards where he is expected (his GroundTrack; else the prediction)
 //   rise     lost, N >= th_n: climb rise_step (at most max_rises, below max_altitude) ...
-//   search   ... and look search_frames at each height
+//   search   ... and look search_frames at each height (both over his last expected place)
 //   land     battery low, or the search is exhausted
 // Speeds: a position error (m, from the image and the altitude) and the target's velocity give a
 // wanted velocity; with speed_loop (default) each axis's SpeedLoop turns it into a stick closed on
@@ -203,6 +204,7 @@ class FollowController : public Node {
   cv::Point2d image_velocity(const Now& n, cv::Point2f px, cv::Point2f vel_px) const;  // ground_track: false
   double yaw_rad(const Now& n) const;
   double climb_to(double want, const Now& n) const;
+  cv::Point2d toward_last_place(const Now& n);  // rise, search: the wanted velocity (m/s right, back)
   void measure(const DroneState* s, double t);
   // Full stick that falls short of the wanted speed for a while: ask for more tilt.
   void raise_tilt(const Command& c, const Now& n);

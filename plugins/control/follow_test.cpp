@@ -103,6 +103,34 @@ TEST(Follow, KeepsPaceWithAWalkerItIsAlreadyMatching) {
   EXPECT_EQ(b.pitch, 0);
 }
 
+// Lost for good (N >= th_n), the search looks where he was going: the ground track's last
+// expected place, reached and then held, not the spot where the chase gave up.
+TEST(Follow, TheSearchFliesToWhereTheWalkerWasGoing) {
+  auto search = [](const std::string& params) {
+    Harness<F> h(params);
+    DroneState s = flying();
+    s.vx_mps = s.vy_mps = 0;
+    // Seen for 0.5 s walking right at 1 m/s (220 px/s at 3 m: 0.97 x 3 m over 640 px).
+    for (int i = 0; i < 15; ++i) step(h, at(320 + 7.33f * float(i), 240, 0), s);
+    std::vector<Command> out;
+    double x = 0;  // how far right the drone has flown (m): a drone that flies 2 m/s per stick at once
+    for (int m = 1; m < 200; ++m) {
+      const Command& c = step(h, at(0, 0, 0, m), s);
+      out.push_back(c);
+      s.vy_mps = 2.0 * c.roll, x += s.vy_mps / 30;
+    }
+    return std::make_pair(out, x);
+  };
+  const auto [track, x] = search("{ th_n: 5, search_frames: 400 }");
+  ASSERT_EQ(track[10].state, "search");
+  EXPECT_GT(track[10].roll, 0.05) << "towards where he walked";
+  EXPECT_EQ(track.back().action, Command::Action::hover) << "over the place: the firmware holds";
+  // He was last seen 0.5 m right and expected to walk on for 2 s (max_gap_s): 2.5 m.
+  EXPECT_NEAR(x, 2.5, 0.3);
+  const auto [image, x0] = search("{ th_n: 5, search_frames: 400, ground_track: false }");
+  EXPECT_EQ(image[10].action, Command::Action::hover) << "no ground track: the study's hover";
+}
+
 TEST(Follow, ChasesThePredictionThenRisesSearchesAndLands) {
   Harness<F> h("{ th_n: 5, search_frames: 3, max_rises: 2, rise_step: 0.5, ground_track: false }");
   step(h, at(320, 240, 90), flying());

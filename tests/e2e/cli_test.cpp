@@ -551,8 +551,14 @@ TEST(Chain, ArdroneGraphFliesTheSimulatedDroneOverTheProtocol) {
     ports += " --set " + std::string(n) + ".at_port=" + std::to_string(base) + " --set " + n + ".navdata_port=" +
              std::to_string(base + 1) + " --set " + n + ".video_port=" + std::to_string(base + 2);
   auto r = skygraph("run " + (kSource / "graphs" / "ardrone_tracking.yaml").string() + ports +
-                    " --set simdrone.frames=300 --stats --out " + d.string());
+                    " --set simdrone.frames=300 --stats --monitor 1 --out " + d.string());
   ASSERT_EQ(r.code, 0) << r.out;
+  // --monitor: a row a second (10 s of pictures) with the control thread's queues and fly's latency.
+  const std::string monitor = read(d / "monitor.csv");
+  EXPECT_EQ(monitor.rfind("time_s,rss_mb,", 0), 0u) << monitor;
+  EXPECT_NE(monitor.find(",depth:fly.command,"), std::string::npos) << monitor;
+  EXPECT_NE(monitor.find(",latency_p95_ms:fly,"), std::string::npos) << monitor;
+  EXPECT_GE(lines(monitor), 6) << monitor;
   // The walker is in the simulated camera's view and --stats reports frame-in -> command-out
   // latency. How well it keeps up is a real-time figure (it varies from run to run and with the
   // machine's load): measured with the full course in the notes, not asserted here.
