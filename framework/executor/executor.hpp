@@ -36,9 +36,16 @@ struct RunOptions {
 struct NodeStats {
   std::string name, type, thread;
   std::int64_t calls = 0, skipped = 0;
+  // Every call's duration and (sinks) latency, source emission -> end of the call; past kKept of
+  // them a uniform sample of kKept (reservoir): a long flight's statistics stay this size.
+  static constexpr std::size_t kKept = 16384;
   std::vector<std::int64_t> durations_ns;
-  std::vector<std::int64_t> latency_ns;  // sinks: source emission -> end of this node's call
+  std::vector<std::int64_t> latency_ns;
+  std::int64_t total_ns = 0, last_dur_ns = 0, latencies = 0;  // exact: the sum, the last call, how many latencies
+  void add_duration(std::int64_t ns);  // counts a call
+  void add_latency(std::int64_t ns);
   std::int64_t first_ns = -1, last_ns = -1;  // call start times, relative to run start
+  std::uint64_t sample_state = 0x9E3779B97F4A7C15ull;  // the reservoir's draws (deterministic)
   double mean_us() const;
   double percentile_us(double q) const;
   double rate_hz() const;

@@ -13,11 +13,29 @@
 namespace skygraph::engine {
 
 double NodeStats::mean_us() const {
+  if (calls > 0) return double(total_ns) / double(calls) / 1e3;
   if (durations_ns.empty()) return 0;
   double s = 0;
   for (auto d : durations_ns) s += double(d);
   return s / double(durations_ns.size()) / 1e3;
 }
+
+namespace {
+// Algorithm R: the n-th value (counting from 1) replaces a random kept one with chance kKept / n.
+void keep_sample(std::vector<std::int64_t>& v, std::int64_t n, std::int64_t x, std::uint64_t& state) {
+  if (v.size() < NodeStats::kKept) return v.push_back(x);
+  state = state * 6364136223846793005ull + 1442695040888963407ull;
+  const std::uint64_t j = (state >> 11) % std::uint64_t(n);
+  if (j < NodeStats::kKept) v[j] = x;
+}
+}  // namespace
+
+void NodeStats::add_duration(std::int64_t ns) {
+  ++calls, total_ns += ns, last_dur_ns = ns;
+  keep_sample(durations_ns, calls, ns, sample_state);
+}
+
+void NodeStats::add_latency(std::int64_t ns) { keep_sample(latency_ns, ++latencies, ns, sample_state); }
 
 namespace {
 double percentile_ns(std::vector<std::int64_t> v, double q) {
@@ -206,7 +224,7 @@ Outcome Session::call(int i, const Packet* in, Packet* out, std::int64_t tick, i
   for (size_t k = 0; k < n.spec.outputs.size(); ++k)
     if (!out[k].empty() && out[k].origin_ns() == 0) out[k].set_origin_ns(origin);
   if (n.spec.outputs.empty() && origin > 0) {
-    st.latency_ns.push_back(now_ns - origin);
+    st.add_latency(now_ns - origin);
     if (monitor_.joinable()) {
       std::lock_guard lk(window_mu_);
       window_[size_t(i)].push_back(now_ns - origin);
@@ -214,8 +232,7 @@ Outcome Session::call(int i, const Packet* in, Packet* out, std::int64_t tick, i
   }
   const std::int64_t start = std::chrono::duration_cast<std::chrono::nanoseconds>(t - t0_).count();
   const std::int64_t dur = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t).count();
-  ++st.calls;
-  st.durations_ns.push_back(dur);
+  st.add_duration(dur);
   if (st.first_ns < 0) st.first_ns = start;
   st.last_ns = start;
   if (opt_.record_trace) trace_[i].push_back({i, thread, start, dur});

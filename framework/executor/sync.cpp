@@ -32,11 +32,10 @@ RunResult run_sync(Graph& g, const RunOptions& opt) {
           if (b.connected()) pin[k] = (b.delay ? prev : cur)[b.node][b.port];
         }
         auto& st = s.result().stats[i];
-        const size_t timed = st.durations_ns.size();
+        const std::int64_t timed = st.calls;
         auto r = s.call(i, pin.data(), cur[i].data(), tick, 0);
         for (auto& p : pin) p.reset();
-        if (st.durations_ns.size() > timed && node.spec.kind != Kind::source && node.spec.kind != Kind::sink)
-          work_ns += st.durations_ns.back();
+        if (st.calls > timed && node.spec.kind != Kind::source && node.spec.kind != Kind::sink) work_ns += st.last_dur_ns;
         if (r == detail::Outcome::failed) return s.finish();
         if (r == detail::Outcome::ended_empty) {
           abort_tick = true;  // a source with nothing left: this tick does not happen

@@ -149,6 +149,22 @@ TEST_F(Sync, StatsAndTraceAreRecorded) {
   EXPECT_GE(r.stats[1].percentile_us(0.95), r.stats[1].percentile_us(0.5));
 }
 
+// A 30-minute flight is 54000 calls a node: past kKept the statistics keep a uniform sample
+// (their memory stops growing) while the count and the mean stay exact.
+TEST(NodeStatsTest, ALongRunKeepsABoundedUniformSample) {
+  NodeStats s;
+  const std::int64_t n = 200000;
+  for (std::int64_t i = 0; i < n; ++i) s.add_duration((i * 7919) % n * 1000), s.add_latency(i * 1000);  // 0..n-1 us, shuffled
+  EXPECT_EQ(s.calls, n);
+  EXPECT_EQ(s.durations_ns.size(), NodeStats::kKept);
+  EXPECT_EQ(s.latency_ns.size(), NodeStats::kKept);
+  EXPECT_NEAR(s.mean_us(), (n - 1) / 2.0, 1e-6) << "exact, from the sum";
+  EXPECT_NEAR(s.percentile_us(0.5), n * 0.5, n * 0.02);
+  EXPECT_NEAR(s.percentile_us(0.95), n * 0.95, n * 0.02);
+  EXPECT_NEAR(s.latency_ms(0.95), n * 0.95 / 1000, n * 0.02 / 1000) << "in order, not shuffled: the late ones count as much";
+  EXPECT_EQ(s.last_dur_ns, (n - 1) * 7919 % n * 1000);
+}
+
 TEST_F(Sync, SinkLatencyRunsFromTheSourcesEmission) {
   // src -> mid (sleeps 2 ms) -> c: c's latency covers mid's work; a back edge's older packet
   // does not count (it is the previous frame's).

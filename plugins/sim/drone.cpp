@@ -164,7 +164,7 @@ void DroneModel::command(const Command& c) {
 }
 
 void DroneModel::step(double dt) {
-  battery_ = std::max(0.0, battery_ - dt * 100.0 / (12 * 60));  // ~12 minutes of flight
+  battery_ = std::max(0.0, battery_ - dt * 100.0 / (p_.flight_minutes * 60));  // a full battery lasts flight_minutes
   // Gusts: Ornstein-Uhlenbeck per axis (time constant 2 s).
   const double T = 2.0;
   for (double* g : {&gust_.x, &gust_.y}) *g += -*g / T * dt + wind_.gust * std::sqrt(2 * dt / T) * rng_.gaussian(1.0);

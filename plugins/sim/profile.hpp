@@ -36,6 +36,7 @@ struct DroneProfile {
   double wind_coupling = 0.3;    // fraction of the wind the drone's own hold does not cancel
   double max_altitude = 20;
   double takeoff_climb = 0.6;    // gaz of the firmware's own take-off climb
+  double flight_minutes = 12;    // a full battery's flight (AR.Drone 2.0, 1000 mAh: about 12 min; Parrot's HD 1500 mAh: 18)
   // Pictures and navdata (sim.ardrone's streams; sim.aerial_camera's frames).
   double picture_hz = 30;        // pictures per second the bottom stream delivers
   double picture_jitter = 0;     // standard deviation of the picture interval, fraction of it

@@ -136,6 +136,7 @@ DroneProfile read_profile(const Reader& r, const YAML::Node& n, const std::strin
   num("hover_gain", p.hover_gain, 0, 10);
   num("wind_coupling", p.wind_coupling, 0, 1);
   num("takeoff_climb", p.takeoff_climb, 0.1, 1);
+  num("flight_minutes", p.flight_minutes, 1, 600);
   num("picture_hz", p.picture_hz, 1, 120);
   num("picture_jitter", p.picture_jitter, 0, 1);
   num("repeat", p.repeat, 0, 0.9);
@@ -158,7 +159,7 @@ const std::vector<std::string>& profile_keys() {
   static const std::vector<std::string> k{"profile", "speed", "max_speed", "speed_per_deg", "min_lateral", "min_forward",
                                           "min_vertical", "min_yaw", "dead_zone", "euler_angle_max", "tau", "tau_tilt",
                                           "tau_z", "tau_yaw", "max_vz", "max_yaw_rate", "firmware_hover", "hover_gain",
-                                          "wind_coupling", "takeoff_climb", "picture_hz", "picture_jitter", "repeat",
+                                          "wind_coupling", "takeoff_climb", "flight_minutes", "picture_hz", "picture_jitter", "repeat",
                                           "drop", "navdata_hz", "latency", "velocity_noise"};
   return k;
 }

@@ -243,6 +243,21 @@ TEST(Profile, TheFirmwareLimitsAClientSetsAreHonoured) {
   EXPECT_NEAR(d.profile().euler_angle_max_deg, 18, 1e-9);
 }
 
+// A battery lasts flight_minutes of flight (12 on an AR.Drone 2.0); a soak sets it longer.
+TEST(Profile, TheBatteryLastsTheProfilesFlightTime) {
+  for (double minutes : {12.0, 40.0}) {
+    DroneProfile p = named_profile("ardrone2_indoor");
+    p.flight_minutes = minutes;
+    DroneModel d(DronePose{{0, 0}, 3, 90, {}, 0, 0, 0, 0, true}, Wind{}, 1, p);
+    for (int i = 0; i < 30 * 60 * 6; ++i) d.step(1.0 / 30);  // six minutes in the air
+    EXPECT_NEAR(d.battery(), 100 * (1 - 6 / minutes), 0.5) << minutes;
+  }
+  const auto s = parse_scenario("drone: { profile: study, flight_minutes: 40 }\npeople: []\n", "s.yaml");
+  EXPECT_EQ(s.profile.flight_minutes, 40);
+  EXPECT_NE(scenario_error("drone: { flight_minutes: 0 }\npeople: []\n").find("drone.flight_minutes: must be in [1, 600]"), std::string::npos)
+      << scenario_error("drone: { flight_minutes: 0 }\npeople: []\n");
+}
+
 TEST(Profile, FirmwareHoverHoldsPositionAgainstTheWind) {
   Wind w;
   w.mean = {0.8, 0};

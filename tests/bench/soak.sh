@@ -3,7 +3,7 @@
 # loopback, the link, the vision chain, Kalman, the follow controller, realtime) for MINUTES on
 # one long course: the walker goes round a closed loop (9.6 m straight, a 90 degree turn over
 # 6 s, four times a lap, a 5 s stop every lap), so the world stays the same size while the chain
-# runs. No overlay video (it would be gigabytes). `--monitor 10` records, every 10 s, resident
+# runs; the simulated battery lasts MINUTES + 10 (a real one: about 12). No overlay video (it would be gigabytes). `--monitor 10` records, every 10 s, resident
 # memory, every cross-thread queue's depth and drops, and each sink's latency p95.
 #   tests/bench/soak.sh [BUILD] [MINUTES]        (default build/, 30)
 # Environment: OUT (default out/soak). Prints the first and last five minutes side by side
@@ -26,6 +26,8 @@ laps=$(((minutes * 60) / 61 + 1))
   echo "frames: $frames"
   echo "exposure_drift: 0.05"
   echo "noise: 3.5"
+  # An AR.Drone 2.0 battery lasts about 12 minutes: this one lasts the soak (and 10 min more).
+  echo "drone: { profile: study, flight_minutes: $((minutes + 10)) }"
   echo "people:"
   printf "  - { id: 1, target: true, start: [0, 0], heading: 0, clothes: [50, 60, 200], path: [ { for: 2, speed: 0 }"
   for ((l = 0; l < laps; l++)); do
