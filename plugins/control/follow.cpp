@@ -97,6 +97,12 @@ double SpeedLoop::stick(double want, double measured, double dt, const Tuning& t
         const double c = std::sqrt(P0_[i] / P_[i][i]);
         for (int j = 0; j < 2; ++j) P_[i][j] *= c, P_[j][i] *= c;
       }
+    // Sticks held in a narrow band for minutes make the two regressors nearly collinear, and the
+    // rounding of the update then leaves P indefinite: the estimate ran away after 14 minutes of
+    // a steady walk. Keep P symmetric and positive definite (2x2: positive diagonal, |correlation| < 1).
+    if (!(P_[0][0] > 0) || !(P_[1][1] > 0)) P_[0][0] = P0_[0], P_[1][1] = P0_[1], P_[0][1] = P_[1][0] = 0;
+    const double bound = 0.99 * std::sqrt(P_[0][0] * P_[1][1]);
+    P_[0][1] = P_[1][0] = std::clamp(0.5 * (P_[0][1] + P_[1][0]), -bound, bound);
     theta_[0] = std::clamp(theta_[0], 0.0, 0.8 * theta_[1] + 1e-9);
     theta_[1] = std::clamp(theta_[1], prior_.gain / t.range, prior_.gain * t.range);
   }

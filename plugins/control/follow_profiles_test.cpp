@@ -96,6 +96,66 @@ Flight fly(const sim::DroneProfile& prof, const std::string& params, double star
   return out;
 }
 
+// The soak's flight without the vision: the walker goes round a closed loop at 1.2 m/s (8 s
+// straight, a 90 degree turn over 6 s, four times a lap, a 5 s stop each lap). For minutes the
+// sticks stay in a narrow band, and the speed model's least squares once lost its covariance's
+// positive definiteness there: at 13.9 minutes the forward gain jumped to its cap (30 m/s per
+// stick), the sticks became tiny and the walker walked out of the picture (as the 30-minute soak
+// of the standard graph did at 13 minutes). The model must stay near the drone's curve.
+TEST(FollowLong, FifteenMinutesOfASteadyWalkKeepTheSpeedModelNearTheDrone) {
+  const sim::DroneProfile prof = sim::named_profile("study");
+  Harness<F> h;
+  sim::DroneModel d(sim::DronePose{{0, 0}, 3.0, 90, {}, 0, 0, 0, 0, true}, sim::Wind{}, 7, prof);
+  const double dt = 1.0 / 120;  // physics; pictures at 30 Hz, navdata at the profile's rate
+  const int W = 640, H = 480;
+  cv::Point2d person(0, 0.3);
+  double heading = 90, t = 0, next_nav = 0, next_pic = 0, worst_gain = 1;
+  DroneState nav;
+  std::int64_t index = 0, out_of_view = 0;
+  const double truth = d.steady_speed(0, 0.25) / 0.25;  // horizontal, m/s per stick at a quarter stick
+  while (t < 15 * 60) {
+    t += dt;
+    d.step(dt);
+    const double lap = std::fmod(t, 61.0);
+    if (lap < 56) {
+      if (std::fmod(lap, 14.0) >= 8) heading += 15 * dt;
+      person += cv::Point2d(std::cos(heading * kDeg), std::sin(heading * kDeg)) * (1.2 * dt);
+    }
+    const sim::DronePose& p = d.pose();
+    if (t >= next_nav) {
+      const cv::Point2d v = d.measured_velocity();
+      const double yaw = p.yaw_deg * kDeg;
+      nav.flying = p.flying, nav.altitude_m = p.z, nav.battery_pct = 90;
+      nav.vx_mps = v.dot({std::cos(yaw), std::sin(yaw)}), nav.vy_mps = v.dot({std::sin(yaw), -std::cos(yaw)});
+      nav.vz_mps = p.vz, nav.yaw_deg = -(p.yaw_deg - 90), nav.pitch_deg = p.pitch_deg, nav.roll_deg = p.roll_deg;
+      next_nav = t + 1 / prof.navdata_hz;
+    }
+    if (t < next_pic) continue;
+    next_pic = t + 1.0 / 30;
+    const double yaw = p.yaw_deg * kDeg, hz = std::max(p.z, 0.3), m_per_px = 0.97 * hz / W;
+    const cv::Point2d fwd(std::cos(yaw), std::sin(yaw)), right(std::sin(yaw), -std::cos(yaw));
+    const cv::Point2d seen = p.xy + fwd * (hz * std::tan(p.pitch_deg * kDeg)) - right * (hz * std::tan(p.roll_deg * kDeg));
+    const cv::Point2d rel = person - seen;
+    const cv::Point2f px(float(W / 2 + rel.dot(right) / m_per_px), float(H / 2 - rel.dot(fwd) / m_per_px));
+    const bool in_view = px.x >= 0 && px.x < W && px.y >= 0 && px.y < H;
+    out_of_view += !in_view;
+    Target tg;
+    tg.present = in_view, tg.missing = in_view ? 0 : 1;
+    tg.body = cv::RotatedRect(px, {90, 45}, 0);
+    tg.direction_deg = std::fmod(heading - p.yaw_deg + 90 + 720, 360);
+    h.push(F::kTarget, tg).push(F::kState, nav).push(F::kFrame, Frame{cv::Mat(H, W, CV_8UC1), index++, t});
+    h.tick();
+    d.command(*h.last(F::kCommand));
+    if (t > 60) {  // after the first minute's learning: the worst ratio of the model's to the drone's speed at a quarter stick
+      const SpeedLoop& l = h.node().loop(1);
+      const double r = (l.min_speed() + l.gain() * (0.25 - l.prior().dead_zone)) / 0.25 / truth;
+      worst_gain = std::max(worst_gain, std::max(r, 1 / r));
+    }
+  }
+  EXPECT_EQ(out_of_view, 0) << "pictures without the walker in 15 minutes";
+  EXPECT_LT(worst_gain, 1.5) << "the forward model strayed from the drone's " << truth << " m/s per stick";
+}
+
 class EveryProfile : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EveryProfile, TheSpeedLoopMeasuresTheDronesGain) {
