@@ -28,6 +28,28 @@ struct Flight {
   double tilt_limit = 0;     // the drone's control:euler_angle_max at the end (deg)
 };
 
+// What the drone's navdata reports (vx forward, vy right, heading clockwise from the start).
+DroneState navdata(const sim::DroneModel& d) {
+  const sim::DronePose& p = d.pose();
+  const cv::Point2d v = d.measured_velocity();
+  const double yaw = p.yaw_deg * kDeg;
+  DroneState nav;
+  nav.flying = p.flying, nav.altitude_m = p.z, nav.battery_pct = 90;
+  nav.vx_mps = v.dot({std::cos(yaw), std::sin(yaw)}), nav.vy_mps = v.dot({std::sin(yaw), -std::cos(yaw)});
+  nav.vz_mps = p.vz, nav.yaw_deg = -(p.yaw_deg - 90), nav.pitch_deg = p.pitch_deg, nav.roll_deg = p.roll_deg;
+  return nav;
+}
+
+// Where the bottom camera (W x H, the study's scale) shows a ground point. The camera is fixed to
+// the hull: nose down looks behind, right roll looks left (as sim::World::view).
+cv::Point2f seen_at(const sim::DronePose& p, cv::Point2d ground, int W, int H) {
+  const double yaw = p.yaw_deg * kDeg, hz = std::max(p.z, 0.3), m_per_px = 0.97 * hz / W;
+  const cv::Point2d fwd(std::cos(yaw), std::sin(yaw)), right(std::sin(yaw), -std::cos(yaw));
+  const cv::Point2d centre = p.xy + fwd * (hz * std::tan(p.pitch_deg * kDeg)) - right * (hz * std::tan(p.roll_deg * kDeg));
+  const cv::Point2d rel = ground - centre;
+  return {float(W / 2 + rel.dot(right) / m_per_px), float(H / 2 - rel.dot(fwd) / m_per_px)};
+}
+
 // A walker at 1.1 m/s: straight 8 s, a 90 degree turn, 6 s more. The drone starts low (0.5 m)
 // and the walk starts at once: the climb and the follow overlap, as in issue 14's flights.
 // jog: from 4 s on the walker speeds up to this over a second (m/s); turn: whether he turns at 8.5 s.
@@ -54,24 +76,10 @@ Flight fly(const sim::DroneProfile& prof, const std::string& params, double star
     }
     while (!link.empty() && link.front().first <= t) d.command(link.front().second), link.pop_front();
     const sim::DronePose& p = d.pose();
-    if (t >= next_nav) {  // navdata at its rate
-      const cv::Point2d v = d.measured_velocity();
-      const double yaw = p.yaw_deg * kDeg;
-      nav.flying = p.flying, nav.altitude_m = p.z, nav.battery_pct = 90;
-      nav.vx_mps = v.dot({std::cos(yaw), std::sin(yaw)}), nav.vy_mps = v.dot({std::sin(yaw), -std::cos(yaw)});
-      nav.vz_mps = p.vz, nav.yaw_deg = -(p.yaw_deg - 90), nav.pitch_deg = p.pitch_deg, nav.roll_deg = p.roll_deg;
-      next_nav = t + 1 / prof.navdata_hz;
-    }
+    if (t >= next_nav) nav = navdata(d), next_nav = t + 1 / prof.navdata_hz;  // navdata at its rate
     if (out.climb_s < 0 && p.z >= 2.9) out.climb_s = t;
     if (pictures.at(t) == sim::PictureClock::none) continue;
-    // The bottom camera: the walker's offset in the drone's frame, at the study's scale.
-    const double yaw = p.yaw_deg * kDeg, m_per_px = 0.97 * std::max(p.z, 0.3) / W;
-    // The camera is fixed to the hull: nose down looks behind, right roll looks left (as sim::World::view).
-    const cv::Point2d fwd(std::cos(yaw), std::sin(yaw)), right(std::sin(yaw), -std::cos(yaw));
-    const double hz = std::max(p.z, 0.3);
-    const cv::Point2d seen = p.xy + fwd * (hz * std::tan(p.pitch_deg * kDeg)) - right * (hz * std::tan(p.roll_deg * kDeg));
-    const cv::Point2d rel = person - seen;
-    const cv::Point2f px(float(W / 2 + rel.dot(right) / m_per_px), float(H / 2 - rel.dot(fwd) / m_per_px));
+    const cv::Point2f px = seen_at(p, person, W, H);
     const bool in_view = px.x >= 0 && px.x < W && px.y >= 0 && px.y < H;
     const double off = std::max(std::abs(px.x - W / 2.0) / (W / 2.0), std::abs(px.y - H / 2.0) / (H / 2.0));
     if (t > 1.0 && off > out.worst) out.worst = off, out.worst_t = t;
@@ -122,21 +130,10 @@ TEST(FollowLong, FifteenMinutesOfASteadyWalkKeepTheSpeedModelNearTheDrone) {
       person += cv::Point2d(std::cos(heading * kDeg), std::sin(heading * kDeg)) * (1.2 * dt);
     }
     const sim::DronePose& p = d.pose();
-    if (t >= next_nav) {
-      const cv::Point2d v = d.measured_velocity();
-      const double yaw = p.yaw_deg * kDeg;
-      nav.flying = p.flying, nav.altitude_m = p.z, nav.battery_pct = 90;
-      nav.vx_mps = v.dot({std::cos(yaw), std::sin(yaw)}), nav.vy_mps = v.dot({std::sin(yaw), -std::cos(yaw)});
-      nav.vz_mps = p.vz, nav.yaw_deg = -(p.yaw_deg - 90), nav.pitch_deg = p.pitch_deg, nav.roll_deg = p.roll_deg;
-      next_nav = t + 1 / prof.navdata_hz;
-    }
+    if (t >= next_nav) nav = navdata(d), next_nav = t + 1 / prof.navdata_hz;
     if (t < next_pic) continue;
     next_pic = t + 1.0 / 30;
-    const double yaw = p.yaw_deg * kDeg, hz = std::max(p.z, 0.3), m_per_px = 0.97 * hz / W;
-    const cv::Point2d fwd(std::cos(yaw), std::sin(yaw)), right(std::sin(yaw), -std::cos(yaw));
-    const cv::Point2d seen = p.xy + fwd * (hz * std::tan(p.pitch_deg * kDeg)) - right * (hz * std::tan(p.roll_deg * kDeg));
-    const cv::Point2d rel = person - seen;
-    const cv::Point2f px(float(W / 2 + rel.dot(right) / m_per_px), float(H / 2 - rel.dot(fwd) / m_per_px));
+    const cv::Point2f px = seen_at(p, person, W, H);
     const bool in_view = px.x >= 0 && px.x < W && px.y >= 0 && px.y < H;
     out_of_view += !in_view;
     Target tg;
