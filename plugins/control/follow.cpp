@@ -347,6 +347,12 @@ cv::Point2d FollowController::toward_last_place(const Now& n) {
   if (!param(kGroundTrack) || !param(kSpeedLoop) || !ground_.known()) return {0, 0};
   const cv::Point2d e = ground_.offset_at(n.t, yaw_rad(n));
   if (!std::isfinite(e.x) || !std::isfinite(e.y) || cv::norm(e) < 0.15) return {0, 0};
+  return approach(e);
+}
+
+cv::Point2d FollowController::approach(cv::Point2d e) const {
+  // Close the gap no faster than the drone can stop at the end of it (v = sqrt(2 a d)): a drone
+  // whose speed lags its stick would otherwise arrive fast and overshoot.
   cv::Point2d v = e / param(kResponse);
   const double limit = std::sqrt(2 * param(kBrake) * cv::norm(e));
   if (cv::norm(v) > limit) v *= limit / cv::norm(v);
@@ -407,13 +413,7 @@ cv::Point2d FollowController::image_velocity(const Now& n, cv::Point2f px, cv::P
 
 cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2d e, cv::Point2d ground, double cw, bool brake) {
   const cv::Point2d ff = ground * param(kFeedForward);
-  cv::Point2d close = e / param(kResponse);
-  if (param(kSpeedLoop) && brake) {
-    // Close the gap no faster than the drone can stop at the end of it (v = sqrt(2 a d)): a drone
-    // whose speed lags its stick would otherwise arrive fast and overshoot.
-    const double d = cv::norm(e), limit = std::sqrt(2 * param(kBrake) * d);
-    if (cv::norm(close) > limit) close *= limit / cv::norm(close);
-  }
+  const cv::Point2d close = param(kSpeedLoop) && brake ? approach(e) : e / param(kResponse);
   const cv::Point2d v = close + ff;
   fly(c, n, v.x, v.y, climb_to(param(kAltitude), n), cw);
   return v;

@@ -205,6 +205,7 @@ class FollowController : public Node {
   double yaw_rad(const Now& n) const;
   double climb_to(double want, const Now& n) const;
   cv::Point2d toward_last_place(const Now& n);  // rise, search: the wanted velocity (m/s right, back)
+  cv::Point2d approach(cv::Point2d e) const;     // the velocity that closes a gap e (m) and stops at its end
   void measure(const DroneState* s, double t);
   // Full stick that falls short of the wanted speed for a while: ask for more tilt.
   void raise_tilt(const Command& c, const Now& n);
