@@ -1,5 +1,7 @@
 #include "kalman.hpp"
 
+#include <skygraph/pixel_aspect.hpp>
+
 #include <cmath>
 
 namespace skygraph::predict {
@@ -93,7 +95,15 @@ void KalmanPredictor::process(Context& ctx) {
     // OpenCV's angle is clockwise in the image, direction_deg counter-clockwise with y up;
     // the box's longer side is the shoulder line, at direction + 90.
     const bool wide = out.body.size.width >= out.body.size.height;
-    out.body.angle = float(-wrap180(x_(2) + (wide ? 90 : 0)));
+    if (ref.pixel_aspect == 1) {
+      out.body.angle = float(-wrap180(x_(2) + (wide ? 90 : 0)));
+    } else {
+      // Pixels that are not square: the shoulder line is across the walking direction on the
+      // ground, not in the picture, and the box's image size follows its angle.
+      const cv::Size2f ground = square_size(out.body, ref.pixel_aspect);
+      out.body.angle = float(-wrap180(wide ? image_direction_across(x_(2), ref.pixel_aspect) + 180 : x_(2)));
+      out.body.size = image_size(ground, out.body.angle, ref.pixel_aspect);
+    }
   }
   out.direction_deg = x_(2);
   if (seen) last_ = out;

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <skygraph/harness.hpp>
+#include <skygraph/pixel_aspect.hpp>
 
 #include <cmath>
 #include <limits>
@@ -124,6 +125,29 @@ TEST(Kalman, TheBodyBoxIsSquareToTheFilteredDirection) {
       EXPECT_NEAR(worst, 25, 0.01) << "orient_body: false passes the measured angle on";
     }
   }
+}
+
+// The same walker on a stretched picture (pixel aspect 0.75): the shoulder line is square to
+// the direction on the ground, not in the picture, and the box keeps its ground size.
+TEST(Kalman, OnAStretchedPictureTheBoxIsSquareOnTheGround) {
+  Harness<KalmanPredictor> k;
+  const double shoulders = -wrap180(image_direction_across(30, 0.75) + 180);  // OpenCV's clockwise angle
+  const cv::Size2f ground(110, 53);
+  for (int i = 0; i < 30; ++i) {
+    Target t = at(100 + 3.f * i, 100 - 1.3f * i, 30);
+    t.pixel_aspect = 0.75;
+    t.body = cv::RotatedRect(t.body.center, image_size(ground, shoulders + (i % 2 ? 20 : -20), 0.75),
+                             float(shoulders + (i % 2 ? 20 : -20)));
+    k.push(KalmanPredictor::kTarget, t).tick();
+    const Target* out = k.last(KalmanPredictor::kOut);
+    ASSERT_NE(out, nullptr);
+    if (i < 10) continue;
+    EXPECT_LT(std::abs(wrap180(out->body.angle - shoulders)), 2) << i;
+    const cv::Size2f g = square_size(out->body, 0.75);
+    EXPECT_NEAR(g.width, 110, 0.5) << i;
+    EXPECT_NEAR(g.height, 53, 0.5) << i;
+  }
+  EXPECT_GT(std::abs(wrap180(shoulders + 120)), 5) << "the stretch bends the shoulder line off the picture's square";
 }
 
 TEST(Kalman, StaysFiniteWhateverComesIn) {

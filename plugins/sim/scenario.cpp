@@ -238,9 +238,11 @@ Scenario parse_scenario(const std::string& text, const std::string& name) {
   if (root["frames"]) s.frames = int(r.num(root["frames"], "frames", 1, 1e7));
   if (root["fps"]) s.fps = r.num(root["fps"], "fps", 1, 240);
   if (auto c = root["camera"]) {
-    r.only(c, {"width", "height"}, "camera");
+    r.only(c, {"width", "height", "square_pixels"}, "camera");
     if (c["width"]) s.width = int(r.num(c["width"], "camera.width", 32, 4096));
     if (c["height"]) s.height = int(r.num(c["height"], "camera.height", 32, 4096));
+    // Else the study's view is stretched to the size (a 16:9 size: the AR.Drone 2's stream).
+    if (c["square_pixels"]) s.imaging.square_pixels = r.flag(c["square_pixels"], "camera.square_pixels");
   }
   if (auto w = root["wind"]) {
     r.only(w, {"mean", "gust", "shake"}, "wind");

@@ -30,7 +30,7 @@ bool CamShiftTracker::step(const cv::Mat& bgr, cv::Rect& box) {
 cv::RotatedRect CamShiftTracker::report(const cv::Rect& box) const {
   const cv::Point2f c(box.x + box.width / 2.f, box.y + box.height / 2.f);
   if (last_.size.area() <= 0 || model_.channel != 0) return cv::RotatedRect(c, model_.box.size, model_.box.angle);
-  return vision::with_model_size(cv::RotatedRect(c, last_.size, last_.angle), model_.box);  // CamShift's orientation
+  return vision::with_model_size(cv::RotatedRect(c, last_.size, last_.angle), model_.box, model_.pixel_aspect);  // CamShift's orientation
 }
 
 }  // namespace skygraph::trackers

@@ -12,11 +12,12 @@ namespace {
 // core whose colour is the shirt's.
 constexpr double kTorsoWidth = 0.44, kCoreWidth = 0.36;
 // The pixels at 72 points on a circle (those inside the picture), as one row.
-cv::Mat circle_samples(const cv::Mat& hsv, cv::Point2f c, double radius) {
+// On a ground circle: an ellipse `aspect` as high as wide in the picture (packets.hpp).
+cv::Mat circle_samples(const cv::Mat& hsv, cv::Point2f c, double radius, double aspect = 1) {
   std::vector<cv::Vec3b> px;
   for (int k = 0; k < 72; ++k) {
     const double a = k * CV_PI / 36;
-    const int x = cvRound(c.x + radius * std::cos(a)), y = cvRound(c.y + radius * std::sin(a));
+    const int x = cvRound(c.x + radius * std::cos(a)), y = cvRound(c.y + radius * aspect * std::sin(a));
     if (x < 0 || y < 0 || x >= hsv.cols || y >= hsv.rows) continue;
     px.push_back(hsv.at<cv::Vec3b>(y, x));
   }
@@ -33,8 +34,9 @@ cv::Mat lab_of_hsv(const cv::Mat& hsv_row) {
 }
 }  // namespace
 
-cv::Mat unlike_floor(const cv::Mat& hsv, const cv::Mat& mask, const Circle& head, double ring_px, double floor_distance) {
-  const cv::Mat outer = lab_of_hsv(circle_samples(hsv, head.center, 3.2 * ring_px));
+cv::Mat unlike_floor(const cv::Mat& hsv, const cv::Mat& mask, const Circle& head, double ring_px, double floor_distance,
+                     double aspect) {
+  const cv::Mat outer = lab_of_hsv(circle_samples(hsv, head.center, 3.2 * ring_px, aspect));
   cv::Mat out = mask.clone();
   if (floor_distance <= 0 || outer.cols < 36) return out;
   const cv::Rect box = cv::boundingRect(mask);
@@ -57,12 +59,12 @@ cv::Mat unlike_floor(const cv::Mat& hsv, const cv::Mat& mask, const Circle& head
 
 double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px, const RingTest& t) {
   // Sample a ring just outside the head: the shoulders are there whatever the heading.
-  const cv::Mat ring = circle_samples(hsv, head.center, ring_px);
+  const cv::Mat ring = circle_samples(hsv, head.center, ring_px, t.aspect);
   const int samples = ring.cols;
   if (samples < 36) return -1;
   // The floor is learned on the spot, from a ring further out: a ring sample like one of
   // those is floor, whatever the floor looks like (wood, grass, tiles, a photo).
-  const cv::Mat outer = circle_samples(hsv, head.center, 3.2 * ring_px);
+  const cv::Mat outer = circle_samples(hsv, head.center, 3.2 * ring_px, t.aspect);
   std::vector<bool> floor(samples, false);
   if (t.floor_distance > 0 && outer.cols >= 36) {
     const cv::Mat rl = lab_of_hsv(ring), ol = lab_of_hsv(outer);
@@ -96,8 +98,8 @@ double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px
   return (outer.cols > 0 && floor_same > 0.6 * outer.cols) ? -1 : best;
 }
 
-double hue_share_on_circle(const cv::Mat& hsv, cv::Point2f c, double radius, double hue, double tol) {
-  const cv::Mat px = circle_samples(hsv, c, radius);
+double hue_share_on_circle(const cv::Mat& hsv, cv::Point2f c, double radius, double hue, double tol, double aspect) {
+  const cv::Mat px = circle_samples(hsv, c, radius, aspect);
   int same = 0;
   for (int i = 0; i < px.cols; ++i) same += of_hue(px.at<cv::Vec3b>(0, i), hue, tol);
   return px.cols > 0 ? double(same) / px.cols : 0;
@@ -111,7 +113,7 @@ cv::RotatedRect torso_box(const cv::Mat& clothes, double torso_px) {
 }
 
 ClothesFit fit_clothes(const cv::Mat& hsv, const Circle& head, double hue, double tol,
-                       double start_px, double torso_px, int points, const SnakeParams& sp) {
+                       double start_px, double torso_px, int points, const SnakeParams& sp, double aspect) {
   ClothesFit fit;
   fit.hue = hue;
   // Clothes-likeness: pixels of that hue, smoothed; its gradient is the snake's image energy.
@@ -126,7 +128,7 @@ ClothesFit fit_clothes(const cv::Mat& hsv, const Circle& head, double hue, doubl
   cv::Sobel(lf, gy, CV_32F, 0, 1);
   cv::magnitude(gx, gy, mag);
   const cv::Point2f off(float(win.x), float(win.y));
-  auto init = ellipse_points(head.center - off, float(start_px), float(start_px), 0, points);
+  auto init = ellipse_points(head.center - off, float(start_px), float(start_px * aspect), 0, points);
   auto local = greedy_snake(mag, init, sp);
   fit.contour.reserve(local.size());
   for (auto& p : local) fit.contour.push_back(p + off);
@@ -143,7 +145,7 @@ ClothesFit fit_clothes(const cv::Mat& hsv, const Circle& head, double hue, doubl
   // the torso's shape is the clothes with the head's disc filled in, or the opening that
   // removes the arms may cut the shirt into pieces round the head.
   cv::Mat body = fit.mask.clone();
-  cv::circle(body, head.center, cvRound(1.15 * head.radius), 255, cv::FILLED);
+  ground_disc(body, head.center, cvRound(1.15 * head.radius), aspect, 255);
   fit.torso = torso_box(body & inside, torso_px);
   return fit;
 }
@@ -164,9 +166,13 @@ double AcmClothes::px_per_m_at(const Circle& head, const DroneState* st, int wid
 void AcmClothes::process(Context& ctx) {
   const Target* last = ctx.try_get(kLast);
   const bool lost_long = last && !last->present && param(kReacquire) > 0 && last->missing >= param(kReacquire);
-  if (acquired_ && !lost_long) return;
-  const Frame& f = ctx.get(kFrame);
   const Circles& heads = ctx.get(kHeads);
+  const double aspect = heads.pixel_aspect;  // the one the detector saw the heads with
+  // The detector measured the pixels other than the model was taken with: the same person's
+  // model again, in the picture's true geometry.
+  const bool new_aspect = acquired_ && !lost_long && last && last->present && aspect != model_aspect_;
+  if (acquired_ && !lost_long && !new_aspect) return;
+  const Frame& f = ctx.get(kFrame);
   if (heads.items.empty() || f.image.empty()) return;  // nothing to acquire from
   const DroneState* st = ctx.try_get(kState);
   cv::Mat hsv;
@@ -180,20 +186,26 @@ void AcmClothes::process(Context& ctx) {
       return cv::norm(a.center - c) < cv::norm(b.center - c);
     });
   }
-  bool centred = param(kPick) == "center";  // only the head nearest the centre is retried
+  if (new_aspect) {
+    std::erase_if(order, [&](const Circle& h) { return cv::norm(h.center - last->head.center) > 2 * last->head.radius; });
+    std::sort(order.begin(), order.end(), [&](const Circle& a, const Circle& b) {
+      return cv::norm(a.center - last->head.center) < cv::norm(b.center - last->head.center);
+    });
+  }
+  bool centred = param(kPick) == "center" && !new_aspect;  // only the head nearest the centre is retried
   for (const Circle& h : order) {
     if (&h != &order.front()) centred = false;
     const double ppm = px_per_m_at(h, st, f.image.cols);
     // The first head (in that order) with clothes under it is the target, as in the study.
     const double hue = clothes_hue_around(hsv, h, h.radius + 0.07 * ppm,
-                                         {param(kMinClothes), param(kHueTol), param(kFloorDistance)});
+                                         {param(kMinClothes), param(kHueTol), param(kFloorDistance), aspect});
     if (hue < 0) continue;
     // Head and clothes must agree on the scale: a whole person reaches less than start_radius
     // from the head. Clothes all round that far out mean this "head" is too small for them
     // (a circle inside a head, a button): not this person's head.
-    if (hue_share_on_circle(hsv, h.center, param(kStart) * ppm, hue, param(kHueTol)) > param(kMaxReach)) continue;
-    ClothesFit fit = fit_clothes(hsv, h, hue, param(kHueTol), param(kStart) * ppm, param(kBodyDepth) * ppm, param(kPoints), sp);
-    if (fit.torso.size.area() < 0.25 * (kTorsoWidth * param(kBodyDepth)) * ppm * ppm) {  // too little clothes: not a person
+    if (hue_share_on_circle(hsv, h.center, param(kStart) * ppm, hue, param(kHueTol), aspect) > param(kMaxReach)) continue;
+    ClothesFit fit = fit_clothes(hsv, h, hue, param(kHueTol), param(kStart) * ppm, param(kBodyDepth) * ppm, param(kPoints), sp, aspect);
+    if (fit.torso.size.area() < 0.25 * (kTorsoWidth * param(kBodyDepth)) * ppm * ppm * aspect) {  // too little clothes: not a person
       // Unless it is the one the drone started over: clothes under its head, the outline
       // did not converge this time (noise). Try it again on the next frames before
       // settling for someone further out.
@@ -207,7 +219,8 @@ void AcmClothes::process(Context& ctx) {
     // A body model wider than most of the picture is no model of a person to track (a
     // mis-measured scale, or a drone too low): refused, the next frames try again.
     if (size.width > 0.8f * float(std::min(f.image.cols, f.image.rows))) continue;
-    body.box = with_model_size(fit.torso, cv::RotatedRect({}, size, 0));
+    body.box = with_model_size(fit.torso, size, aspect);
+    body.pixel_aspect = aspect;
     body.contour = fit.contour;
     cv::Mat shirt = fit.mask;
     if (param(kWholeShirt)) {
@@ -218,18 +231,19 @@ void AcmClothes::process(Context& ctx) {
       for (auto& p : fit.contour) poly.emplace_back(cvRound(p.x), cvRound(p.y));
       cv::fillPoly(shirt, std::vector<std::vector<cv::Point>>{poly}, 255);
       cv::Mat chest = cv::Mat::zeros(hsv.size(), CV_8U);
-      const cv::RotatedRect core = with_model_size(fit.torso, cv::RotatedRect({}, cv::Size2f(float(kCoreWidth * ppm), float(param(kBodyDepth) * ppm * 0.8)), 0));
+      const cv::RotatedRect core = with_model_size(fit.torso, cv::Size2f(float(kCoreWidth * ppm), float(param(kBodyDepth) * ppm * 0.8)), aspect);
       cv::ellipse(chest, core, cv::Scalar(255), cv::FILLED);
       shirt &= chest & hue_mask(hsv);
-      cv::circle(shirt, h.center, cvRound(1.2 * h.radius), 0, cv::FILLED);
+      ground_disc(shirt, h.center, cvRound(1.2 * h.radius), aspect, 0);
       if (cv::countNonZero(shirt) < cv::countNonZero(fit.mask)) shirt = fit.mask;
     }
     describe(body, f.image, hsv, shirt, 0);
     body.model_value = hue;
     BodyRegion head;
-    head.box = cv::RotatedRect(h.center, cv::Size2f(2 * h.radius, 2 * h.radius), 0);
+    head.box = cv::RotatedRect(h.center, image_size(cv::Size2f(2 * h.radius, 2 * h.radius), 0, aspect), 0);
+    head.pixel_aspect = aspect;
     cv::Mat hm = cv::Mat::zeros(hsv.size(), CV_8U);
-    cv::circle(hm, h.center, std::max(2, cvRound(h.radius * 0.8)), 255, cv::FILLED);
+    ground_disc(hm, h.center, std::max(2, cvRound(h.radius * 0.8)), aspect, 255);
     // A saturated head is a cap: track its hue; hair is tracked by brightness.
     const int sat = cv::countNonZero(hue_mask(hsv) & hm);
     describe(head, f.image, hsv, sat > 0.5 * cv::countNonZero(hm) ? hm & hue_mask(hsv) : hm,
@@ -238,8 +252,8 @@ void AcmClothes::process(Context& ctx) {
       // The head against its shoulders and the floor beside them; the shirt against the floor
       // around the outline (the snake's contour, grown by a chest depth).
       cv::Mat ring = cv::Mat::zeros(hsv.size(), CV_8U);
-      cv::circle(ring, h.center, cvRound(2.2 * h.radius), 255, cv::FILLED);
-      cv::circle(ring, h.center, cvRound(1.3 * h.radius), 0, cv::FILLED);
+      ground_disc(ring, h.center, cvRound(2.2 * h.radius), aspect, 255);
+      ground_disc(ring, h.center, cvRound(1.3 * h.radius), aspect, 0);
       discriminate(head, hsv, ring);
       cv::Mat inside = cv::Mat::zeros(hsv.size(), CV_8U), outside;
       std::vector<cv::Point> poly;
@@ -248,7 +262,7 @@ void AcmClothes::process(Context& ctx) {
       const int grow = std::max(3, cvRound(param(kBodyDepth) * ppm));
       cv::dilate(inside, outside, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
       outside &= ~inside;
-      cv::circle(outside, h.center, cvRound(1.3 * h.radius), 0, cv::FILLED);
+      ground_disc(outside, h.center, cvRound(1.3 * h.radius), aspect, 0);
       discriminate(body, hsv, outside);
       // Joint colours (the trackers, existence and labelling use them): the shirt against the
       // same surroundings; the head against everything within a shoulder width of it (shirt,
@@ -256,15 +270,16 @@ void AcmClothes::process(Context& ctx) {
       // The shirt's pixels are those of its hue band inside the outline; floor of that hue the
       // outline took in would teach the model the floor: what looks like the floor further out
       // (as the ring test learns it) is left out.
-      body.colours = joint_likelihood(hsv, unlike_floor(hsv, shirt, h, h.radius + 0.07 * ppm, param(kFloorDistance)), outside);
+      body.colours = joint_likelihood(hsv, unlike_floor(hsv, shirt, h, h.radius + 0.07 * ppm, param(kFloorDistance), aspect), outside);
       cv::Mat near = cv::Mat::zeros(hsv.size(), CV_8U);
-      cv::circle(near, h.center, std::max(cvRound(2.2 * h.radius), cvRound(param(kBodyWidth) * ppm)), 255, cv::FILLED);
-      cv::circle(near, h.center, cvRound(1.3 * h.radius), 0, cv::FILLED);
+      ground_disc(near, h.center, std::max(cvRound(2.2 * h.radius), cvRound(param(kBodyWidth) * ppm)), aspect, 255);
+      ground_disc(near, h.center, cvRound(1.3 * h.radius), aspect, 0);
       head.colours = joint_likelihood(hsv, hm, near);
     }
     ctx.emit(kBody, std::move(body));
     ctx.emit(kHead, std::move(head));
     acquired_ = true;
+    model_aspect_ = aspect;
     return;
   }
 }

@@ -71,6 +71,7 @@ class AcmClothes : public Node {
  private:
   double px_per_m_at(const Circle& head, const DroneState* st, int image_width) const;
   bool acquired_ = false;
+  double model_aspect_ = 1;  // the pixel aspect the model was taken with
   int centre_misses_ = 0;
 };
 
@@ -86,16 +87,19 @@ struct RingTest {
   double min_share = 0.35;     // not-floor share of the ring, and the main hue's share of that
   double tol = 7;              // hue band
   double floor_distance = 0;   // Lab distance to a sample of the floor further out that is floor (0: no floor test)
+  double aspect = 1;           // the picture's pixel aspect: the ring is a ground circle
 };
 // Dominant clothes hue on a ring around the head, or <0 when there are no clothes there.
 double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px, const RingTest& test);
+// `aspect`: the picture's pixel aspect (packets.hpp); the snake starts on a ground circle.
 ClothesFit fit_clothes(const cv::Mat& hsv, const Circle& head, double hue, double hue_tol,
-                       double start_radius_px, double torso_px, int points, const SnakeParams& sp);
+                       double start_radius_px, double torso_px, int points, const SnakeParams& sp, double aspect = 1);
 // `mask` without the pixels within floor_distance (Lab) of a floor sample on the ring 3.2 x
 // ring_px round the head (the floor, learned on the spot as clothes_hue_around does).
-cv::Mat unlike_floor(const cv::Mat& hsv, const cv::Mat& mask, const Circle& head, double ring_px, double floor_distance);
+cv::Mat unlike_floor(const cv::Mat& hsv, const cv::Mat& mask, const Circle& head, double ring_px, double floor_distance,
+                     double aspect = 1);
 // Share of the points on a circle whose hue is within tol of `hue` (and trustworthy).
-double hue_share_on_circle(const cv::Mat& hsv, cv::Point2f centre, double radius, double hue, double tol);
+double hue_share_on_circle(const cv::Mat& hsv, cv::Point2f centre, double radius, double hue, double tol, double aspect = 1);
 // Torso only: clothes pixels opened with a disc that removes arms.
 cv::RotatedRect torso_box(const cv::Mat& clothes_mask, double torso_px);
 

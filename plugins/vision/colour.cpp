@@ -212,10 +212,20 @@ cv::RotatedRect torso_pose(const cv::Mat& mask, cv::RotatedRect torso, int itera
   return torso;
 }
 
-cv::RotatedRect with_model_size(const cv::RotatedRect& m, const cv::RotatedRect& model) {
+void ground_disc(cv::Mat& m, cv::Point c, int radius, double aspect, int value) {
+  if (aspect == 1) return cv::circle(m, c, radius, value, cv::FILLED);
+  cv::ellipse(m, cv::RotatedRect(cv::Point2f(c), cv::Size2f(2.f * float(radius), 2.f * float(radius * aspect)), 0), value, cv::FILLED);
+}
+
+cv::RotatedRect with_model_size(const cv::RotatedRect& m, const cv::RotatedRect& model, double aspect) {
+  return with_model_size(m, square_size(model, aspect), aspect);
+}
+
+cv::RotatedRect with_model_size(const cv::RotatedRect& m, cv::Size2f sq, double aspect) {
   const bool wide = m.size.width >= m.size.height;
-  const float W = std::max(model.size.width, model.size.height), H = std::min(model.size.width, model.size.height);
-  return cv::RotatedRect(m.center, cv::Size2f(W, H), m.angle + (wide ? 0.f : 90.f));
+  const float W = std::max(sq.width, sq.height), H = std::min(sq.width, sq.height);
+  const float angle = m.angle + (wide ? 0.f : 90.f);
+  return cv::RotatedRect(m.center, image_size(cv::Size2f(W, H), angle, aspect), angle);
 }
 
 void describe(BodyRegion& r, const cv::Mat& bgr, const cv::Mat& hsv, const cv::Mat& mask, int channel) {

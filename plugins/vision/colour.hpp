@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include <skygraph/packets.hpp>
+#include <skygraph/pixel_aspect.hpp>
 #include <skygraph/spec.hpp>
 
 namespace skygraph::vision {
@@ -54,8 +55,13 @@ cv::RotatedRect shoulder_box(const cv::Mat& mask, double torso_px);
 // whole torso it stops at its middle and along its axis (a turned kernel sees a lens whose
 // axis lies between the two: each step halves the error).
 cv::RotatedRect torso_pose(const cv::Mat& mask, cv::RotatedRect torso, int iterations = 6);
-// `measured`'s centre and long axis with the model's size (long side = width).
-cv::RotatedRect with_model_size(const cv::RotatedRect& measured, const cv::RotatedRect& model);
+// A filled disc on the ground round `c` of `radius` px: an ellipse `aspect` as high as wide on
+// a picture whose pixels are not square (packets.hpp), cv::circle's disc on square ones.
+void ground_disc(cv::Mat& m, cv::Point c, int radius, double aspect, int value);
+// `measured`'s centre and long axis with the model's size (long side = width). On a picture
+// of pixel aspect != 1 the model's ground size is kept and shown at the measured angle.
+cv::RotatedRect with_model_size(const cv::RotatedRect& measured, const cv::RotatedRect& model, double aspect = 1);
+cv::RotatedRect with_model_size(const cv::RotatedRect& measured, cv::Size2f square, double aspect);
 
 // Weights a region's histogram by how unlike its surroundings (`around`, a mask) each colour
 // is: P(object | colour) times the object's own share. A shirt near the floor's hue, hair like

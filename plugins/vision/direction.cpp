@@ -12,13 +12,19 @@ namespace {
 double image_deg(cv::Point2d v) { return wrap360(std::atan2(-v.y, v.x) * 180 / CV_PI); }
 }  // namespace
 
-double walking_direction(const cv::RotatedRect& b, cv::Point2f head, double min_offset, double min_elong, double prev) {
-  const double w = b.size.width, h = b.size.height;
+double walking_direction(const cv::RotatedRect& b, cv::Point2f head, double min_offset, double min_elong, double prev,
+                         double aspect) {
+  const cv::Size2f ground = square_size(b, aspect);  // elongation is the body's, not the stretch's
+  const double w = ground.width, h = ground.height;
   if (w <= 0 || h <= 0) return -1;
   // Shoulder line: along the rectangle's long side (OpenCV: width at `angle`, image coords).
   double a = b.angle * CV_PI / 180;
   if (h > w) a += CV_PI / 2;
-  const cv::Point2d along(std::cos(a), std::sin(a)), normal(-std::sin(a), std::cos(a));
+  cv::Point2d normal(-std::sin(a), std::cos(a));
+  if (aspect != 1) {  // the walking direction is across the shoulders on the ground
+    const double n = image_angle_across(a * 180 / CV_PI, aspect) * CV_PI / 180;
+    normal = cv::Point2d(std::cos(n), std::sin(n));
+  }
   const cv::Point2d off(head.x - b.center.x, head.y - b.center.y);
   const double side = off.dot(normal);
   const bool axis_ok = std::max(w, h) / std::min(w, h) >= min_elong;
@@ -65,7 +71,7 @@ void Direction::process(Context& ctx) {
   Target t = ctx.get(kTarget);
   const double motion = motion_direction(ctx, t);
   if (t.present) {
-    double shape = walking_direction(t.body, t.head.center, param(kMinOffset), param(kMinElongation), last_);
+    double shape = walking_direction(t.body, t.head.center, param(kMinOffset), param(kMinElongation), last_, t.pixel_aspect);
     const cv::Point2d ahead(t.head.center.x - t.body.center.x, t.head.center.y - t.body.center.y);
     if (cv::norm(ahead) >= param(kMinOffset))
       shape = fuse_directions(shape, image_deg(ahead), param(kHeadWeight));

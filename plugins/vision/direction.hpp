@@ -56,9 +56,10 @@ class Direction : public Node {
   EgoMotion ego_;
 };
 
-// direction_deg for a shoulder box and a head centre; <0 when ambiguous.
+// direction_deg for a shoulder box and a head centre; <0 when ambiguous. `aspect`: the
+// picture's pixel aspect (packets.hpp).
 double walking_direction(const cv::RotatedRect& body, cv::Point2f head, double min_offset, double min_elongation,
-                         double previous);
+                         double previous, double aspect = 1);
 
 // The shoulder-line direction `shape` (or <0) and the motion direction `motion` (or <0)
 // into one: motion picks the side of the shoulder line, then they are averaged.

@@ -59,6 +59,7 @@ void Existence::process(Context& ctx) {
   t.missing = missing_;
   t.head = Circle{head.box.center, head.box.size.width / 2, float(head_share)};
   t.body = body.box;
+  t.pixel_aspect = body.pixel_aspect;
   ctx.emit(kTarget, t);
 }
 

@@ -1,5 +1,8 @@
 #include "hough_head.hpp"
 
+#include <iomanip>
+#include <iostream>
+
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -48,12 +51,13 @@ DiscRing disc_ring(const cv::Mat& bgr, cv::Point2f c, float r) {
 }
 
 // The head's own edge: along rays from the centre, where the colour first departs from the
-// middle of the disc by half of what lies outside. Hough's radius is only where the votes
-// agreed; an inner ring of the hair or the sheen can win them.
-float edge_radius(const cv::Mat& bgr, cv::Point2f c, float r) {
+// middle of the disc by half of what lies outside. Offsets from `c`, one per ray that found it
+// (none when the head is cut by the border).
+std::vector<cv::Point2f> head_edges(const cv::Mat& bgr, cv::Point2f c, float r) {
+  std::vector<cv::Point2f> edges;
   const int R = cvCeil(1.8f * r);
   const cv::Rect box = clip(cv::Rect(cvRound(c.x) - R, cvRound(c.y) - R, 2 * R + 1, 2 * R + 1), bgr.size());
-  if (box.width < 2 * R + 1 || box.height < 2 * R + 1) return r;  // at the border: keep Hough's
+  if (box.width < 2 * R + 1 || box.height < 2 * R + 1) return edges;
   cv::Mat lab;
   cv::cvtColor(bgr(box), lab, cv::COLOR_BGR2Lab);
   const cv::Point2f o(c.x - float(box.x), c.y - float(box.y));
@@ -61,7 +65,6 @@ float edge_radius(const cv::Mat& bgr, cv::Point2f c, float r) {
   cv::circle(inner, cv::Point(cvRound(o.x), cvRound(o.y)), std::max(2, cvRound(0.45f * r)), 255, cv::FILLED);
   const cv::Scalar m = cv::mean(lab, inner);
   const cv::Vec3f mid{float(m[0]), float(m[1]), float(m[2])};
-  std::vector<float> edges;
   for (int k = 0; k < 24; ++k) {
     const float a = float(k * CV_PI / 12);
     auto at = [&](float rr) {
@@ -73,14 +76,46 @@ float edge_radius(const cv::Mat& bgr, cv::Point2f c, float r) {
     if (outside < 20) continue;  // nothing unlike the head out there on this ray
     for (float rr = 0.5f * r; rr <= 1.75f * r; rr += 1) {
       if (at(rr) > 0.5f * outside) {
-        edges.push_back(rr);
+        edges.emplace_back(rr * std::cos(a), rr * std::sin(a));
         break;
       }
     }
   }
-  if (edges.size() < 8) return r;
-  std::nth_element(edges.begin(), edges.begin() + long(edges.size() / 2), edges.end());
-  return std::clamp(edges[edges.size() / 2] + 0.5f, 0.7f * r, 1.5f * r);
+  return edges;
+}
+
+// Hough's radius is only where the votes agreed; an inner ring of the hair or the sheen can win
+// them: the median edge distance is the head's.
+float edge_radius(const cv::Mat& bgr, cv::Point2f c, float r) {
+  const std::vector<cv::Point2f> e = head_edges(bgr, c, r);
+  if (e.size() < 8) return r;
+  std::vector<float> d;
+  for (const auto& p : e) d.push_back(float(cv::norm(p)));
+  std::nth_element(d.begin(), d.begin() + long(d.size() / 2), d.end());
+  return std::clamp(d[d.size() / 2] + 0.5f, 0.7f * r, 1.5f * r);
+}
+
+// How high a head's outline is against how wide: the extents of an ellipse fitted to its edge
+// points (offsets from its centre), refitted without the points far off the first fit (an
+// arm or a dark leg beside dark hair carries a ray or two off the head). <0 when too few rays
+// found the edge. A round head seen from above measures the picture's pixel aspect.
+double edge_height_ratio(std::vector<cv::Point2f> e) {
+  cv::RotatedRect el;
+  for (int pass = 0; pass < 2; ++pass) {
+    if (e.size() < 12) return -1;
+    el = cv::fitEllipseAMS(e);
+    if (!(el.size.width > 0 && el.size.height > 0)) return -1;
+    const double t = el.angle * CV_PI / 180, c = std::cos(t), s = std::sin(t);
+    std::erase_if(e, [&](const cv::Point2f& p) {
+      const double dx = p.x - el.center.x, dy = p.y - el.center.y;
+      const double u = (c * dx + s * dy) / (el.size.width / 2), v = (-s * dx + c * dy) / (el.size.height / 2);
+      return std::abs(std::hypot(u, v) - 1) > 0.12;
+    });
+  }
+  const double A = el.size.width / 2, B = el.size.height / 2, t = el.angle * CV_PI / 180;
+  const double c2 = std::cos(t) * std::cos(t), s2 = std::sin(t) * std::sin(t);
+  const double w = std::sqrt(A * A * c2 + B * B * s2), h = std::sqrt(A * A * s2 + B * B * c2);
+  return w > 0 && std::isfinite(h / w) ? h / w : -1;
 }
 
 struct HoughSettings {
@@ -143,6 +178,7 @@ void HoughHeadDetector::learn(const cv::Mat& bgr, const Target* target) {
 }
 
 void HoughHeadDetector::open(const RunInfo& run) {
+  name_ = run.node_name;
   if (param(kModel) == "auto") {
     channel_ = -1;
   } else if (param(kModel) == "black") {
@@ -208,12 +244,40 @@ double HoughHeadDetector::pixel_aspect(const Target* target, cv::Size image) {
   if (std::abs(double(image.width) / image.height - 16.0 / 9) > 0.05) return 1;
   // auto: square pixels and the stretched 4:3 stream are both tried, a frame each, until a
   // person is confirmed; the one that found that person's head is kept.
+  // Then the confirmed person's head measures it (measure_aspect), once for the run: it is the
+  // camera's, not the person's.
+  if (aspect_samples_ >= param(kAspectFrames)) return aspect_;
   const bool confirmed = target && target->present && target->head.radius > 0;
   if (confirmed && !aspect_locked_) aspect_locked_ = true, aspect_ = last_aspect_;
   if (!confirmed && locked_r_ <= 0) aspect_locked_ = false;
   if (!aspect_locked_) aspect_ = (++aspect_turn_ % 2) ? 1.0 : 0.75;
   last_aspect_ = aspect_;
   return aspect_;
+}
+
+void HoughHeadDetector::measure_aspect(const cv::Mat& bgr, const Target* target, const std::vector<cv::Vec3f>& found,
+                                       cv::Point2f offset) {
+  if (param(kAspect) != "auto" || aspect_samples_ >= param(kAspectFrames) || !aspect_locked_ || !target || !target->present ||
+      std::abs(double(bgr.cols) / bgr.rows - 16.0 / 9) > 0.05)
+    return;
+  for (const auto& c : found) {
+    const cv::Point2f centre = cv::Point2f(c[0], c[1]) + offset;
+    if (cv::norm(centre - target->head.center) >= 0.5 * c[2]) continue;
+    const double q = edge_height_ratio(head_edges(bgr, centre, c[2]));
+    if (q <= 0) return;
+    // The median over frames: a head longer than wide (a brim, a walk along x) and one turned
+    // the other way cancel; a frame with a limb across the outline does not count.
+    aspect_seen_.push_back(q);
+    if (++aspect_samples_ == param(kAspectFrames)) {
+      std::nth_element(aspect_seen_.begin(), aspect_seen_.begin() + long(aspect_seen_.size() / 2), aspect_seen_.end());
+      const double measured = aspect_seen_[aspect_seen_.size() / 2];
+      aspect_ = measured < std::sqrt(0.75) ? 0.75 : 1.0;
+      aspect_locked_ = true;
+      std::cerr << name_ << ": pixel aspect " << aspect_ << " (the target's head measured " << std::setprecision(2) << measured
+                << " as high as wide over " << aspect_samples_ << " frames)\n";
+    }
+    return;
+  }
 }
 
 std::array<bool, 3> HoughHeadDetector::planes_to_search(bool tracking) {
@@ -269,10 +333,12 @@ void HoughHeadDetector::process(Context& ctx) {
 
   if (aspect != 1)
     for (auto& c : found) c[1] *= float(aspect);
+  measure_aspect(f.image, target, found, cv::Point2f(float(roi.x), float(roi.y)));
   follow_scale(target, found, cv::Point2f(float(roi.x), float(roi.y)));
   learn(f.image, target);
   const cv::Mat bgr = f.image(roi);
   Circles out;
+  out.pixel_aspect = aspect;
   for (const auto& c : found) {
     if (channel_ < 0) {
       const cv::Point2f centre(c[0] + roi.x, c[1] + roi.y);

@@ -61,12 +61,17 @@ class HoughHeadDetector : public Node {
   static constexpr Param<std::string> kAspect{"pixel_aspect", "auto",
                                               "pixel height / width: 1 square, 0.75 a 4:3 camera stretched into 16:9 "
                                               "(the AR.Drone 2 bottom stream), auto: on a 16:9 picture both tried until a person is "
-                                              "confirmed, square otherwise",
+                                              "confirmed, then measured on that person's head (aspect_frames), square otherwise",
                                               word_or_range("auto", 0.3, 3)};
+  static constexpr Param<int> kAspectFrames{"aspect_frames", 20,
+                                            "auto pixel_aspect: frames of the confirmed head's outline that decide it (the "
+                                            "geometric mean of its height / width: under 0.87 stretched, else square)",
+                                            range(1, 1000)};
   static NodeSpec spec() {
     return skygraph::spec("vision.hough_head", Kind::detector, "Hough-circle heads scored against a head colour model",
                           kFrame, kState, kAround, kTarget, kHeads, kHeadRadius, kMargin, kAltitude, kAutoMin, kAutoMax,
-                          kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kMethod, kPerfectness, kEdges, kMax, kAspect);
+                          kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kMethod, kPerfectness, kEdges, kMax, kAspect,
+                          kAspectFrames);
   }
   void open(const RunInfo& run) override;
   void process(Context& ctx) override;
@@ -75,6 +80,8 @@ class HoughHeadDetector : public Node {
   // The radius range [lo, hi] in px for this frame (and, auto, the scale bookkeeping).
   std::pair<double, double> radius_range(const DroneState* st, const Target* target, int image_width);
   double pixel_aspect(const Target* target, cv::Size image);
+  // auto: the confirmed head's outline, frame by frame, until aspect_frames decide the aspect.
+  void measure_aspect(const cv::Mat& bgr, const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset);
   std::array<bool, 3> planes_to_search(bool tracking);  // grey, a, b
   void follow_scale(const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset);
 
@@ -94,6 +101,9 @@ class HoughHeadDetector : public Node {
   double aspect_ = 1, last_aspect_ = 1;  // pixel aspect in use, and the one of the last frame
   bool aspect_locked_ = false;
   int aspect_turn_ = 0;
+  std::string name_;           // the node's, for the one line that says which aspect was measured
+  std::vector<double> aspect_seen_;  // auto: the head outlines measured so far (height / width)
+  int aspect_samples_ = 0;           // and how many; at aspect_frames the aspect is decided
   // edges lab: how often each plane (grey, a, b) put a circle on the tracked head lately;
   // while tracking only the best is searched (an untried plane keeps 1).
   std::array<double, 3> plane_hits_{1, 1, 1};

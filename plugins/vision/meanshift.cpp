@@ -110,7 +110,7 @@ void MeanShiftTracker::process(Context& ctx) {
     box.center += cv::Point2f(float(fitwin.x), float(fitwin.y));
     if (box.size.area() > 0.2 * model_.box.size.area()) {
       box.center += cv::Point2f(float(search.x), float(search.y));
-      out.box = with_model_size(box, model_.box);
+      out.box = with_model_size(box, model_.box, model_.pixel_aspect);
     } else {
       out.box = cv::RotatedRect(c, model_.box.size, model_.box.angle);
     }

@@ -37,6 +37,7 @@ void ParticularPerson::process(Context& ctx) {
   const Frame& f = ctx.get(kFrame);
   Target t = ctx.get(kTarget);
   BodyRegion model = ctx.get(kBody);  // a copy shares the pixels of its histograms
+  t.pixel_aspect = model.pixel_aspect;
   if (!param(kContrast)) model.colours.release();
   const Target* last = ctx.try_get(kLast);
   const Prediction* pred = ctx.try_get(kPrediction);
@@ -99,9 +100,9 @@ void ParticularPerson::process(Context& ctx) {
     // relative to it, shoulders across that offset; the mean-shift window, free in the
     // merged blob, would slide off.
     if (has_offset_ && cv::norm(offset_) > 0.5f) {
-      const float across = float(std::atan2(offset_.y, offset_.x) * 180 / CV_PI) + 90.f;
-      const cv::Size2f& m = model.box.size;
-      t.body = cv::RotatedRect(t.head.center - offset_, cv::Size2f(std::max(m.width, m.height), std::min(m.width, m.height)), across);
+      const float along = float(std::atan2(offset_.y, offset_.x) * 180 / CV_PI);
+      const float across = model.pixel_aspect == 1 ? along + 90.f : float(image_angle_across(along, model.pixel_aspect));
+      t.body = with_model_size(cv::RotatedRect(t.head.center - offset_, cv::Size2f(2, 1), across), model.box, model.pixel_aspect);
     } else if (cv::norm(t.head.center - t.body.center) > 0.5 * size) {
       t.body.center = t.head.center;
     }
@@ -170,7 +171,7 @@ void ParticularPerson::process(Context& ctx) {
                cv::Scalar(255), cv::FILLED);
     m &= component;
     const cv::RotatedRect start = shoulder_box(m, torso_px);
-    return start.size.area() > 0 ? torso_pose(m, with_model_size(start, model.box)) : start;
+    return start.size.area() > 0 ? torso_pose(m, with_model_size(start, model.box, model.pixel_aspect)) : start;
   };
   const bool kernel = param(kTorsoKernel) && t.head.radius > 0;
   cv::RotatedRect box;
@@ -201,10 +202,10 @@ void ParticularPerson::process(Context& ctx) {
     // Cut by the image border, the component's moments sit inside the picture, off the body's
     // middle (by half a body at low altitude). The head, smaller, is still whole: the body is
     // where it usually is from the head; the visible part still shows the shoulder line's turn.
-    t.body = with_model_size(box, model.box);
+    t.body = with_model_size(box, model.box, model.pixel_aspect);
     t.body.center = t.head.center - offset_;
   } else if (box.size.area() > 0) {
-    t.body = with_model_size(box, model.box);
+    t.body = with_model_size(box, model.box, model.pixel_aspect);
     // Seen from above the head sits on the shoulders. When head and body part, one of them
     // was pulled onto someone else (a same-clothes walker crossing merges the two shirts
     // into one component; heads stay apart): keep the one that moved least since the last

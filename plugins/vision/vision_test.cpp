@@ -168,6 +168,74 @@ TEST(HoughHead, AutoLocksTheScaleOnTheConfirmedHead) {
   for (const auto& x : c->items) EXPECT_NEAR(x.radius, 22, 22 * 0.26);
 }
 
+// A person drawn into a picture whose pixels are `aspect` as high as wide (the AR.Drone 2's
+// 4:3 camera stretched into 640x360 at 0.75): the same ground shapes, squashed vertically.
+cv::Mat stretched_person(cv::Point2f body, double heading_deg, double aspect, cv::Size size = {640, 360}) {
+  cv::Mat square(cv::Size(size.width, cvRound(size.height / aspect)), CV_8UC3, kFloor), img;
+  draw_person(square, cv::Point2f(body.x, float(body.y / aspect)), heading_deg);
+  cv::resize(square, img, size, 0, 0, cv::INTER_AREA);
+  return img;
+}
+
+// A ground rectangle turning on a stretched picture: its image size changes, its ground size
+// does not, and the walking direction across its shoulders bends with the stretch.
+TEST(PixelAspect, AGroundRectangleKeepsItsSizeAsItTurns) {
+  for (double angle = -90; angle <= 180; angle += 15) {
+    const cv::Size2f img = image_size({76, 27}, angle, 0.75);
+    const cv::Size2f back = square_size(cv::RotatedRect({}, img, float(angle)), 0.75);
+    EXPECT_NEAR(back.width, 76, 1e-3) << angle;
+    EXPECT_NEAR(back.height, 27, 1e-3) << angle;
+    EXPECT_LE(img.width, 76.001f);
+    EXPECT_GE(img.width, 76 * 0.75f - 0.001f);
+    // The model's ground size, measured at one angle, shown at another.
+    const cv::RotatedRect shown = with_model_size(cv::RotatedRect({}, {10, 4}, float(angle)), cv::RotatedRect({}, image_size({76, 27}, 30, 0.75), 30), 0.75);
+    EXPECT_NEAR(shown.size.width, img.width, 1e-3) << angle;
+    EXPECT_NEAR(shown.size.height, img.height, 1e-3) << angle;
+  }
+  EXPECT_NEAR(image_size({76, 27}, 0, 0.75).width, 76, 1e-4);
+  EXPECT_NEAR(image_size({76, 27}, 90, 0.75).width, 57, 1e-4);
+  EXPECT_NEAR(image_size({76, 27}, 90, 0.75).height, 27, 1e-4);
+  // Square pixels: exactly what the study's geometry gives.
+  EXPECT_EQ(image_size({76, 27}, 37, 1), cv::Size2f(76, 27));
+  EXPECT_DOUBLE_EQ(image_direction_across(30, 1), 300);
+  // A line at 30 deg in the stretched picture is at 37.6 deg on the ground; its normal at
+  // -52.4 deg there is -44.3 deg in the picture.
+  EXPECT_NEAR(image_direction_across(30, 0.75), 315.7, 0.05);
+}
+
+// The heads of a stretched stream are ellipses: the detector measures that on the confirmed
+// person's head and says so in its candidates; a round head, or a 4:3 picture, is square.
+TEST(HoughHead, MeasuresThePixelAspectOnTheConfirmedHead) {
+  auto measured = [](const cv::Mat& img, cv::Point2f head, const std::string& params = "{}") {
+    Harness<HoughHeadDetector> hd(params);
+    Target t;
+    t.present = true;
+    t.head = Circle{head, 22, 1};
+    std::vector<double> seen;
+    for (int i = 0; i < 30; ++i) {
+      hd.push(HoughHeadDetector::kFrame, Frame{img, i});
+      if (i >= 2) hd.push(HoughHeadDetector::kTarget, t);  // confirmed from the third frame on
+      hd.tick();
+      if (const Circles* c = hd.last(HoughHeadDetector::kHeads)) seen.push_back(c->pixel_aspect);
+    }
+    return seen;
+  };
+  for (double heading : {0.0, 90.0, 45.0}) {
+    const cv::Point2f body(300, 180), head = cv::Point2f(300, 180) + ahead(heading, 11) * 1.f;
+    const cv::Point2f in_picture(head.x, head.y * 0.75f);
+    auto squashed = measured(stretched_person({body.x, body.y * 0.75f}, heading, 0.75), in_picture);
+    ASSERT_FALSE(squashed.empty());
+    EXPECT_EQ(squashed.back(), 0.75) << "stretched, heading " << heading;
+    EXPECT_EQ(std::count(squashed.end() - 8, squashed.end(), 0.75), 8) << "decided once, kept";
+    auto round = measured(person({300, 180}, heading, {640, 360}), head);
+    ASSERT_FALSE(round.empty());
+    EXPECT_EQ(round.back(), 1.0) << "square 16:9, heading " << heading;
+  }
+  // 4:3 pictures are square without a question; a number is taken as given.
+  for (double a : measured(person({300, 240}, 0), {311, 240})) EXPECT_EQ(a, 1.0);
+  for (double a : measured(person({300, 180}, 0, {640, 360}), {311, 180}, "{ pixel_aspect: 0.75 }")) EXPECT_EQ(a, 0.75);
+}
+
 // A head tracker drifts on hair like the shirt; the detector's circle on the head is where it is.
 TEST(MeanShift, HeadSnapsToTheDetectedCircle) {
   cv::Mat img = person({300, 240}, 0);
@@ -811,6 +879,25 @@ TEST(PfRedetect, WeightsNeverNaNWhateverComesIn) {
   EXPECT_THROW(pf.push(PfRedetect::kFrame, Frame{cv::Mat(240, 320, CV_8UC1, cv::Scalar(0))}).push(PfRedetect::kTarget, lost)
                    .push(PfRedetect::kBody, BodyRegion{}).tick(),
                Error);
+}
+
+// On a stretched picture the walking direction is across the shoulders on the ground: a
+// diagonal walker's picture normal is off by up to 8 degrees, the ground's is not.
+TEST(Direction, OnAStretchedPictureAcrossTheShouldersOnTheGround) {
+  const double a = 0.75;
+  double worst_square = 0;
+  for (double heading : {20.0, 45.0, 70.0, 135.0, 250.0, 315.0}) {  // on the ground, counter-clockwise
+    const double h = heading * CV_PI / 180;
+    const cv::Point2d forward(std::cos(h), -std::sin(h) * a);  // in the picture, y down
+    const double truth = wrap360(std::atan2(-forward.y, forward.x) * 180 / CV_PI);
+    const double shoulders = std::atan2(-std::cos(h) * a, -std::sin(h)) * 180 / CV_PI;
+    const cv::Point2f c(320, 180);
+    const cv::RotatedRect body(c, image_size({76, 27}, shoulders, a), float(shoulders));
+    const cv::Point2f head = c + cv::Point2f(float(11 * forward.x), float(11 * forward.y));
+    EXPECT_LT(angle_between(walking_direction(body, head, 1.5, 1.15, -1, a), truth), 1) << heading;
+    worst_square = std::max(worst_square, angle_between(walking_direction(body, head, 1.5, 1.15, -1), truth));
+  }
+  EXPECT_GT(worst_square, 5) << "the picture's own normal";
 }
 
 TEST(Direction, PerpendicularToTheShouldersTowardsTheHead) {

@@ -332,6 +332,32 @@ TEST(Chain, ScaleFromTheVideoAtEveryAltitude) {
   }
 }
 
+// The AR.Drone 2 records its 4:3 bottom camera stretched into 640x360: heads are ellipses and
+// a turning body changes its image size. The chain measures that on the person's head and tracks
+// in the ground's geometry; a 16:9 camera with square pixels is measured square.
+TEST(Chain, AStretchedStreamIsMeasuredAndTrackedOnTheGround) {
+  auto d = temp("stretched");
+  for (const char* camera : {"{ width: 640, height: 360 }", "{ width: 1280, height: 720, square_pixels: true }"}) {
+    const bool stretched = std::string(camera).find("360") != std::string::npos;
+    std::ofstream(d / "scene.yaml") << "scenario: stretched\nseed: 91\nground: simple\naltitude: 3\nframes: 200\nnoise: 3\ncamera: "
+                                    << camera << "\npeople:\n"
+                                       "  - { id: 1, target: true, start: [0, 0], heading: 40, clothes: [50, 60, 200],\n"
+                                       "      path: [ { for: 3, speed: 0.8 }, { turn: 90, for: 3, speed: 0.8 } ] }\n";
+    const fs::path out = d / (stretched ? "640x360" : "1280x720");
+    auto r = skygraph("run " + (kSource / "graphs" / "sim_tracking.yaml").string() + " --set camera.scenario=" + (d / "scene.yaml").string() +
+                      " --out " + out.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find(stretched ? "heads: pixel aspect 0.75" : "heads: pixel aspect 1 "), std::string::npos) << r.out;
+    const auto m = read(out / "metrics.json");
+    auto value = [&](const std::string& key) {
+      const auto p = m.find("\"" + key + "\": ");
+      return p == std::string::npos ? -1.0 : std::stod(m.substr(p + key.size() + 4));
+    };
+    EXPECT_GE(value("tracking_sr"), 0.95) << camera << m;
+    EXPECT_GE(value("direction_sr"), 0.9) << camera << m;
+  }
+}
+
 // Issue 14: a bottom stream with repeated pictures, recorded while the drone climbs from 1 m
 // over a person standing still, played through the realtime executor: once the person is
 // found, `present` never drops while they stay in view (it went 1,0,1,0 for 400 frames: the

@@ -30,9 +30,15 @@ struct Circle {
   float score = 0;  // detector-specific similarity, higher is better
 };
 
+// Pixel height / width of a picture's content: 1 square; about 0.75 for a 4:3 camera stretched
+// into 16:9 (the AR.Drone 2 bottom stream). A circle on the ground is then an ellipse, and a
+// rectangle's image size depends on its angle (vision's image_size / square_size). Sizes in
+// packets (radius, model sizes) are in the picture's x pixels.
+
 // Head candidates of one frame, best first.
 struct Circles {
   std::vector<Circle> items;
+  double pixel_aspect = 1;  // the one the heads were found with
 };
 
 // A tracked region and its colour model: the clothes (hue) or the head (brightness).
@@ -49,6 +55,7 @@ struct BodyRegion {
   // One channel alone cannot tell a teal shirt from a light-blue floor; hue, saturation
   // and value together can.
   cv::Mat colours;
+  double pixel_aspect = 1;  // of the picture the region was measured in
 };
 
 // The particular person: one row of targets.csv.
@@ -58,6 +65,7 @@ struct Target {
   cv::RotatedRect body;
   double direction_deg = 0;  // walking direction in the image, [0, 360)
   int missing = 0;           // consecutive frames without the target (N)
+  double pixel_aspect = 1;   // of the picture the target was measured in
 };
 
 struct Prediction {

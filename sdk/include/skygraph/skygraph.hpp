@@ -12,5 +12,6 @@
 #include "skygraph/output_file.hpp"
 #include "skygraph/packet.hpp"
 #include "skygraph/packets.hpp"
+#include "skygraph/pixel_aspect.hpp"
 #include "skygraph/plugin.hpp"
 #include "skygraph/spec.hpp"
