@@ -105,6 +105,21 @@ double hue_share_on_circle(const cv::Mat& hsv, cv::Point2f c, double radius, dou
   return px.cols > 0 ? double(same) / px.cols : 0;
 }
 
+double shoulder_span(const cv::Mat& clothes, const cv::RotatedRect& torso, double aspect) {
+  std::vector<cv::Point> pts;
+  cv::findNonZero(clothes, pts);
+  if (pts.size() < 20) return -1;
+  // Along the shoulder line on the ground (square pixels), the torso's long side.
+  const double t = (torso.angle + (torso.size.width >= torso.size.height ? 0 : 90)) * CV_PI / 180;
+  const double ux = std::cos(t), uy = std::sin(t) / aspect, n = std::hypot(ux, uy);
+  std::vector<float> along;
+  along.reserve(pts.size());
+  for (const auto& p : pts) along.push_back(float(((p.x - torso.center.x) * ux + (p.y - torso.center.y) / aspect * uy) / n));
+  // The 2nd to the 98th percentile: a stray pixel of the floor's hue does not widen it.
+  std::sort(along.begin(), along.end());
+  return double(along[along.size() * 98 / 100] - along[along.size() * 2 / 100]);
+}
+
 cv::RotatedRect torso_box(const cv::Mat& clothes, double torso_px) {
   // A disc wider than a swinging arm, narrower than the chest.
   const cv::Mat opened = open_disc(clothes, torso_px * 0.3);
@@ -215,7 +230,13 @@ void AcmClothes::process(Context& ctx) {
     BodyRegion body;
     // Centre and shoulder axis from the clothes; the size from the camera model, as
     // the study starts from the body's known thickness (sleeves make measured sizes noisy).
-    const cv::Size2f size(float(param(kBodyWidth) * ppm), float(param(kBodyDepth) * ppm));
+    cv::Size2f size(float(param(kBodyWidth) * ppm), float(param(kBodyDepth) * ppm));
+    if (param(kMeasureWidth)) {
+      // People are not all one size (a child, a tall adult) and a cap makes the head look
+      // larger: the outline's own span across the shoulders goes halves with the camera model.
+      const double span = shoulder_span(fit.mask, fit.torso, aspect);
+      if (span > 0.5 * size.width && span < 2 * size.width) size *= float(std::sqrt(span / size.width));
+    }
     // A body model wider than most of the picture is no model of a person to track (a
     // mis-measured scale, or a drone too low): refused, the next frames try again.
     if (size.width > 0.8f * float(std::min(f.image.cols, f.image.rows))) continue;

@@ -52,6 +52,11 @@ class AcmClothes : public Node {
                                            "a head with more than this share of clothes on the snake's start circle is too "
                                            "small for the clothes around it (wrong scale): skipped",
                                            range(0, 1)};
+  static constexpr Param<bool> kMeasureWidth{"measure_width", false,
+                                             "the body model's size is the geometric mean of the camera model's and the "
+                                             "outline's own span across the shoulders (2nd-98th percentile), when within 2x "
+                                             "(off: on the tuning set a tie, 70.6 against 70.8 %, mean of six tracking cells; "
+                                             "sleeves and patterns bias the span); false: the camera model's alone (the study)"};
   static constexpr Param<bool> kWholeShirt{"whole_shirt", false,
                                            "the clothes model takes every colour inside the outline (stripes, checks, "
                                            "prints), not only the main hue (off: on the tuning set it lost more than it gained)"};
@@ -64,7 +69,8 @@ class AcmClothes : public Node {
   static NodeSpec spec() {
     return skygraph::spec("vision.acm_clothes", Kind::detector, "Active-contour clothes extraction around the head",
                           kFrame, kHeads, kLast, kState, kBody, kHead, kAlpha, kBeta, kGamma, kStart, kPoints, kHueTol,
-                          kMinClothes, kFloorDistance, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kWholeShirt, kMaxReach, kPick, kReacquire, kCentreRetries);
+                          kMinClothes, kFloorDistance, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kWholeShirt, kMaxReach, kPick, kReacquire, kCentreRetries,
+                          kMeasureWidth);
   }
   void process(Context& ctx) override;
 
@@ -102,5 +108,8 @@ cv::Mat unlike_floor(const cv::Mat& hsv, const cv::Mat& mask, const Circle& head
 double hue_share_on_circle(const cv::Mat& hsv, cv::Point2f centre, double radius, double hue, double tol, double aspect = 1);
 // Torso only: clothes pixels opened with a disc that removes arms.
 cv::RotatedRect torso_box(const cv::Mat& clothes_mask, double torso_px);
+// The clothes' span along the torso's long side, on the ground (square pixels): the 2nd to the
+// 98th percentile of the pixels' positions, sleeves included. <0: too few pixels.
+double shoulder_span(const cv::Mat& clothes_mask, const cv::RotatedRect& torso, double aspect = 1);
 
 }  // namespace skygraph::vision

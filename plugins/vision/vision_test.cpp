@@ -203,6 +203,24 @@ TEST(PixelAspect, AGroundRectangleKeepsItsSizeAsItTurns) {
   EXPECT_NEAR(image_direction_across(30, 0.75), 315.7, 0.05);
 }
 
+// measure_width's span across the shoulders is the ground's, whatever the stretch.
+TEST(AcmClothes, TheShoulderSpanIsMeasuredOnTheGround) {
+  auto span = [](double aspect, double angle) {
+    cv::Mat square = cv::Mat::zeros(cvRound(400 / aspect), 400, CV_8U), mask;
+    cv::ellipse(square, cv::RotatedRect({200, float(200 / aspect)}, {100, 40}, float(angle)), 255, cv::FILLED);
+    cv::resize(square, mask, {400, 400}, 0, 0, cv::INTER_NEAREST);
+    const cv::RotatedRect torso = moment_box(mask);
+    return shoulder_span(mask, torso, aspect);
+  };
+  for (double angle : {0.0, 35.0, 90.0, 140.0}) {
+    const double flat = span(1, angle);
+    EXPECT_GT(flat, 80) << angle;
+    EXPECT_LT(flat, 100) << angle;
+    EXPECT_NEAR(span(0.75, angle), flat, 0.04 * flat) << angle;
+  }
+  EXPECT_LT(shoulder_span(cv::Mat::zeros(50, 50, CV_8U), cv::RotatedRect({25, 25}, {10, 5}, 0)), 0) << "no clothes";
+}
+
 // The heads of a stretched stream are ellipses: the detector measures that on the confirmed
 // person's head and says so in its candidates; a round head, or a 4:3 picture, is square.
 TEST(HoughHead, MeasuresThePixelAspectOnTheConfirmedHead) {
