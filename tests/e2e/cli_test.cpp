@@ -312,9 +312,9 @@ TEST(Chain, OfflineTrackingOnAnUnseenVideo) {
 // it sees. One scene, flown at five heights, played as recordings without drone_truth.csv.
 TEST(Chain, ScaleFromTheVideoAtEveryAltitude) {
   auto d = temp("altitudes");
-  // 1.5 m is left out: there a false circle on the shirt, nearer the image centre than the
-  // head, is taken at acquisition (measured 25 % tracking; the bar is 95 % at 1.5 m too).
-  for (const char* alt : {"2", "3", "4", "6"}) {
+  // 1.5 m was once left out (25 %: a false circle on the shirt was taken at acquisition); it
+  // tracks 100 % since (measured at e21287a and 860acdd).
+  for (const char* alt : {"1.5", "2", "3", "4", "6"}) {
     const fs::path dir = d / alt;
     std::ofstream(d / "scene.yaml") << "scenario: heights\nseed: 77\nground: cluttered\naltitude: " << alt
                                     << "\nframes: 120\nnoise: 3\npeople:\n"
