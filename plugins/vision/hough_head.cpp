@@ -118,6 +118,9 @@ double edge_height_ratio(std::vector<cv::Point2f> e) {
   return w > 0 && std::isfinite(h / w) ? h / w : -1;
 }
 
+// Only a 16:9 picture can be a 4:3 one stretched; any other has square pixels.
+bool could_be_stretched(cv::Size image) { return std::abs(double(image.width) / image.height - 16.0 / 9) <= 0.05; }
+
 struct HoughSettings {
   bool alt;  // HOUGH_GRADIENT_ALT
   double canny, votes, perfectness;
@@ -240,8 +243,7 @@ void HoughHeadDetector::follow_scale(const Target* target, const std::vector<cv:
 double HoughHeadDetector::pixel_aspect(const Target* target, cv::Size image) {
   const double fixed = number_or(param(kAspect), -1);
   if (fixed > 0) return fixed;
-  // Only a 16:9 picture can be a 4:3 one stretched; any other has square pixels.
-  if (std::abs(double(image.width) / image.height - 16.0 / 9) > 0.05) return 1;
+  if (!could_be_stretched(image)) return 1;
   // auto: square pixels and the stretched 4:3 stream are both tried, a frame each, until a
   // person is confirmed; the one that found that person's head is kept.
   // Then the confirmed person's head measures it (measure_aspect), once for the run: it is the
@@ -258,7 +260,7 @@ double HoughHeadDetector::pixel_aspect(const Target* target, cv::Size image) {
 void HoughHeadDetector::measure_aspect(const cv::Mat& bgr, const Target* target, const std::vector<cv::Vec3f>& found,
                                        cv::Point2f offset) {
   if (param(kAspect) != "auto" || aspect_samples_ >= param(kAspectFrames) || !aspect_locked_ || !target || !target->present ||
-      std::abs(double(bgr.cols) / bgr.rows - 16.0 / 9) > 0.05)
+      !could_be_stretched(bgr.size()))
     return;
   for (const auto& c : found) {
     const cv::Point2f centre = cv::Point2f(c[0], c[1]) + offset;

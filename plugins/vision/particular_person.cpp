@@ -101,7 +101,7 @@ void ParticularPerson::process(Context& ctx) {
     // merged blob, would slide off.
     if (has_offset_ && cv::norm(offset_) > 0.5f) {
       const float along = float(std::atan2(offset_.y, offset_.x) * 180 / CV_PI);
-      const float across = model.pixel_aspect == 1 ? along + 90.f : float(image_angle_across(along, model.pixel_aspect));
+      const float across = float(image_angle_across(along, model.pixel_aspect));
       t.body = with_model_size(cv::RotatedRect(t.head.center - offset_, cv::Size2f(2, 1), across), model.box, model.pixel_aspect);
     } else if (cv::norm(t.head.center - t.body.center) > 0.5 * size) {
       t.body.center = t.head.center;
