@@ -13,10 +13,11 @@ cv::Rect around(cv::Point2f c, float hw, float hh, const cv::Size& s) {
   return clip(cv::Rect(cvRound(c.x - hw), cvRound(c.y - hh), cvRound(2 * hw), cvRound(2 * hh)), s);
 }
 
-cv::Mat hue_mask(const cv::Mat& hsv, int min_s, int min_v) {
-  cv::Mat m;
-  cv::inRange(hsv, cv::Scalar(0, min_s, min_v), cv::Scalar(180, 256, 256), m);
-  return m;
+cv::Mat hue_mask(const cv::Mat& hsv) {
+  cv::Mat ch[3], sv;
+  cv::split(hsv, ch);
+  cv::multiply(ch[1], ch[2], sv, 1, CV_32S);
+  return (ch[1] >= kTrustS) & (sv >= kTrustSV);
 }
 
 cv::Mat histogram(const cv::Mat& hsv, const cv::Mat& mask, int channel) {
@@ -147,14 +148,14 @@ double hue_distance(double a, double b) {
 cv::Mat hue_band(const cv::Mat& hsv, double hue, double tol) {
   const double lo = hue - tol, hi = hue + tol;
   cv::Mat m;
-  cv::inRange(hsv, cv::Scalar(std::max(0.0, lo), kTrustS, kTrustV), cv::Scalar(std::min(179.0, hi), 255, 255), m);
+  cv::inRange(hsv, cv::Scalar(std::max(0.0, lo), 0, 0), cv::Scalar(std::min(179.0, hi), 255, 255), m);
   if (lo < 0 || hi > 179) {  // the band wraps around red
     cv::Mat w;
-    if (lo < 0) cv::inRange(hsv, cv::Scalar(180 + lo, kTrustS, kTrustV), cv::Scalar(179, 255, 255), w);
-    else cv::inRange(hsv, cv::Scalar(0, kTrustS, kTrustV), cv::Scalar(hi - 180, 255, 255), w);
+    if (lo < 0) cv::inRange(hsv, cv::Scalar(180 + lo, 0, 0), cv::Scalar(179, 255, 255), w);
+    else cv::inRange(hsv, cv::Scalar(0, 0, 0), cv::Scalar(hi - 180, 255, 255), w);
     m |= w;
   }
-  return m;
+  return m & hue_mask(hsv);
 }
 
 cv::Mat open_disc(const cv::Mat& mask, double radius) {

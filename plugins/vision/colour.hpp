@@ -18,12 +18,15 @@ constexpr int kHueBins = 30, kValueBins = 32;
 cv::Rect clip(const cv::Rect& r, const cv::Size& s);
 cv::Rect around(cv::Point2f c, float half_w, float half_h, const cv::Size& s);
 
-// A hue is trustworthy on a pixel saturated and bright enough: grey, white, black and deep
-// shadow carry none (their hue is noise). One rule for every mask, ring and count.
-constexpr int kTrustS = 60, kTrustV = 50;
-inline bool hue_trusted(const cv::Vec3b& hsv) { return hsv[1] >= kTrustS && hsv[2] >= kTrustV; }
+// A hue is trustworthy on a pixel coloured enough: grey, white, black and deep shadow carry
+// none (their hue is noise). What makes a hue noise is a small chroma (max - min of B, G, R,
+// that is S x V / 255), not darkness itself: a dark but deeply coloured shirt keeps its hue.
+// S x V >= 3000 is chroma 11.8, the old rule's corner (S 60 at V 50); the old rule also refused
+// every pixel under V 50 (tune six-cell mean 70.8 -> 74.7 %). One rule for every mask, ring and count.
+constexpr int kTrustS = 60, kTrustSV = 3000;
+inline bool hue_trusted(const cv::Vec3b& hsv) { return hsv[1] >= kTrustS && int(hsv[1]) * hsv[2] >= kTrustSV; }
 // Pixels whose hue is trustworthy.
-cv::Mat hue_mask(const cv::Mat& hsv, int min_s = kTrustS, int min_v = kTrustV);
+cv::Mat hue_mask(const cv::Mat& hsv);
 
 // Histogram over one HSV channel of `hsv` under `mask`, normalised to max 255.
 cv::Mat histogram(const cv::Mat& hsv, const cv::Mat& mask, int channel);

@@ -346,6 +346,46 @@ TEST(AcmClothes, AcquiresTheClothesModelUnderTheHead) {
   EXPECT_EQ(none.last(AcmClothes::kBody), nullptr);
 }
 
+// A dark olive shirt in dim light (BGR 20, 52, 45: V 52, chroma 32) keeps a hue a pixel of
+// noise cannot move; a dark grey (chroma 4) and a pale tint (chroma 10) do not. The old rule
+// (V >= 50) lost the shirt wherever a shadow or noise took it under V 50.
+TEST(Colour, ADarkShirtsHueIsTrustedAGreysIsNot) {
+  auto trusted = [](cv::Scalar bgr) {
+    cv::Mat px(1, 1, CV_8UC3, bgr), hsv;
+    cv::cvtColor(px, hsv, cv::COLOR_BGR2HSV);
+    EXPECT_EQ(hue_trusted(hsv.at<cv::Vec3b>(0, 0)), hue_mask(hsv).at<uchar>(0, 0) > 0);
+    return hue_trusted(hsv.at<cv::Vec3b>(0, 0));
+  };
+  EXPECT_TRUE(trusted({20, 52, 45}));
+  EXPECT_TRUE(trusted({16, 42, 36}));  // the same shirt in shade, V 42
+  EXPECT_FALSE(trusted({40, 44, 42}));
+  EXPECT_FALSE(trusted({200, 210, 205}));
+  EXPECT_FALSE(trusted({22, 20, 24}));  // black hair
+  EXPECT_TRUE(trusted(kShirt));
+}
+
+TEST(AcmClothes, ADarkShirtInShadeUnderDarkHairIsAcquired) {
+  // Grey tiles, the shirt at V 40-48 with noise (half its pixels under the old V 50 floor).
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(92, 96, 94));
+  cv::ellipse(img, {300, 240}, cv::Size(55, 26), 90, 0, 360, cv::Scalar(16, 44, 38), cv::FILLED, cv::LINE_AA);
+  cv::circle(img, {311, 240}, 22, cv::Scalar(18, 16, 20), cv::FILLED, cv::LINE_AA);
+  cv::Mat noise(img.size(), CV_16SC3);
+  cv::randn(noise, 0, 4);
+  img.convertTo(img, CV_16SC3);
+  img += noise;
+  img.convertTo(img, CV_8UC3);
+  Harness<AcmClothes> acm("{ altitude: 3.0 }");
+  Circles heads;
+  heads.items.push_back(Circle{{311, 240}, 22, 1});
+  acm.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, heads).tick();
+  const BodyRegion* body = acm.last(AcmClothes::kBody);
+  ASSERT_NE(body, nullptr) << "the dark shirt was not seen as clothes";
+  cv::Mat px(1, 1, CV_8UC3, cv::Scalar(16, 44, 38)), hsv;
+  cv::cvtColor(px, hsv, cv::COLOR_BGR2HSV);
+  EXPECT_LT(hue_distance(body->model_value, hsv.at<cv::Vec3b>(0, 0)[0]), 8);
+  EXPECT_LT(cv::norm(body->box.center - cv::Point2f(300, 240)), 8);
+}
+
 // A striped shirt: its main hue is under a third of the ring round the head, the white
 // stripes and the arms the rest. What is not floor (the floor learned from further out) is
 // the clothes; the study's one-hue test misses it.
