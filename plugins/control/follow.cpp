@@ -278,7 +278,7 @@ Command FollowController::land(const Now&) {
 
 Command FollowController::acquire(const Now& n) {
   Command c;
-  fly(c, n, 0, 0, climb_to(param(kAltitude), n), 0);
+  fly(c, n, 0, 0, climb_to(work_alt_, n), 0);
   if (c.gaz == 0) c.action = Command::Action::hover;
   return c;
 }
@@ -303,7 +303,7 @@ Command FollowController::follow(const Now& n) {
   const cv::Point2d ground = param(kGroundTrack) ? ground_.velocity_body(yaw_rad(n)) : image_velocity(n, at, vel);
   const cv::Point2d want = translate(c, n, offset_m(n, at), ground, cw);
   // Centred over a target that stands still: the firmware's own position hold does it best.
-  const bool still = param(kSpeedLoop) ? cv::norm(want) < 0.1 && std::abs(n.altitude - param(kAltitude)) < 0.05
+  const bool still = param(kSpeedLoop) ? cv::norm(want) < 0.1 && std::abs(n.altitude - work_alt_) < 0.05
                                        : c.roll == 0 && c.pitch == 0 && c.gaz == 0 && c.yaw == 0;
   if (mode_ == Mode::hover && still) c.action = Command::Action::hover;
   return c;
@@ -415,7 +415,7 @@ cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2d e,
   const cv::Point2d ff = ground * param(kFeedForward);
   const cv::Point2d close = param(kSpeedLoop) && brake ? approach(e) : e / param(kResponse);
   const cv::Point2d v = close + ff;
-  fly(c, n, v.x, v.y, climb_to(param(kAltitude), n), cw);
+  fly(c, n, v.x, v.y, climb_to(work_alt_, n), cw);
   return v;
 }
 
@@ -474,6 +474,26 @@ void FollowController::raise_tilt(const Command& c, const Now& n) {
   tilt_ = next, tilt_raised_ = true;
 }
 
+void FollowController::update_working_altitude(const Now& n) {
+  const double base = param(kAltitude);
+  if (!std::isfinite(work_alt_)) work_alt_ = base;
+  if (!param(kSpeedLoop) || param(kHeadroom) <= 0 || !n.state || !n.state->flying) return void(work_alt_ = base);
+  if (ground_.tracking(n.t)) {
+    // His speed: up at once, down over ~10 s (a walker who paused will walk on).
+    const double v = cv::norm(ground_.velocity());
+    if (std::isfinite(v)) walk_speed_ = v > walk_speed_ ? v : walk_speed_ + (v - walk_speed_) * (1 - std::exp(-n.dt / 10));
+  }
+  // What full stick flies on the slower horizontal axis, as the loops have measured it.
+  double top = INFINITY;
+  for (int axis : {0, 1}) {
+    const SpeedLoop& l = loops_[size_t(axis)];
+    top = std::min(top, l.min_speed() + l.gain() * (1 - l.prior().dead_zone));
+  }
+  const double want = std::clamp(base * walk_speed_ / (param(kHeadroom) * top), base, std::max(base, param(kTopAltitude)));
+  // Up as soon as it is needed; down slowly (5 cm/s), so a pause does not bring it down and up again.
+  work_alt_ = want >= work_alt_ ? want : std::max(want, work_alt_ - 0.05 * n.dt);
+}
+
 void FollowController::Rate::update(double now, double t, bool angle) {
   // Navdata comes slower than frames (15 Hz demo): a rate is taken between two different
   // readings; one that has not changed for 0.3 s is a rate of zero.
@@ -522,6 +542,7 @@ void FollowController::process(Context& ctx) {
   if (s && std::isfinite(s->vx_mps) && std::isfinite(s->vy_mps)) ground_.move({s->vy_mps, -s->vx_mps}, yaw_rad(n), n.dt);
   if (n.seen && n.state && n.state->flying) ground_.observe(t, offset_m(n, n.target->body.center), yaw_rad(n));
 
+  update_working_altitude(n);
   mode_ = next_mode(n);
   Command c = act(mode_, n);
   // Sticks move by at most max_step per tick, always inside [-1, 1], never NaN.

@@ -146,6 +146,18 @@ class FollowController : public Node {
   static constexpr Param<bool> kGroundTrack{"ground_track", true, "the target's velocity (feed-forward) and a lost target's place come from its track on the ground (odometry + offset), not from the image's Kalman velocity (which moves with the drone)"};
   static constexpr Param<bool> kAddOwnVelocity{"add_own_velocity", true, "feed-forward the target's ground velocity (image velocity + the drone's own)"};
   static constexpr Param<double> kAltitude{"altitude", 3.0, "working altitude (m), held while following", range(0.3, 20)};
+  // A slow drone keeps a walker in view from higher up: the ground it sees grows with the height,
+  // its lag and the tilt it needs do not. Measured, not assumed: the walker's ground speed against
+  // the full-stick speed the loops measured (sync sim_follow, 3 seeds x 11 courses: see the README).
+  static constexpr Param<double> kHeadroom{"speed_headroom", 0.5,
+                                           "speed loop: while the walker takes more than this share of the drone's measured "
+                                           "full-stick speed, follow from higher than `altitude`, in proportion (up to "
+                                           "top_altitude; 0: always `altitude`)",
+                                           range(0, 1)};
+  static constexpr Param<double> kTopAltitude{"top_altitude", 6.0,
+                                              "speed_headroom: the highest working altitude it may choose (m; the chain's "
+                                              "scale is tested from 1.5 to 6 m)",
+                                              range(0.3, 50)};
   static constexpr Param<double> kRiseStep{"rise_step", 0.5, "each search rise (m)", range(0.05, 10)};
   static constexpr Param<int> kMaxRises{"max_rises", 10, "the study allowed 10", range(0, 100)};
   static constexpr Param<double> kMaxAltitude{"max_altitude", 8.0, "never search above this (m)", range(0.5, 50)};
@@ -162,7 +174,7 @@ class FollowController : public Node {
                           kTarget, kPrediction, kState, kFrame, kCommand, kThPos, kThAngle, kThN, kSpeedLoop, kProfile,
                           kSpeedGain, kMaxSpeed, kBrake, kAdapt, kKpSpeed, kKiSpeed, kClimbRate, kLateral, kForward, kVertical, kYaw,
                           kTopSpeed, kTopVz, kTopYaw, kTiltLimit, kMaxTilt, kDeadZone, kResponse, kYawResponse, kFeedForward, kTilt, kGroundTrack, kAddOwnVelocity,
-                          kAltitude, kRiseStep, kMaxRises, kMaxAltitude, kSearchFrames, kMaxStep, kMinBattery, kFps,
+                          kAltitude, kHeadroom, kTopAltitude, kRiseStep, kMaxRises, kMaxAltitude, kSearchFrames, kMaxStep, kMinBattery, kFps,
                           kViewWidth, kWidth, kHeight, kTakeoff);
   }
   void open(const RunInfo& run) override;
@@ -207,6 +219,8 @@ class FollowController : public Node {
   cv::Point2d toward_last_place(const Now& n);  // rise, search: the wanted velocity (m/s right, back)
   cv::Point2d approach(cv::Point2d e) const;     // the velocity that closes a gap e (m) and stops at its end
   void measure(const DroneState* s, double t);
+  // The altitude to follow from this tick: `altitude`, or higher for a walker fast for this drone.
+  void update_working_altitude(const Now& n);
   // Full stick that falls short of the wanted speed for a while: ask for more tilt.
   void raise_tilt(const Command& c, const Now& n);
 
@@ -222,6 +236,7 @@ class FollowController : public Node {
   double along_ = NAN, accel_ = 0;          // the reported speed along the wanted one, and its slope
   bool tilt_raised_ = false;
   double last_time_ = NAN, frame_interval_ = NAN;
+  double walk_speed_ = 0, work_alt_ = NAN;  // the walker's recent top ground speed (m/s); the working altitude (m)
   // Rates measured from navdata: altitude and heading change between packets.
   struct Rate {  // a rate from readings that change slower than ticks
     double prev = NAN, since = NAN, value = NAN;

@@ -24,6 +24,7 @@ struct Flight {
   double climb_s = -1;       // time to reach 2.9 m from the start
   double gain = 0;           // the lateral loop's measured speed at a quarter stick, per unit of stick
   double worst_t = 0;
+  double worst_late = 0;     // the same after 6 s (the start and the climb over)
   double final_gap = 0;      // ground distance from the drone to the walker at the end (m)
   double tilt_limit = 0;     // the drone's control:euler_angle_max at the end (deg)
 };
@@ -83,6 +84,7 @@ Flight fly(const sim::DroneProfile& prof, const std::string& params, double star
     const bool in_view = px.x >= 0 && px.x < W && px.y >= 0 && px.y < H;
     const double off = std::max(std::abs(px.x - W / 2.0) / (W / 2.0), std::abs(px.y - H / 2.0) / (H / 2.0));
     if (t > 1.0 && off > out.worst) out.worst = off, out.worst_t = t;
+    if (t > 6.0) out.worst_late = std::max(out.worst_late, off);
     Target tg;
     tg.present = in_view, tg.missing = in_view ? 0 : 1;
     tg.body = cv::RotatedRect(px, {90, 45}, 0);
@@ -157,7 +159,8 @@ class EveryProfile : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EveryProfile, TheSpeedLoopMeasuresTheDronesGain) {
   const sim::DroneProfile prof = sim::named_profile(GetParam());
-  const Flight f = fly(prof, "max_tilt: 0");  // the drone's own limit throughout (raising it: FollowTilt)
+  // The drone's own limit throughout (raising it: FollowTilt), at `altitude` (speed_headroom: FollowHigher).
+  const Flight f = fly(prof, "{ max_tilt: 0, speed_headroom: 0 }");
   EXPECT_NEAR(f.final_alt, 3.0, 0.3) << GetParam();
   // The curve it measured is the drone's where it flew (a quarter stick). The stick is lagged by
   // the loop's assumed 0.5 s: a drone that responds slower (ardrone2_outdoor, 0.8 s) reads about
@@ -188,6 +191,23 @@ TEST(FollowTilt, ADroneTooSlowForTheWalkerIsAskedForMoreTilt) {
   const Flight kept = fly(prof, "max_tilt: 0", 3.0, 2.4, false);
   EXPECT_DOUBLE_EQ(kept.tilt_limit, 12.0);
   EXPECT_GT(kept.final_gap, 2.5);
+}
+
+// A walker at 1.1 m/s takes three quarters of the sluggish drone's full stick (1.44 m/s): it
+// follows from higher up, where its lag is a smaller part of the view, and keeps him nearer the
+// centre than at 3 m once the start is over (he sets off at once, before the drone can move or
+// knows his speed). The study's drone (5 m/s at full stick) stays at `altitude`.
+TEST(FollowHigher, ASlowDroneFollowsFromHigherUpAFastOneAtItsAltitude) {
+  const Flight high = fly(sim::named_profile("sluggish"), "", 3.0);
+  const Flight kept = fly(sim::named_profile("sluggish"), "speed_headroom: 0", 3.0);
+  EXPECT_GT(high.final_alt, 3.8);
+  EXPECT_LE(high.final_alt, 6.0 + 0.2);
+  EXPECT_NEAR(kept.final_alt, 3.0, 0.3);
+  EXPECT_LT(high.worst_late, kept.worst_late);
+  EXPECT_LT(high.worst_late, 1.0) << "the walker left the view after the start (at 3 m he does)";
+  EXPECT_GT(kept.worst_late, 1.0) << "the case no longer needs the height";
+  const Flight study = fly(sim::named_profile("study"), "", 3.0);
+  EXPECT_NEAR(study.final_alt, 3.0, 0.3);
 }
 
 INSTANTIATE_TEST_SUITE_P(Profiles, EveryProfile,

@@ -84,7 +84,7 @@ TEST(Follow, KeepsPaceWithAWalkerItIsAlreadyMatching) {
   s.vx_mps = 2.0;
   Prediction still;
   still.position = {320, 240};
-  Harness<F> with("{ feed_forward: 1, ground_track: false }"), without("{ feed_forward: 1, ground_track: false, add_own_velocity: false }");
+  Harness<F> with("{ feed_forward: 1, ground_track: false }"), without("{ feed_forward: 1, ground_track: false, add_own_velocity: false, speed_headroom: 0 }");
   Harness<F> ground("feed_forward: 1");  // the ground track: odometry moves 2 m/s, the walker stays under it
   Command a, b;
   Command g;
@@ -94,6 +94,7 @@ TEST(Follow, KeepsPaceWithAWalkerItIsAlreadyMatching) {
   EXPECT_LT(g.pitch, -0.05) << "the ground track sees the same 2 m/s walk";
   EXPECT_EQ(g.roll, 0);
   EXPECT_EQ(a.roll, 0);
+  // (speed_headroom 0: a 2 m/s walker would also make it climb, FollowHigher, and a climb is no hover.)
   EXPECT_EQ(b.action, Command::Action::hover) << "without the drone's own velocity it wants to stand still: the hold brakes";
   // The study's open loop: 1 m/s forward (feed_forward 0.5) is stick 0.062 on eq. 37's curve; without, nothing.
   Harness<F> open("{ speed_loop: false, feed_forward: 0.5, ground_track: false }"),
