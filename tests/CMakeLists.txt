@@ -16,7 +16,7 @@ target_link_libraries(cli_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(cli_tests PRIVATE SKYGRAPH_BIN="$<TARGET_FILE:skygraph>"
   SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SKYGRAPH_TEST_PLUGIN_DIR="${test_plugin_dir}")
 add_dependencies(cli_tests skygraph skygraph_util skygraph_sim skygraph_io skygraph_vision skygraph_trackers skygraph_predict skygraph_eval skygraph_control skygraph_ardrone test_faulty test_wrong_abi test_no_entry test_duplicate)
-gtest_discover_tests(cli_tests PROPERTIES TIMEOUT 60 TEST_FILTER "-Chain.ArdroneGraphFlies*:Chain.ScaleFromTheVideoAtEveryAltitude:Chain.ARepeatingStreamDuringAClimbDoesNotFlicker:Chain.FollowsTheWalkerOnEveryDroneProfile:Cli.CalibrateMeasuresTheServedDrone")
+gtest_discover_tests(cli_tests PROPERTIES TIMEOUT 60 TEST_FILTER "-Chain.ArdroneGraphFlies*:Chain.ScaleFromTheVideoAtEveryAltitude:Chain.ARepeatingStreamDuringAClimbDoesNotFlicker:Chain.FollowsTheWalkerOnEveryDroneProfile:Cli.CalibrateMeasuresTheServedDrone:Chain.DroneCutMidFlight*")
 # Four renders and four runs of the chain: about 10 s here, several times that under ASan.
 add_test(NAME Chain.ScaleFromTheVideoAtEveryAltitude COMMAND cli_tests --gtest_filter=Chain.ScaleFromTheVideoAtEveryAltitude)
 set_tests_properties(Chain.ScaleFromTheVideoAtEveryAltitude PROPERTIES TIMEOUT 400)
@@ -32,6 +32,10 @@ set_tests_properties(Cli.CalibrateMeasuresTheServedDrone PROPERTIES TIMEOUT 300 
 # alone, not beside another test.
 add_test(NAME Chain.ArdroneGraphFliesTheSimulatedDroneOverTheProtocol COMMAND cli_tests --gtest_filter=Chain.ArdroneGraphFlies*)
 set_tests_properties(Chain.ArdroneGraphFliesTheSimulatedDroneOverTheProtocol PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+# The drone is cut after 4 s of real time: how many rows exist by then depends on the CPU too
+# (under ASan beside another test: 7 of the 10 it asks for).
+add_test(NAME Chain.DroneCutMidFlightFailsafesAndTheDataWrittenSoFarIsIntact COMMAND cli_tests --gtest_filter=Chain.DroneCutMidFlight*)
+set_tests_properties(Chain.DroneCutMidFlightFailsafesAndTheDataWrittenSoFarIsIntact PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 
 add_test(NAME install_and_out_of_tree_plugin
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/out_of_tree.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${SKYGRAPH_SANITIZE}")
