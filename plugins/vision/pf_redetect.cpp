@@ -108,20 +108,31 @@ void PfRedetect::process(Context& ctx) {
     double vx = 0, vy = 0;
     for (const auto& q : kept) vx += q.w * (q.x - c.x) * (q.x - c.x), vy += q.w * (q.y - c.y) * (q.y - c.y);
     const double spread = std::sqrt((vx + vy) / sw);
+    const Circle* head = nullptr;
     if (heads && spread < size) {
-      const Circle* head = nullptr;
       double hd = param(kHeadDistance) * size;
+      for (const auto& h : heads->items)
+        if (const double d = cv::norm(h.center - c); d < hd) hd = d, head = &h;
+    }
+    cv::Point2f at = c;
+    if (!head && heads && param(kAtHeadMass) > 0) {
+      // The cloud split over clutter of the shirt's colour: a head with a compact share of the
+      // mass around it is the target (a likely colour alone is the floor's too).
+      double best_mass = param(kAtHeadMass) * sw;
       for (const auto& h : heads->items) {
-        const double d = cv::norm(h.center - c);
-        if (d < hd) hd = d, head = &h;
+        const double reach = param(kHeadDistance) * size;
+        double hw = 0, hx = 0, hy = 0;
+        for (const auto& q : kept)
+          if (cv::norm(cv::Point2f(q.x, q.y) - h.center) < reach) hw += q.w, hx += q.w * q.x, hy += q.w * q.y;
+        if (hw > best_mass) best_mass = hw, head = &h, at = cv::Point2f(float(hx / hw), float(hy / hw));
       }
-      if (head) {
-        t.present = true;
-        t.missing = 0;
-        t.head = *head;
-        t.body = cv::RotatedRect(c, model.box.size, model.box.angle);
-        found = true;
-      }
+    }
+    if (head) {
+      t.present = true;
+      t.missing = 0;
+      t.head = *head;
+      t.body = cv::RotatedRect(at, model.box.size, model.box.angle);
+      found = true;
     }
   }
   // Resample (systematic) so the cloud follows the evidence; keep a floor of

@@ -39,10 +39,17 @@ class PfRedetect : public Node {
   // courses x 3 seeds: 124 episodes against 128 at 0).
   static constexpr Param<double> kAtHeads{"at_heads", 0.0,
                                           "share of the redrawn particles placed around Hough head candidates", range(0, 1)};
+  // Off by default: on tune the mean of six cells went 74.7 -> 74.0 / 76.1 / 73.8 at 0.2 / 0.35 /
+  // 0.5, each swing one sequence's; closed loop, the sluggish drone kept 22 of 33 episodes at 0.2
+  // (20 off), the other profiles the same.
+  static constexpr Param<double> kAtHeadMass{"at_head_mass", 0.0,
+                                             "when the whole cloud is too spread or far from a head: confirm at the head "
+                                             "holding more than this share of the kept particles' weight (0: off)",
+                                             range(0, 1)};
   static NodeSpec spec() {
     return skygraph::spec("vision.pf_redetect", Kind::redetector, "Particle-filter clothes + Hough head redetection",
                           kFrame, kTarget, kBody, kHeads, kLast, kOut, kParticles, kSpread, kKeep, kMinLikelihood,
-                          kHeadDistance, kInject, kJoint, kAtHeads);
+                          kHeadDistance, kInject, kJoint, kAtHeads, kAtHeadMass);
   }
   void open(const RunInfo& run) override { rng_ = cv::RNG(run.seed ? run.seed : 0x5eed); }
   void process(Context& ctx) override;

@@ -813,6 +813,22 @@ TEST(PfRedetect, FindsATargetThatComesBackElsewhere) {
   EXPECT_EQ(redetect(scene, "inject: 0", 3, 40).first, -1);
 }
 
+// Lost beside a patch of the shirt's own colour with no head on it (a gym floor's clutter:
+// course_cluttered_20m, the sluggish drone at 6 m, where the cloud sat between the two for 60
+// frames with the walker standing in view): the whole cloud is too spread to confirm, but the
+// share of it around the one Hough head is the target.
+TEST(PfRedetect, ACloudSplitOverClutterIsConfirmedAtTheHeadHoldingItsShare) {
+  LostScene scene = lost_scene({420, 300}, {300, 250}, 3);
+  const cv::Scalar shirt = scene.model.mean_bgr;
+  cv::ellipse(scene.img, cv::RotatedRect({180, 200}, {110, 53}, 90), shirt, cv::FILLED);
+  cv::ellipse(scene.img, cv::RotatedRect({200, 380}, {110, 53}, 0), shirt, cv::FILLED);
+  const auto off = redetect(scene, "{ at_head_mass: 0 }", 7, 15);
+  EXPECT_EQ(off.first, -1) << "the whole cloud confirmed at " << off.second << ": the scene no longer splits it";
+  const auto on = redetect(scene, "{ at_head_mass: 0.2 }", 7, 15);
+  ASSERT_GE(on.first, 0) << "not confirmed at the head";
+  EXPECT_LT(cv::norm(on.second - cv::Point2f(420, 300)), 25) << on.second;
+}
+
 // A brown shirt half in shade, half in sun, on grey tiles (tune/outdoors_4m_one_r1: the model's
 // BGR spread was 46, so every tile looked as much like the shirt as the shirt did and the cloud
 // never gathered; tracked 11 %). The joint colours, learned against those tiles, gather it.
