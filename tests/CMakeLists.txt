@@ -16,7 +16,7 @@ target_link_libraries(cli_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(cli_tests PRIVATE SKYGRAPH_BIN="$<TARGET_FILE:skygraph>"
   SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SKYGRAPH_TEST_PLUGIN_DIR="${test_plugin_dir}")
 add_dependencies(cli_tests skygraph skygraph_util skygraph_sim skygraph_io skygraph_vision skygraph_trackers skygraph_predict skygraph_eval skygraph_control skygraph_ardrone test_faulty test_wrong_abi test_no_entry test_duplicate)
-gtest_discover_tests(cli_tests PROPERTIES TIMEOUT 60 TEST_FILTER "-Chain.ArdroneGraphFlies*:Chain.ScaleFromTheVideoAtEveryAltitude:Chain.ARepeatingStreamDuringAClimbDoesNotFlicker:Chain.FollowsTheWalkerOnEveryDroneProfile:Cli.CalibrateMeasuresTheServedDrone:Chain.DroneCutMidFlight*")
+gtest_discover_tests(cli_tests PROPERTIES TIMEOUT 60 TEST_FILTER "-Chain.ArdroneGraphFlies*:Chain.ScaleFromTheVideoAtEveryAltitude:Chain.ARepeatingStreamDuringAClimbDoesNotFlicker:Chain.FollowsTheWalkerOnEveryDroneProfile:Cli.CalibrateMeasuresTheServedDrone:Chain.DroneCutMidFlight*:Chain.CtrlCLandsTheDroneAndFlushes")
 # Four renders and four runs of the chain: about 10 s here, several times that under ASan.
 add_test(NAME Chain.ScaleFromTheVideoAtEveryAltitude COMMAND cli_tests --gtest_filter=Chain.ScaleFromTheVideoAtEveryAltitude)
 set_tests_properties(Chain.ScaleFromTheVideoAtEveryAltitude PROPERTIES TIMEOUT 400)
@@ -36,6 +36,9 @@ set_tests_properties(Chain.ArdroneGraphFliesTheSimulatedDroneOverTheProtocol PRO
 # (under ASan beside another test: 7 of the 10 it asks for).
 add_test(NAME Chain.DroneCutMidFlightFailsafesAndTheDataWrittenSoFarIsIntact COMMAND cli_tests --gtest_filter=Chain.DroneCutMidFlight*)
 set_tests_properties(Chain.DroneCutMidFlightFailsafesAndTheDataWrittenSoFarIsIntact PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+# The same for Ctrl-C after 8 s of real time: under ASan beside another test the drone had climbed 0.49 m of the 0.5 asked.
+add_test(NAME Chain.CtrlCLandsTheDroneAndFlushes COMMAND cli_tests --gtest_filter=Chain.CtrlCLandsTheDroneAndFlushes)
+set_tests_properties(Chain.CtrlCLandsTheDroneAndFlushes PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 
 add_test(NAME install_and_out_of_tree_plugin
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/out_of_tree.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${SKYGRAPH_SANITIZE}")
