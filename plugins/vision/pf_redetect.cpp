@@ -116,11 +116,11 @@ void PfRedetect::process(Context& ctx) {
     }
     cv::Point2f at = c;
     if (!head && heads && param(kAtHeadMass) > 0) {
-      // The cloud split over clutter of the shirt's colour: a head with a compact share of the
-      // mass around it is the target (a likely colour alone is the floor's too).
+      // The cloud split over clutter of the shirt's colour: the head with the largest share of
+      // the mass within reach is the target (a likely colour alone is the floor's too).
       double best_mass = param(kAtHeadMass) * sw;
+      const double reach = param(kHeadDistance) * size;
       for (const auto& h : heads->items) {
-        const double reach = param(kHeadDistance) * size;
         double hw = 0, hx = 0, hy = 0;
         for (const auto& q : kept)
           if (cv::norm(cv::Point2f(q.x, q.y) - h.center) < reach) hw += q.w, hx += q.w * q.x, hy += q.w * q.y;
