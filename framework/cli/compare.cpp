@@ -296,25 +296,39 @@ int compare(const CompareArgs& a) {
     csv << "," << dir / f << "," << head / f << "," << median(m50) << "," << median(m95) << "," << failed << "\n";
   }
   // Where the target was lost, per sequence (diagnosis.csv of each run): failures are read, not guessed.
+  // Each graph's sum over its sequences says which stage to work on across a whole split.
   std::ostringstream diag;
   diag << std::fixed << std::setprecision(1);
-  for (size_t j = 0; j < jobs.size(); ++j) {
-    const Cell& c = cells[j];
-    if (c.diag_frames <= 0) continue;
-    if (diag.tellp() == 0) diag << "\n## Where the target was lost first (share of its visible frames, from diagnosis.csv)\n\n";
-    diag << "- " << names[jobs[j].g] << " / " << seqs[jobs[j].s].name << ": ";
+  auto lost_line = [&](const std::string& what, const std::map<std::string, double>& lost, double frames,
+                       const std::vector<std::string>& stages) {
+    diag << "- " << what << ": ";
     double total = 0;
-    for (const auto& [k, n] : c.lost) total += n;
+    for (const auto& [k, n] : lost) total += n;
     if (total == 0) diag << "never lost";
     else {
       diag << "lost first at: ";
       bool first = true;
-      for (const auto& st : c.stages)
-        if (auto it = c.lost.find(st); it != c.lost.end())
-          diag << (first ? "" : ", ") << st << " " << 100 * it->second / c.diag_frames << " %", first = false;
+      for (const auto& st : stages)
+        if (auto it = lost.find(st); it != lost.end())
+          diag << (first ? "" : ", ") << st << " " << 100 * it->second / frames << " %", first = false;
     }
     diag << "\n";
+  };
+  struct Sum { std::map<std::string, double> lost; double frames = 0; int sequences = 0; std::vector<std::string> stages; };
+  std::vector<Sum> sums(names.size());
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const Cell& c = cells[j];
+    if (c.diag_frames <= 0) continue;
+    if (diag.tellp() == 0) diag << "\n## Where the target was lost first (share of its visible frames, from diagnosis.csv)\n\n";
+    lost_line(names[jobs[j].g] + " / " + seqs[jobs[j].s].name, c.lost, c.diag_frames, c.stages);
+    Sum& sum = sums[jobs[j].g];
+    for (const auto& [k, n] : c.lost) sum.lost[k] += n;
+    sum.frames += c.diag_frames, ++sum.sequences;
+    if (sum.stages.size() < c.stages.size()) sum.stages = c.stages;
   }
+  for (size_t g = 0; g < sums.size(); ++g)
+    if (sums[g].sequences > 1)
+      lost_line(names[g] + " / all " + std::to_string(sums[g].sequences) + " sequences", sums[g].lost, sums[g].frames, sums[g].stages);
   try {
     OutputFile m(out / "compare.md");
     m << md.str() << diag.str();

@@ -506,6 +506,8 @@ TEST(Compare, TwoVariantsTwoScenariosOneTable) {
   const auto md = read(d / "out" / "compare.md");
   EXPECT_NE(md.find("- deaf / simple_3m_one: lost first at: head 100.0 %"), std::string::npos) << md;
   EXPECT_NE(md.find("- sim_tracking / simple_3m_one: "), std::string::npos) << md;
+  // And over each graph's sequences: the stage to work on across the whole set.
+  EXPECT_NE(md.find("- deaf / all 2 sequences: lost first at: head 100.0 %"), std::string::npos) << md;
   EXPECT_EQ(lines(read(d / "out" / "runs" / "deaf" / "simple_3m_one" / "diagnosis.csv")), 61);
   // A missing scenario or a graph with nothing to score: exit 2 before anything runs, naming it.
   auto bad = skygraph("compare " + (kSource / "graphs" / "sim_tracking.yaml").string() + " --scenarios " +
