@@ -13,15 +13,20 @@ namespace {
 // What a person seen from above is made of, in an HSV patch: clothes plus dark (head-like)
 // pixels, since the head sits in the middle of the shirt and would split it into two
 // shoulder lobes. `opened` is that joined with a head disc (radius 0: none) and opened by
-// `open_r`: components come from it; the axis only from `own`.
+// `open_r`: components come from it; the axis only from `own`. The clothes are first closed
+// by `close_r`: the bands of a striped or checked shirt are each thinner than the opening and
+// would vanish in it, leaving no person, or the head alone, to label.
 struct PersonMask {
   cv::Mat clothes, own, opened;
 };
-PersonMask person_mask(const cv::Mat& hsv, const BodyRegion& model, double band, cv::Point head, int head_r, double open_r, int dark_v) {
+PersonMask person_mask(const cv::Mat& hsv, const BodyRegion& model, double band, cv::Point head, int head_r, double open_r,
+                       double close_r, int dark_v) {
   PersonMask m;
   cv::Mat dark;
   cv::inRange(hsv, cv::Scalar(0, 0, 0), cv::Scalar(180, 255, dark_v), dark);
   m.clothes = clothes_pixels(hsv, model, band);
+  if (const int r = cvRound(close_r); r >= 1)
+    cv::morphologyEx(m.clothes, m.clothes, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
   m.own = m.clothes | dark;
   cv::Mat joined = m.own;
   if (head_r > 0) {
@@ -81,7 +86,8 @@ void ParticularPerson::process(Context& ctx) {
   join = join && t.present && t.head.radius > 0;
   const PersonMask pm = person_mask(hsv, model, param(kThClothes),
                                     cv::Point(cvRound((t.head.center.x - float(win.x)) / fs), cvRound((t.head.center.y - float(win.y)) / fs)),
-                                    join ? cvRound(t.head.radius * 1.1 / fs) : 0, torso * 0.25, param(kDarkV));
+                                    join ? cvRound(t.head.radius * 1.1 / fs) : 0, torso * 0.25, torso * param(kCloseGaps),
+                                    param(kDarkV));
   cv::Mat labels, stats, cents;
   const int n = cv::connectedComponentsWithStats(pm.opened, labels, stats, cents, 8, CV_32S);
   struct Cand { int label; cv::Point2f c; double d; };
@@ -193,7 +199,8 @@ void ParticularPerson::process(Context& ctx) {
       // The head joins the opening (a cap must not cut thin shoulder lobes away).
       const PersonMask full = person_mask(hsv_full, model, param(kThClothes),
                                           cv::Point(cvRound(t.head.center.x), cvRound(t.head.center.y)) - origin,
-                                          join ? cvRound(t.head.radius) : 0, torso * sc * 0.25, param(kDarkV));
+                                          join ? cvRound(t.head.radius) : 0, torso * sc * 0.25,
+                                          torso * sc * param(kCloseGaps), param(kDarkV));
       box = shoulder_box(open_disc(full.opened & full.own & up, torso * sc * param(kAxisOpen)), torso * sc);
     }
     box.center += cv::Point2f(origin);

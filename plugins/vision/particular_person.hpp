@@ -53,6 +53,12 @@ class ParticularPerson : public Node {
                                                 "join the target's head to its shoulders: auto (when the head is not dark), "
                                                 "true (always, e.g. with a cap model) or false",
                                                 one_of("auto|true|false")};
+  // 0 -> 0.5 on the tuning set: mean of six cells 74.7 -> 78.6 %, direction one cluttered 63.6
+  // -> 78.5 % (a shirt striped across the chest: 1.2 -> 91 %); 0.25 gave 76.2.
+  static constexpr Param<double> kCloseGaps{"close_gaps", 0.5,
+                                            "close the clothes pixels with a disc of this x chest depth before labelling: "
+                                            "the bands of a striped or checked shirt are one person (0: as the study)",
+                                            range(0, 2)};
   static constexpr Param<int> kDarkV{"dark_value", 70, "pixels this dark (HSV value) count as hair or shade in the person mask",
                                      range(0, 255)};
   static constexpr Param<bool> kContrast{"contrast", true,
@@ -62,7 +68,7 @@ class ParticularPerson : public Node {
   static NodeSpec spec() {
     return skygraph::spec("vision.particular_person", Kind::utility,
                           "Nearest same-clothes component, direction breaks ties, no jumps", kFrame, kTarget, kBody, kLast,
-                          kPrediction, kState, kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTorsoKernel, kTie, kHeadBody, kMerge, kCoastMax, kHeadGate, kJoinHead, kDarkV, kHeadReach, kContrast);
+                          kPrediction, kState, kOut, kThClothes, kWindow, kMaxJump, kScale, kAxisOpen, kTorsoKernel, kTie, kHeadBody, kMerge, kCoastMax, kHeadGate, kJoinHead, kCloseGaps, kDarkV, kHeadReach, kContrast);
   }
   void process(Context& ctx) override;
 

@@ -764,6 +764,41 @@ TEST(ParticularPerson, HoldsTheTargetThroughASameClothesCrossing) {
   EXPECT_GT(crossing_worst_error("{ window: 4, merge: 10, head_body: 2 }"), 30);
 }
 
+// A shirt striped across the chest, seen from above: bands of the shirt's colour thinner than
+// the opening that keeps arms out. Unclosed they vanish in it and only the head is left to
+// label; closed, the shirt is one person again and its shoulder line is measured.
+double striped_shirt_angle_error(const std::string& params) {
+  const cv::Point2f at(320, 240);
+  const double heading = 30, shoulders = 90 - heading;  // the shirt's long axis in the picture
+  cv::Mat img(480, 640, CV_8UC3, kFloor);
+  cv::Mat shirt(img.size(), CV_8U, cv::Scalar(0)), bands(img.size(), CV_8U, cv::Scalar(0));
+  cv::ellipse(shirt, at, cv::Size(55, 26), shoulders, 0, 360, 255, cv::FILLED);
+  for (float f = -26; f < 26; f += 12) {  // white bands 6 px wide, along the shoulder line
+    const cv::Point2f a = at + ahead(heading, f), b = at + ahead(heading, f + 6), l = ahead(heading + 90, 70);
+    const std::vector<cv::Point> band{a - l, a + l, b + l, b - l};
+    cv::fillConvexPoly(bands, band, 255);
+  }
+  img.setTo(kShirt, shirt);
+  img.setTo(cv::Scalar(235, 235, 235), shirt & bands);
+  cv::circle(img, at + ahead(heading, 11), 22, kHair, cv::FILLED, cv::LINE_AA);
+  const BodyRegion model = clothes_model(person(at, heading), at);
+  Target t;
+  t.present = true;
+  t.head = Circle{at + ahead(heading, 11), 22, 1};
+  t.body = cv::RotatedRect(at, {110, 53}, float(shoulders + 40));  // the tracker's box, turned off the shoulders
+  Harness<ParticularPerson> pp(params);
+  pp.push(ParticularPerson::kFrame, Frame{img}).push(ParticularPerson::kTarget, t).push(ParticularPerson::kBody, model).tick();
+  const Target* out = pp.last(ParticularPerson::kOut);
+  if (!out || !out->present || cv::norm(out->body.center - at) > 10) return 1e9;
+  const float long_axis = out->body.size.width >= out->body.size.height ? out->body.angle : out->body.angle + 90;
+  return std::abs(std::remainder(double(long_axis) - shoulders, 180.0));
+}
+
+TEST(ParticularPerson, AStripedShirtIsOnePersonAndItsShouldersAreMeasured) {
+  EXPECT_LT(striped_shirt_angle_error("{}"), 6);
+  EXPECT_GT(striped_shirt_angle_error("{ close_gaps: 0 }"), 20) << "the study's mask";
+}
+
 // A person at `at` on the plain floor; the target was last seen at `last`, `missing` frames ago.
 struct LostScene {
   cv::Mat img;
