@@ -1,6 +1,7 @@
 #include "executor/executor.hpp"
 
 #include <gtest/gtest.h>
+#include <skygraph/harness.hpp>
 
 #include <fstream>
 
@@ -187,7 +188,7 @@ TEST_F(Sync, SinkLatencyRunsFromTheSourcesEmission) {
 TEST_F(Sync, TraceIsChromeJson) {
   auto r = run_yaml("nodes:\n  src: { type: test.counter, params: { count: 20 } }\n  c: { type: test.collect, inputs: { in: src.out } }\n",
                     RunOptions{-1, nullptr, true});
-  auto file = fs::temp_directory_path() / "skygraph_trace_test.json";
+  auto file = scratch_dir("trace") / "trace.json";
   write_trace(r, file);
   std::ifstream in(file);
   std::string text((std::istreambuf_iterator<char>(in)), {});

@@ -1,6 +1,7 @@
 #include "loader/graph_file.hpp"
 
 #include <gtest/gtest.h>
+#include <skygraph/harness.hpp>
 
 #include <fstream>
 
@@ -13,12 +14,7 @@ fs::path write(const fs::path& dir, const std::string& name, const std::string& 
   return dir / name;
 }
 
-fs::path temp_dir(const std::string& name) {
-  auto d = fs::temp_directory_path() / ("skygraph_gf_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return scratch_dir("gf_" + name); }
 
 GraphError error_of(const std::function<void()>& f) {
   try {

@@ -17,12 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path temp(const std::string& n) {
-  auto d = fs::temp_directory_path() / ("skygraph_io_" + n + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp(const std::string& n) { return scratch_dir("io_" + n); }
 
 std::string error_of(const std::function<void()>& f) {
   try {

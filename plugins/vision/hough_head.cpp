@@ -6,11 +6,37 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
 
 #include "cap_model.hpp"
 #include "colour.hpp"
 
 namespace skygraph::vision {
+
+// The frame in Lab for one tick's boxes: the searched region converted once when the boxes
+// asked for are expected to cover more than it (a full-frame search scores a hundred circles:
+// a conversion each cost more than the Hough), else each box on its own (a few candidates
+// near a tracked head). cvtColor works pixel by pixel: the same numbers either way.
+class LabRegion {
+ public:
+  LabRegion(const cv::Mat& bgr, cv::Rect region) : bgr_(bgr), region_(region) {}
+  const cv::Mat& bgr() const { return bgr_; }
+  void expect(double area) { expected_ += area; }
+  cv::Mat operator()(const cv::Rect& box) const {
+    const bool inside = (box & region_) == box;
+    if (inside && lab_.empty() && expected_ >= region_.area()) cv::cvtColor(bgr_(region_), lab_, cv::COLOR_BGR2Lab);
+    if (inside && !lab_.empty()) return lab_(box - region_.tl());
+    cv::Mat lab;
+    cv::cvtColor(bgr_(box), lab, cv::COLOR_BGR2Lab);
+    return lab;
+  }
+
+ private:
+  const cv::Mat& bgr_;
+  cv::Rect region_;
+  double expected_ = 0;
+  mutable cv::Mat lab_;
+};
 
 namespace {
 // A circle's disc (inner 0.75 r: no floor at the rim) and the ring around it (1.25..1.7 r:
@@ -22,13 +48,13 @@ struct DiscRing {
   double spread = 0, contrast = 0;
   bool ok = false;
 };
-DiscRing disc_ring(const cv::Mat& bgr, cv::Point2f c, float r) {
+DiscRing disc_ring(const LabRegion& image, cv::Point2f c, float r) {
   DiscRing d;
   const int R = cvCeil(1.7f * r);
-  const cv::Rect box = clip(cv::Rect(cvRound(c.x) - R, cvRound(c.y) - R, 2 * R + 1, 2 * R + 1), bgr.size());
+  const cv::Rect box = clip(cv::Rect(cvRound(c.x) - R, cvRound(c.y) - R, 2 * R + 1, 2 * R + 1), image.bgr().size());
   if (box.area() < 9) return d;
-  cv::Mat lab, disc = cv::Mat::zeros(box.size(), CV_8U), ring = cv::Mat::zeros(box.size(), CV_8U);
-  cv::cvtColor(bgr(box), lab, cv::COLOR_BGR2Lab);
+  const cv::Mat lab = image(box);
+  cv::Mat disc = cv::Mat::zeros(box.size(), CV_8U), ring = cv::Mat::zeros(box.size(), CV_8U);
   const cv::Point o(cvRound(c.x) - box.x, cvRound(c.y) - box.y);
   cv::circle(disc, o, std::max(2, cvRound(0.75f * r)), 255, cv::FILLED);
   cv::circle(ring, o, R, 255, cv::FILLED);
@@ -53,13 +79,12 @@ DiscRing disc_ring(const cv::Mat& bgr, cv::Point2f c, float r) {
 // The head's own edge: along rays from the centre, where the colour first departs from the
 // middle of the disc by half of what lies outside. Offsets from `c`, one per ray that found it
 // (none when the head is cut by the border).
-std::vector<cv::Point2f> head_edges(const cv::Mat& bgr, cv::Point2f c, float r) {
+std::vector<cv::Point2f> head_edges(const LabRegion& image, cv::Point2f c, float r) {
   std::vector<cv::Point2f> edges;
   const int R = cvCeil(1.8f * r);
-  const cv::Rect box = clip(cv::Rect(cvRound(c.x) - R, cvRound(c.y) - R, 2 * R + 1, 2 * R + 1), bgr.size());
+  const cv::Rect box = clip(cv::Rect(cvRound(c.x) - R, cvRound(c.y) - R, 2 * R + 1, 2 * R + 1), image.bgr().size());
   if (box.width < 2 * R + 1 || box.height < 2 * R + 1) return edges;
-  cv::Mat lab;
-  cv::cvtColor(bgr(box), lab, cv::COLOR_BGR2Lab);
+  const cv::Mat lab = image(box);
   const cv::Point2f o(c.x - float(box.x), c.y - float(box.y));
   cv::Mat inner = cv::Mat::zeros(box.size(), CV_8U);
   cv::circle(inner, cv::Point(cvRound(o.x), cvRound(o.y)), std::max(2, cvRound(0.45f * r)), 255, cv::FILLED);
@@ -86,8 +111,8 @@ std::vector<cv::Point2f> head_edges(const cv::Mat& bgr, cv::Point2f c, float r) 
 
 // Hough's radius is only where the votes agreed; an inner ring of the hair or the sheen can win
 // them: the median edge distance is the head's.
-float edge_radius(const cv::Mat& bgr, cv::Point2f c, float r) {
-  const std::vector<cv::Point2f> e = head_edges(bgr, c, r);
+float edge_radius(const LabRegion& image, cv::Point2f c, float r) {
+  const std::vector<cv::Point2f> e = head_edges(image, c, r);
   if (e.size() < 8) return r;
   std::vector<float> d;
   for (const auto& p : e) d.push_back(float(cv::norm(p)));
@@ -129,33 +154,45 @@ struct HoughSettings {
 // Circles in grey (plane 0) and Lab's a and b (1, 2: stretched, a colour step is smaller in
 // numbers than a brightness step the eye sees as alike), each plane stretched back to square
 // pixels by `aspect`; plane_of says which plane found each.
-void find_circles(const cv::Mat& bgr, const std::array<bool, 3>& use, double aspect, const HoughSettings& h,
+void find_circles(LabRegion& image, const cv::Rect& roi, const std::array<bool, 3>& use, double aspect, const HoughSettings& h,
                   std::vector<cv::Vec3f>& found, std::vector<size_t>& plane_of) {
   std::array<cv::Mat, 3> planes;
-  if (use[0]) cv::cvtColor(bgr, planes[0], cv::COLOR_BGR2GRAY);
+  if (use[0]) cv::cvtColor(image.bgr()(roi), planes[0], cv::COLOR_BGR2GRAY);
   if (use[1] || use[2]) {
-    cv::Mat lab, ch[3];
-    cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
-    cv::split(lab, ch);
+    cv::Mat ch[3];
+    image.expect(roi.area());  // and the candidates' boxes, in most of it
+    cv::split(image(roi), ch);
     for (int i = 1; i < 3; ++i) ch[i].convertTo(planes[size_t(i)], CV_8U, 2.0, -128.0);
   }
   for (size_t i = 0; i < planes.size(); ++i) {
     if (!use[i]) continue;
-    cv::Mat& plane = planes[i];
-    if (aspect != 1) cv::resize(plane, plane, cv::Size(plane.cols, cvRound(plane.rows / aspect)), 0, 0, cv::INTER_LINEAR);
-    cv::GaussianBlur(plane, plane, cv::Size(5, 5), 1.2);
-    std::vector<cv::Vec3f> some;
-    if (h.alt)
-      cv::HoughCircles(plane, some, cv::HOUGH_GRADIENT_ALT, 1.5, h.rmin * 1.5, h.canny * 3, h.perfectness, h.rmin, h.rmax);
-    else
-      cv::HoughCircles(plane, some, cv::HOUGH_GRADIENT, 1, h.rmin * 1.5, h.canny, h.votes, h.rmin, h.rmax);
-    found.insert(found.end(), some.begin(), some.end());
-    plane_of.insert(plane_of.end(), some.size(), i);
+    // A wide range (the scale not known yet) is searched an octave at a time, each octave on
+    // the picture shrunk until its smallest radius is rmin again: HOUGH_GRADIENT's cost grows
+    // with the radius and the pixels, so a 50 px head then costs what a 6 px one does, and a
+    // range within an octave (the scale locked) is one search at full size, as before.
+    for (int lo = h.rmin; lo <= h.rmax; lo *= 2) {
+      const int hi = lo * 2 >= h.rmax ? h.rmax : lo * 2;
+      const double shrink = double(lo) / h.rmin;
+      const cv::Size size(cvRound(planes[i].cols / shrink), cvRound(planes[i].rows / (aspect * shrink)));
+      cv::Mat sized = planes[i], level;
+      if (size != sized.size()) cv::resize(planes[i], sized, size, 0, 0, shrink > 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+      cv::GaussianBlur(sized, level, cv::Size(5, 5), 1.2);
+      const int level_max = std::max(h.rmin + 1, cvCeil(hi / shrink));
+      std::vector<cv::Vec3f> some;
+      if (h.alt)
+        cv::HoughCircles(level, some, cv::HOUGH_GRADIENT_ALT, 1.5, h.rmin * 1.5, h.canny * 3, h.perfectness, h.rmin, level_max);
+      else
+        cv::HoughCircles(level, some, cv::HOUGH_GRADIENT, 1, h.rmin * 1.5, h.canny, h.votes, h.rmin, level_max);
+      for (auto& c : some) c *= float(shrink);
+      found.insert(found.end(), some.begin(), some.end());
+      plane_of.insert(plane_of.end(), some.size(), i);
+      if (hi == h.rmax) break;
+    }
   }
 }
 }  // namespace
 
-double HoughHeadDetector::auto_score(const cv::Mat& bgr, const Circle& c) const {
+double HoughHeadDetector::auto_score(const LabRegion& bgr, const Circle& c) const {
   // No prior on hair or cap: a head from above is a round patch of one colour unlike what
   // is around it. Once the target is confirmed, its own head's colour is the model.
   const DiscRing d = disc_ring(bgr, c.center, c.radius);
@@ -167,7 +204,7 @@ double HoughHeadDetector::auto_score(const cv::Mat& bgr, const Circle& c) const 
   return std::sqrt(uniform * std::max(like, 0.5 * contrast));
 }
 
-void HoughHeadDetector::learn(const cv::Mat& bgr, const Target* target) {
+void HoughHeadDetector::learn(const LabRegion& bgr, const Target* target) {
   // The confirmed target's head, whatever it is made of: learned once, refreshed slowly while
   // the circle on it agrees (a redetection then looks for this head, not for black hair).
   if (param(kModel) != "auto" || !target || !target->present || target->head.radius <= 0 || target->missing > 0) return;
@@ -257,10 +294,10 @@ double HoughHeadDetector::pixel_aspect(const Target* target, cv::Size image) {
   return aspect_;
 }
 
-void HoughHeadDetector::measure_aspect(const cv::Mat& bgr, const Target* target, const std::vector<cv::Vec3f>& found,
+void HoughHeadDetector::measure_aspect(const LabRegion& bgr, const Target* target, const std::vector<cv::Vec3f>& found,
                                        cv::Point2f offset) {
   if (param(kAspect) != "auto" || aspect_samples_ >= param(kAspectFrames) || !aspect_locked_ || !target || !target->present ||
-      !could_be_stretched(bgr.size()))
+      !could_be_stretched(bgr.bgr().size()))
     return;
   for (const auto& c : found) {
     const cv::Point2f centre = cv::Point2f(c[0], c[1]) + offset;
@@ -321,7 +358,9 @@ void HoughHeadDetector::process(Context& ctx) {
   std::vector<cv::Vec3f> found;
   std::vector<size_t> plane_of;
   const HoughSettings hs{param(kMethod) == "gradient_alt", param(kCanny), param(kVotes), param(kPerfectness), rmin, rmax};
-  find_circles(f.image(roi), use, aspect, hs, found, plane_of);
+  LabRegion lab(f.image, roi);
+  find_circles(lab, roi, use, aspect, hs, found, plane_of);
+  lab.expect(double(found.size()) * std::pow(2 * 1.7 * rmax, 2));  // a disc and its ring each
   if (tracking) {
     // Which searched planes put a circle on the head this frame.
     std::array<bool, 3> hit{false, false, false};
@@ -335,9 +374,9 @@ void HoughHeadDetector::process(Context& ctx) {
 
   if (aspect != 1)
     for (auto& c : found) c[1] *= float(aspect);
-  measure_aspect(f.image, target, found, cv::Point2f(float(roi.x), float(roi.y)));
+  measure_aspect(lab, target, found, cv::Point2f(float(roi.x), float(roi.y)));
   follow_scale(target, found, cv::Point2f(float(roi.x), float(roi.y)));
-  learn(f.image, target);
+  learn(lab, target);
   const cv::Mat bgr = f.image(roi);
   Circles out;
   out.pixel_aspect = aspect;
@@ -345,9 +384,9 @@ void HoughHeadDetector::process(Context& ctx) {
     if (channel_ < 0) {
       const cv::Point2f centre(c[0] + roi.x, c[1] + roi.y);
       // Unlocked, the size is being measured: the head's own edge, not Hough's guess.
-      const float radius = locked_r_ > 0 ? c[2] : edge_radius(f.image, centre, c[2]);
+      const float radius = locked_r_ > 0 ? c[2] : edge_radius(lab, centre, c[2]);
       const Circle cand{centre, radius, 0};
-      const double sim = auto_score(f.image, cand);
+      const double sim = auto_score(lab, cand);
       if (sim >= param(kMinScore)) out.items.push_back(Circle{cand.center, cand.radius, float(sim)});
       continue;
     }

@@ -18,6 +18,8 @@ namespace skygraph::vision {
 // range is locked on the confirmed head's radius, which follows the circles found on
 // the target (a drone climbing or a person seen larger) and, with a drone state, the
 // altitude's ratio since the lock. Lost for relock_after frames: the wide search again.
+class LabRegion;  // hough_head.cpp: the frame in Lab, converted once per tick
+
 class HoughHeadDetector : public Node {
  public:
   static constexpr Input<Frame> kFrame{"frame", "BGR image"};
@@ -81,12 +83,12 @@ class HoughHeadDetector : public Node {
   std::pair<double, double> radius_range(const DroneState* st, const Target* target, int image_width);
   double pixel_aspect(const Target* target, cv::Size image);
   // auto: the confirmed head's outline, frame by frame, until aspect_frames decide the aspect.
-  void measure_aspect(const cv::Mat& bgr, const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset);
+  void measure_aspect(const LabRegion& bgr, const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset);
   std::array<bool, 3> planes_to_search(bool tracking);  // grey, a, b
   void follow_scale(const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset);
 
-  double auto_score(const cv::Mat& bgr, const Circle& c) const;
-  void learn(const cv::Mat& bgr, const Target* target);
+  double auto_score(const LabRegion& bgr, const Circle& c) const;
+  void learn(const LabRegion& bgr, const Target* target);
 
   cv::Mat model_;  // value histogram (black) or hue histogram (cap)
   int channel_ = 2;  // -1: model auto

@@ -60,10 +60,32 @@ double median_ms(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Per-node milliseconds of one frame, kept only when the frame counts: the medians say
+// which node the frame's time goes to.
+struct NodeTimes {
+  std::map<std::string, double> frame;
+  std::map<std::string, std::vector<double>> kept;
+  template <class Tick>
+  void time(const std::string& node, Tick&& tick) {
+    const auto t0 = std::chrono::steady_clock::now();
+    tick();
+    frame[node] += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  }
+  void keep(bool counts) {
+    if (counts)
+      for (const auto& [node, ms] : frame) kept[node].push_back(ms);
+    frame.clear();
+  }
+  void report(benchmark::State& state) const {
+    for (const auto& [node, ms] : kept) state.counters[node + "_ms"] = median_ms(ms);
+  }
+};
+
 void TrackingFrame(benchmark::State& state, const std::string& scenario) {
   cv::setNumThreads(1);
   const Recorded& rec = recorded(scenario);
   std::vector<double> ms;
+  NodeTimes nodes;
   for (auto _ : state) {
     Harness<vision::HoughHeadDetector> heads;
     Harness<vision::AcmClothes> acm;
@@ -79,7 +101,8 @@ void TrackingFrame(benchmark::State& state, const std::string& scenario) {
       p.position = last.head.center;
       // The final target @-1 as the graph wires it: the detector's scale is locked on it.
       heads.push(vision::HoughHeadDetector::kFrame, f).push(vision::HoughHeadDetector::kAround, p)
-          .push(vision::HoughHeadDetector::kTarget, last).tick();
+          .push(vision::HoughHeadDetector::kTarget, last);
+      nodes.time("heads", [&] { heads.tick(); });
       if (i == 0) {
         acm.push(vision::AcmClothes::kFrame, f).push(vision::AcmClothes::kHeads, *heads.last(vision::HoughHeadDetector::kHeads)).tick();
         if (!acm.last(vision::AcmClothes::kBody)) {
@@ -90,17 +113,22 @@ void TrackingFrame(benchmark::State& state, const std::string& scenario) {
         body.push(vision::MeanShiftTracker::kInit, *acm.last(vision::AcmClothes::kBody));
       }
       head.push(vision::MeanShiftTracker::kFrame, f).push(vision::MeanShiftTracker::kRecenter, last)
-          .push(vision::MeanShiftTracker::kDetections, *heads.last(vision::HoughHeadDetector::kHeads)).tick();
-      body.push(vision::MeanShiftTracker::kFrame, f).push(vision::MeanShiftTracker::kRecenter, last).tick();
+          .push(vision::MeanShiftTracker::kDetections, *heads.last(vision::HoughHeadDetector::kHeads));
+      nodes.time("head_tracker", [&] { head.tick(); });
+      body.push(vision::MeanShiftTracker::kFrame, f).push(vision::MeanShiftTracker::kRecenter, last);
+      nodes.time("body_tracker", [&] { body.tick(); });
       const BodyRegion& hr = *head.last(vision::MeanShiftTracker::kRegion);
       const BodyRegion& br = *body.last(vision::MeanShiftTracker::kRegion);
-      exist.push(vision::Existence::kFrame, f).push(vision::Existence::kHead, hr).push(vision::Existence::kBody, br).tick();
+      exist.push(vision::Existence::kFrame, f).push(vision::Existence::kHead, hr).push(vision::Existence::kBody, br);
+      nodes.time("existence", [&] { exist.tick(); });
       Prediction where;
       where.position = last.body.center;
       person.push(vision::ParticularPerson::kFrame, f).push(vision::ParticularPerson::kTarget, *exist.last(vision::Existence::kTarget))
           .push(vision::ParticularPerson::kBody, br).push(vision::ParticularPerson::kLast, last)
-          .push(vision::ParticularPerson::kPrediction, where).tick();
-      direction.push(vision::Direction::kTarget, *person.last(vision::ParticularPerson::kOut)).tick();
+          .push(vision::ParticularPerson::kPrediction, where);
+      nodes.time("person", [&] { person.tick(); });
+      direction.push(vision::Direction::kTarget, *person.last(vision::ParticularPerson::kOut));
+      nodes.time("direction", [&] { direction.tick(); });
       const auto t1 = std::chrono::steady_clock::now();
       const Target& out = *direction.last(vision::Direction::kOut);
       // Only frames that really tracked count: a lost target skips most of the work.
@@ -109,18 +137,21 @@ void TrackingFrame(benchmark::State& state, const std::string& scenario) {
         return p.is_target && cv::norm(p.head.center - out.head.center) <= p.head.radius;
       });
       if (i > 0 && on_target) ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      nodes.keep(i > 0 && on_target);
       if (out.present) last = out;
     }
   }
   if (ms.empty()) return state.SkipWithError("the target was never tracked");
   state.counters["median_ms"] = median_ms(ms);
   state.counters["tracked_frames"] = double(ms.size());
+  nodes.report(state);
 }
 
 void RedetectionFrame(benchmark::State& state, const std::string& scenario) {
   cv::setNumThreads(1);
   const Recorded& rec = recorded(scenario);
   std::vector<double> ms;
+  NodeTimes nodes;
   for (auto _ : state) {
     Harness<vision::HoughHeadDetector> heads;
     Harness<vision::AcmClothes> acm;
@@ -142,14 +173,18 @@ void RedetectionFrame(benchmark::State& state, const std::string& scenario) {
       lost.missing = 5;
       lost.body.center += cv::Point2f(60, 40);  // last seen elsewhere
       const auto t0 = std::chrono::steady_clock::now();
-      heads.push(vision::HoughHeadDetector::kFrame, rec.frames[i]).push(vision::HoughHeadDetector::kTarget, lost).tick();  // full frame: no prediction
+      heads.push(vision::HoughHeadDetector::kFrame, rec.frames[i]).push(vision::HoughHeadDetector::kTarget, lost);  // full frame: no prediction
+      nodes.time("heads", [&] { heads.tick(); });
       pf.push(vision::PfRedetect::kFrame, rec.frames[i]).push(vision::PfRedetect::kTarget, lost)
           .push(vision::PfRedetect::kBody, model).push(vision::PfRedetect::kHeads, *heads.last(vision::HoughHeadDetector::kHeads))
-          .push(vision::PfRedetect::kLast, lost).tick();
+          .push(vision::PfRedetect::kLast, lost);
+      nodes.time("redetect", [&] { pf.tick(); });
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      nodes.keep(true);
     }
   }
   state.counters["median_ms"] = median_ms(ms);
+  nodes.report(state);
 }
 
 BENCHMARK_CAPTURE(TrackingFrame, simple_3m_one, std::string("simple_3m_one.yaml"))->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -2,7 +2,33 @@
 
 #include "skygraph/detail/yaml_params.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <string>
+
 namespace skygraph {
+
+namespace {
+struct ScratchDirs {
+  std::vector<std::filesystem::path> made;
+  ~ScratchDirs() {
+    if (std::getenv("SKYGRAPH_KEEP_TEST_OUTPUT")) return;
+    std::error_code ec;
+    for (const auto& d : made) std::filesystem::remove_all(d, ec);
+  }
+};
+}  // namespace
+
+std::filesystem::path scratch_dir(std::string_view name) {
+  static ScratchDirs dirs;
+  const auto d = std::filesystem::temp_directory_path() / ("skygraph_" + std::string(name) + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  if (std::find(dirs.made.begin(), dirs.made.end(), d) == dirs.made.end()) dirs.made.push_back(d);
+  return d;
+}
 
 HarnessCore::HarnessCore(NodeSpec spec, std::unique_ptr<Node> node, std::string_view params_yaml, RunInfo run)
     : spec_(std::move(spec)), node_(std::move(node)), run_(std::move(run)) {

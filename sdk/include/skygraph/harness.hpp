@@ -7,8 +7,12 @@
 //
 // Like the engine, a tick with a required input absent skips process(). Invalid
 // params throw skygraph::Error naming the key. close() runs at destruction.
+//
+// A node that reads or writes files gets a folder of its own:
+//   auto dir = sg::scratch_dir("recorder");  // empty, removed when the test process ends
 #pragma once
 
+#include <filesystem>
 #include <memory>
 #include <string_view>
 #include <utility>
@@ -17,6 +21,11 @@
 #include "skygraph/node.hpp"
 
 namespace skygraph {
+
+// A fresh, empty folder under the system's temporary one, named after `name` and the process;
+// every one made is removed when the process ends (kept when SKYGRAPH_KEEP_TEST_OUTPUT is set,
+// to look at a failure). Tests run in parallel processes: the names never collide.
+std::filesystem::path scratch_dir(std::string_view name);
 
 class HarnessCore {
  public:
