@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "colour.hpp"
 
@@ -125,6 +126,25 @@ void PfRedetect::process(Context& ctx) {
         for (const auto& q : kept)
           if (cv::norm(cv::Point2f(q.x, q.y) - h.center) < reach) hw += q.w, hx += q.w * q.x, hy += q.w * q.y;
         if (hw > best_mass) best_mass = hw, head = &h, at = cv::Point2f(float(hx / hw), float(hy / hw));
+      }
+    }
+    if (!head && heads && spread >= size && param(kSpreadHeads)) {
+      // The cloud keeps much of the picture: to this model the ground looks like the shirt, and
+      // its colour cannot place the target. The detector, which scores heads against the
+      // target's own by now, can: a head with clothes-like particles around it (as many within
+      // reach as an even cloud would put there, and as likely as those kept) is the target;
+      // of several, the one nearest where it was expected.
+      const double reach = param(kHeadDistance) * size;
+      const double even = double(kept.size()) * CV_PI * reach * reach / double(f.image.total());
+      const cv::Point2f expected = last ? last->body.center : c;
+      double nearest = std::numeric_limits<double>::max();
+      for (const auto& h : heads->items) {
+        int k = 0;
+        double w = 0;
+        for (const auto& q : kept)
+          if (cv::norm(cv::Point2f(q.x, q.y) - h.center) < reach) ++k, w += q.w;
+        if (k < std::max(5.0, 0.5 * even) || w / k < 0.5 * (1 + param(kKeep)) * best) continue;
+        if (const double d = cv::norm(h.center - expected); d < nearest) nearest = d, head = &h, at = h.center;
       }
     }
     if (head) {

@@ -46,10 +46,14 @@ class PfRedetect : public Node {
                                              "when the whole cloud is too spread or far from a head: confirm at the head "
                                              "holding more than this share of the kept particles' weight (0: off)",
                                              range(0, 1)};
+  static constexpr Param<bool> kSpreadHeads{"spread_heads", true,
+                                            "a cloud spread wider than a body (the clothes colour is everywhere): confirm at "
+                                            "the head candidate nearest the expected position with clothes-like particles "
+                                            "within reach"};
   static NodeSpec spec() {
     return skygraph::spec("vision.pf_redetect", Kind::redetector, "Particle-filter clothes + Hough head redetection",
                           kFrame, kTarget, kBody, kHeads, kLast, kOut, kParticles, kSpread, kKeep, kMinLikelihood,
-                          kHeadDistance, kInject, kJoint, kAtHeads, kAtHeadMass);
+                          kHeadDistance, kInject, kJoint, kAtHeads, kAtHeadMass, kSpreadHeads);
   }
   void open(const RunInfo& run) override { rng_ = cv::RNG(run.seed ? run.seed : 0x5eed); }
   void process(Context& ctx) override;

@@ -857,11 +857,34 @@ TEST(PfRedetect, ACloudSplitOverClutterIsConfirmedAtTheHeadHoldingItsShare) {
   const cv::Scalar shirt = scene.model.mean_bgr;
   cv::ellipse(scene.img, cv::RotatedRect({180, 200}, {110, 53}, 90), shirt, cv::FILLED);
   cv::ellipse(scene.img, cv::RotatedRect({200, 380}, {110, 53}, 0), shirt, cv::FILLED);
-  const auto off = redetect(scene, "{ at_head_mass: 0 }", 7, 15);
+  const auto off = redetect(scene, "{ at_head_mass: 0, spread_heads: false }", 7, 15);
   EXPECT_EQ(off.first, -1) << "the whole cloud confirmed at " << off.second << ": the scene no longer splits it";
   const auto on = redetect(scene, "{ at_head_mass: 0.2 }", 7, 15);
   ASSERT_GE(on.first, 0) << "not confirmed at the head";
   EXPECT_LT(cv::norm(on.second - cv::Point2f(420, 300)), 25) << on.second;
+}
+
+// Lost on a ground checkered in the shirt's own colour (tune/outdoors_4m_several_r2: the cloud
+// kept 300 of 400 particles over 150 px for 80 frames while Hough had the target's head, the
+// only one scored like it, under it each frame): the colour cannot place the target, the head
+// with clothes-like particles round it does. Not a head on the bare floor.
+TEST(PfRedetect, ACloudSpreadOverAShirtColouredGroundIsConfirmedAtTheHead) {
+  LostScene scene = lost_scene({420, 300}, {380, 280}, 3);
+  const cv::Mat person = scene.img.clone();
+  for (int y = 0; y < scene.img.rows; y += 60)
+    for (int x = (y / 60 % 2) * 60; x < 320; x += 120)  // the left half
+      cv::rectangle(scene.img, cv::Rect(x, y, 60, 60), scene.model.mean_bgr, cv::FILLED);
+  const cv::Rect body(340, 230, 160, 140);
+  person(body).copyTo(scene.img(body));  // the person and the floor right round him as they were
+  const auto off = redetect(scene, "{ spread_heads: false }", 7, 15);
+  EXPECT_EQ(off.first, -1) << "confirmed at " << off.second << " without the head: the cloud no longer spreads";
+  const auto on = redetect(scene, "", 7, 15);
+  ASSERT_GE(on.first, 0) << "not confirmed at the head";
+  EXPECT_LT(cv::norm(on.second - (cv::Point2f(420, 300) + ahead(0, 11))), 3) << on.second;
+  EXPECT_LT(on.first, 3);
+  LostScene bare = scene;
+  bare.heads.items[0].center = {580, 70};  // a head candidate on the bare floor, no shirt round it
+  EXPECT_EQ(redetect(bare, "", 7, 15).first, -1);
 }
 
 // A brown shirt half in shade, half in sun, on grey tiles (tune/outdoors_4m_one_r1: the model's
@@ -913,10 +936,10 @@ TEST(PfRedetect, AShirtLearnedHalfInShadeIsFoundOnAFloorOfItsMeanColour) {
   const ShadedShirt s = shaded_shirt({450, 330});
   ASSERT_GT(s.model.sigma_bgr, 35) << "the scene must give the wide BGR model of the data";
   ASSERT_FALSE(s.model.colours.empty());
-  const auto found = redetect_shirt(s, {400, 300}, "{ at_heads: 0 }", 30);
+  const auto found = redetect_shirt(s, {400, 300}, "{ at_heads: 0, spread_heads: false }", 30);
   ASSERT_GE(found.first, 0) << "not redetected with the joint colours";
   EXPECT_LT(cv::norm(found.second - cv::Point2f(450, 330)), 25) << found.second;
-  EXPECT_EQ(redetect_shirt(s, {400, 300}, "{ at_heads: 0, joint: false }", 30).first, -1)
+  EXPECT_EQ(redetect_shirt(s, {400, 300}, "{ at_heads: 0, joint: false, spread_heads: false }", 30).first, -1)
       << "the study's BGR likelihood alone should not gather here";
 }
 
