@@ -243,19 +243,22 @@ int learn_cap(const std::vector<std::string>& images, const std::string& out) {
   return code;
 }
 
-int validate(const std::string& graph, const std::vector<std::string>& sets) {
-  try {
-    GraphDoc doc = load_graph_file(graph);
-    for (const auto& s : sets) apply_set(doc, s);
-    Graph g = build_graph(doc, registry(), {false, {}, 0});
-    size_t edges = 0;
-    for (const auto& n : g.nodes)
-      for (const auto& b : n.inputs) edges += b.connected();
-    std::cout << graph << ": ok (" << g.nodes.size() << " nodes, " << edges << " edges, " << g.executor << ")\n";
-    return 0;
-  } catch (const GraphError& e) {
-    return report(e);
+int validate(const std::vector<std::string>& graphs, const std::vector<std::string>& sets) {
+  int code = 0;
+  for (const auto& graph : graphs) {  // every one checked: a user fixing variants sees them all
+    try {
+      GraphDoc doc = load_graph_file(graph);
+      for (const auto& s : sets) apply_set(doc, s);
+      Graph g = build_graph(doc, registry(), {false, {}, 0});
+      size_t edges = 0;
+      for (const auto& n : g.nodes)
+        for (const auto& b : n.inputs) edges += b.connected();
+      std::cout << graph << ": ok (" << g.nodes.size() << " nodes, " << edges << " edges, " << g.executor << ")\n";
+    } catch (const GraphError& e) {
+      code = std::max(code, report(e));
+    }
   }
+  return code;
 }
 
 int plugins() {

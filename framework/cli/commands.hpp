@@ -62,7 +62,7 @@ struct CompareArgs {
   std::vector<std::string> sets;  // applied to every graph
 };
 int compare(const CompareArgs& a);
-int validate(const std::string& graph, const std::vector<std::string>& sets);
+int validate(const std::vector<std::string>& graphs, const std::vector<std::string>& sets);
 int plugins();
 int inspect(const std::string& type, bool markdown);
 int dot(const std::string& graph, const std::vector<std::string>& sets, const std::string& out);

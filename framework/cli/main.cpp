@@ -29,8 +29,9 @@ int main(int argc, char** argv) {
   std::string graph, out, type;
   std::vector<std::string> sets;
   bool markdown = false;
-  auto* val = app.add_subcommand("validate", "Check a graph without running it");
-  val->add_option("graph", graph, "Graph YAML file")->required();
+  std::vector<std::string> graphs_to_check;
+  auto* val = app.add_subcommand("validate", "Check graphs without running them (each reported; exit 2 if any is refused)");
+  val->add_option("graph", graphs_to_check, "Graph YAML file(s)")->required();
   val->add_option("--set", sets, "Overrides, as for run");
 
   auto* plg = app.add_subcommand("plugins", "List every node type with its library");
@@ -121,7 +122,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return c::run(ra);
-    if (*val) return c::validate(graph, sets);
+    if (*val) return c::validate(graphs_to_check, sets);
     if (*cmp) return c::compare(ca);
     if (*plg) return c::plugins();
     if (*ins) return c::inspect(type, markdown);

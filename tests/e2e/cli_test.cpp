@@ -89,6 +89,30 @@ TEST(Cli, ValidateAcceptsTheDemo) {
   EXPECT_NE(r.out.find("ok (3 nodes, 3 edges, sync)"), std::string::npos) << r.out;
 }
 
+// Every graph and variant shipped is one a user runs as it is: a renamed parameter or port
+// must not leave one of them refused (a variant sets a node's params by name). One call checks
+// them all, each named; one refused among them makes the call fail and the rest are still told.
+TEST(Cli, EveryShippedGraphValidates) {
+  std::string files;
+  int n = 0;
+  for (const auto& dir : {kSource / "graphs", kSource / "graphs" / "variants"})
+    for (const auto& e : fs::directory_iterator(dir))
+      if (e.path().extension() == ".yaml") files += " " + e.path().string(), ++n;
+  ASSERT_GE(n, 20);
+  auto r = skygraph("validate" + files + " 2>&1");
+  EXPECT_EQ(r.code, 0) << r.out;
+  int ok = 0;
+  for (size_t at = 0; (at = r.out.find(": ok (", at)) != std::string::npos; ++at) ++ok;
+  EXPECT_EQ(ok, n) << r.out;
+
+  const auto bad = temp("validate_many") / "bad.yaml";
+  std::ofstream(bad) << "nodes:\n  a: { type: util.no_such_node }\n";
+  r = skygraph("validate " + bad.string() + " " + demo + " 2>&1");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("bad.yaml:2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("demo.yaml: ok"), std::string::npos) << r.out;
+}
+
 TEST(Cli, ValidationErrorsExitTwoWithLocation) {
   auto d = temp("invalid");
   std::ofstream(d / "g.yaml") << "nodes:\n  camera: { type: util.test_pattern }\n"
