@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "colour.hpp"
 
@@ -128,24 +127,29 @@ void PfRedetect::process(Context& ctx) {
         if (hw > best_mass) best_mass = hw, head = &h, at = cv::Point2f(float(hx / hw), float(hy / hw));
       }
     }
-    if (!head && heads && spread >= size && param(kSpreadHeads)) {
-      // The cloud keeps much of the picture: to this model the ground looks like the shirt, and
-      // its colour cannot place the target. The detector, which scores heads against the
-      // target's own by now, can: a head with clothes-like particles around it (as many within
-      // reach as an even cloud would put there, and as likely as those kept) is the target;
-      // of several, the one nearest where it was expected.
+    if (!head && heads && spread >= size && kept.size() >= p_.size() / 4 && param(kSpreadHeads)) {
+      // The cloud keeps much of the picture (a quarter of it as likely as the best, spread wider
+      // than a body): to this model the ground looks like the shirt, and its colour cannot place
+      // the target. (A few stray particles are not that: on sim_follow course_sheet_10m_several,
+      // 17 of 400 round a false head on the sheet took it.) The detector, which scores heads
+      // against the target's own by now, can: a head with clothes-like particles around it (as
+      // many within reach as an even cloud would put there, and as likely as those kept) is the
+      // target — when it is the only one: two such heads are two people in its clothes.
       const double reach = param(kHeadDistance) * size;
       const double even = double(kept.size()) * CV_PI * reach * reach / double(f.image.total());
-      const cv::Point2f expected = last ? last->body.center : c;
-      double nearest = std::numeric_limits<double>::max();
+      // A rival is judged more loosely than the one taken (two kept particles round it): the
+      // cloud drifts between same-clothes people, and the one it left for now is still there.
+      int dressed = 0, rivals = 0;
       for (const auto& h : heads->items) {
         int k = 0;
         double w = 0;
         for (const auto& q : kept)
           if (cv::norm(cv::Point2f(q.x, q.y) - h.center) < reach) ++k, w += q.w;
+        if (k >= 2) ++rivals;
         if (k < std::max(5.0, 0.5 * even) || w / k < 0.5 * (1 + param(kKeep)) * best) continue;
-        if (const double d = cv::norm(h.center - expected); d < nearest) nearest = d, head = &h, at = h.center;
+        if (++dressed == 1) head = &h, at = h.center;
       }
+      if (dressed != 1 || rivals > 1) head = nullptr;
     }
     if (head) {
       t.present = true;

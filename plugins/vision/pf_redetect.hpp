@@ -48,8 +48,8 @@ class PfRedetect : public Node {
                                              range(0, 1)};
   static constexpr Param<bool> kSpreadHeads{"spread_heads", true,
                                             "a cloud spread wider than a body (the clothes colour is everywhere): confirm at "
-                                            "the head candidate nearest the expected position with clothes-like particles "
-                                            "within reach"};
+                                            "the one head candidate with clothes-like particles within reach (not when another "
+                                            "head has any)"};
   static NodeSpec spec() {
     return skygraph::spec("vision.pf_redetect", Kind::redetector, "Particle-filter clothes + Hough head redetection",
                           kFrame, kTarget, kBody, kHeads, kLast, kOut, kParticles, kSpread, kKeep, kMinLikelihood,

@@ -885,6 +885,12 @@ TEST(PfRedetect, ACloudSpreadOverAShirtColouredGroundIsConfirmedAtTheHead) {
   LostScene bare = scene;
   bare.heads.items[0].center = {580, 70};  // a head candidate on the bare floor, no shirt round it
   EXPECT_EQ(redetect(bare, "", 7, 15).first, -1);
+  // A second person in the same clothes, his head a candidate too: which one is the target the
+  // heads do not say; the cloud decides, as without spread_heads, when it gathers.
+  LostScene two = scene;
+  person(body).copyTo(two.img(body + cv::Point(-180, 0)));
+  two.heads.items.push_back(Circle{two.heads.items[0].center - cv::Point2f(180, 0), 22, 1});
+  EXPECT_EQ(redetect(two, "", 7, 15), redetect(two, "{ spread_heads: false }", 7, 15));
 }
 
 // A brown shirt half in shade, half in sun, on grey tiles (tune/outdoors_4m_one_r1: the model's
