@@ -115,17 +115,21 @@ void PfRedetect::process(Context& ctx) {
         if (const double d = cv::norm(h.center - c); d < hd) hd = d, head = &h;
     }
     cv::Point2f at = c;
+    // The kept particles within reach of a head: how many, their weight, its centre.
+    const double reach = param(kHeadDistance) * size;
+    struct Share { int n = 0; double w = 0, x = 0, y = 0; };
+    auto share = [&](const Circle& h) {
+      Share m;
+      for (const auto& q : kept)
+        if (cv::norm(cv::Point2f(q.x, q.y) - h.center) < reach) ++m.n, m.w += q.w, m.x += q.w * q.x, m.y += q.w * q.y;
+      return m;
+    };
     if (!head && heads && param(kAtHeadMass) > 0) {
       // The cloud split over clutter of the shirt's colour: the head with the largest share of
       // the mass within reach is the target (a likely colour alone is the floor's too).
       double best_mass = param(kAtHeadMass) * sw;
-      const double reach = param(kHeadDistance) * size;
-      for (const auto& h : heads->items) {
-        double hw = 0, hx = 0, hy = 0;
-        for (const auto& q : kept)
-          if (cv::norm(cv::Point2f(q.x, q.y) - h.center) < reach) hw += q.w, hx += q.w * q.x, hy += q.w * q.y;
-        if (hw > best_mass) best_mass = hw, head = &h, at = cv::Point2f(float(hx / hw), float(hy / hw));
-      }
+      for (const auto& h : heads->items)
+        if (const Share m = share(h); m.w > best_mass) best_mass = m.w, head = &h, at = cv::Point2f(float(m.x / m.w), float(m.y / m.w));
     }
     if (!head && heads && spread >= size && kept.size() >= p_.size() / 4 && param(kSpreadHeads)) {
       // The cloud keeps much of the picture (a quarter of it as likely as the best, spread wider
@@ -135,18 +139,14 @@ void PfRedetect::process(Context& ctx) {
       // against the target's own by now, can: a head with clothes-like particles around it (as
       // many within reach as an even cloud would put there, and as likely as those kept) is the
       // target — when it is the only one: two such heads are two people in its clothes.
-      const double reach = param(kHeadDistance) * size;
       const double even = double(kept.size()) * CV_PI * reach * reach / double(f.image.total());
       // A rival is judged more loosely than the one taken (two kept particles round it): the
       // cloud drifts between same-clothes people, and the one it left for now is still there.
       int dressed = 0, rivals = 0;
       for (const auto& h : heads->items) {
-        int k = 0;
-        double w = 0;
-        for (const auto& q : kept)
-          if (cv::norm(cv::Point2f(q.x, q.y) - h.center) < reach) ++k, w += q.w;
-        if (k >= 2) ++rivals;
-        if (k < std::max(5.0, 0.5 * even) || w / k < 0.5 * (1 + param(kKeep)) * best) continue;
+        const Share m = share(h);
+        if (m.n >= 2) ++rivals;
+        if (m.n < std::max(5.0, 0.5 * even) || m.w / m.n < 0.5 * (1 + param(kKeep)) * best) continue;
         if (++dressed == 1) head = &h, at = h.center;
       }
       if (dressed != 1 || rivals > 1) head = nullptr;
