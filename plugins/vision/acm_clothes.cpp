@@ -70,7 +70,12 @@ double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px
     const cv::Mat rl = lab_of_hsv(ring), ol = lab_of_hsv(outer);
     for (int i = 0; i < samples; ++i) {
       const cv::Vec3f a = rl.at<cv::Vec3b>(0, i);
-      for (int j = 0; j < ol.cols && !floor[i]; ++j) floor[i] = cv::norm(a - cv::Vec3f(ol.at<cv::Vec3b>(0, j))) < t.floor_distance;
+      const cv::Vec3b p = ring.at<cv::Vec3b>(0, i);
+      for (int j = 0; j < ol.cols && !floor[i]; ++j) {
+        const cv::Vec3b q = outer.at<cv::Vec3b>(0, j);
+        floor[i] = cv::norm(a - cv::Vec3f(ol.at<cv::Vec3b>(0, j))) < t.floor_distance &&
+                   !(t.hues_apart && hue_trusted(p) && hue_trusted(q) && hue_distance(p[0], q[0]) > t.tol);
+      }
     }
   }
   std::vector<double> hues;
@@ -212,8 +217,19 @@ void AcmClothes::process(Context& ctx) {
     if (&h != &order.front()) centred = false;
     const double ppm = px_per_m_at(h, st, f.image.cols);
     // The first head (in that order) with clothes under it is the target, as in the study.
-    const double hue = clothes_hue_around(hsv, h, h.radius + 0.07 * ppm,
-                                         {param(kMinClothes), param(kHueTol), param(kFloorDistance), aspect});
+    RingTest ring{param(kMinClothes), param(kHueTol), param(kFloorDistance), aspect};
+    double hue = clothes_hue_around(hsv, h, h.radius + 0.07 * ppm, ring);
+    if (hue < 0 && param(kInnerRing) && 1.4 * h.radius < h.radius + 0.07 * ppm - 2) {
+      // A narrow torso (a child, a slim adult) with bare arms: a hand beyond the head the ring
+      // passes arms and floor; just outside the hair it still crosses the shoulders. Dark
+      // clothes are close in Lab to the shadows on the floor whatever their hues, so there a
+      // colour whose hue differs from the floor sample's is not floor. Looser, so the "head"
+      // must not be of the clothes' colour itself (a circle in a shirt: a cap of the shirt's
+      // hue passes the first ring).
+      ring.hues_apart = true;
+      hue = clothes_hue_around(hsv, h, 1.4 * h.radius, ring);
+      if (hue >= 0 && hue_share_on_circle(hsv, h.center, 0.5 * h.radius, hue, param(kHueTol), aspect) > 0.5) continue;
+    }
     if (hue < 0) continue;
     // Head and clothes must agree on the scale: a whole person reaches less than start_radius
     // from the head. Clothes all round that far out mean this "head" is too small for them

@@ -66,10 +66,14 @@ class AcmClothes : public Node {
                                              "pick center: frames the centre head with clothes under it is retried when its "
                                              "outline does not converge, before a head further out is taken",
                                              at_least(0)};
+  static constexpr Param<bool> kInnerRing{"inner_ring", true,
+                                          "when the ring a hand beyond the head finds no clothes, try one just outside the "
+                                          "hair (a narrow torso with bare arms, a dark shirt beside a shadow); a head of the "
+                                          "clothes' own colour is then refused"};
   static NodeSpec spec() {
     return skygraph::spec("vision.acm_clothes", Kind::detector, "Active-contour clothes extraction around the head",
                           kFrame, kHeads, kLast, kState, kBody, kHead, kAlpha, kBeta, kGamma, kStart, kPoints, kHueTol,
-                          kMinClothes, kFloorDistance, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kWholeShirt, kMaxReach, kPick, kReacquire, kCentreRetries,
+                          kMinClothes, kFloorDistance, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kWholeShirt, kMaxReach, kPick, kReacquire, kCentreRetries, kInnerRing,
                           kMeasureWidth);
   }
   void process(Context& ctx) override;
@@ -94,6 +98,7 @@ struct RingTest {
   double tol = 7;              // hue band
   double floor_distance = 0;   // Lab distance to a sample of the floor further out that is floor (0: no floor test)
   double aspect = 1;           // the picture's pixel aspect: the ring is a ground circle
+  bool hues_apart = false;     // a ring sample whose trusted hue is > tol from a floor sample's is not like it
 };
 // Dominant clothes hue on a ring around the head, or <0 when there are no clothes there.
 double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px, const RingTest& test);

@@ -386,6 +386,60 @@ TEST(AcmClothes, ADarkShirtInShadeUnderDarkHairIsAcquired) {
   EXPECT_LT(cv::norm(body->box.center - cv::Point2f(300, 240)), 8);
 }
 
+// A child from 4 m (tune/outdoors_4m_several_r1, frame 0): a torso hardly deeper than the head,
+// bare arms out at the shoulders, a dark olive shirt, its own shadow on the tiles beside it.
+// The ring a hand beyond the head crosses arms and floor; the shirt is as dark as the shadow
+// (close in Lab): no clothes there. Just outside the hair the shoulders are still under it.
+cv::Mat child_with_bare_arms() {
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(103, 122, 140));
+  cv::ellipse(img, {421, 240}, cv::Size(20, 36), 0, 0, 360, cv::Scalar(30, 42, 48), cv::FILLED, cv::LINE_AA);  // shadow
+  for (int side : {-1, 1})
+    cv::ellipse(img, {320, 240 + side * 31}, cv::Size(21, 5), 0, 0, 360, cv::Scalar(171, 201, 234), cv::FILLED, cv::LINE_AA);
+  cv::ellipse(img, {320, 240}, cv::Size(17, 32), 0, 0, 360, cv::Scalar(14, 46, 42), cv::FILLED, cv::LINE_AA);
+  cv::circle(img, {326, 240}, 16, cv::Scalar(22, 20, 24), cv::FILLED, cv::LINE_AA);
+  cv::Mat noise(img.size(), CV_16SC3);
+  cv::randn(noise, 0, 4);
+  img.convertTo(img, CV_16SC3);
+  img += noise;
+  img.convertTo(img, CV_8UC3);
+  return img;
+}
+
+TEST(AcmClothes, ANarrowChildWithBareArmsIsAcquiredJustOutsideTheHair) {
+  const cv::Mat img = child_with_bare_arms();
+  Circles heads;
+  heads.items.push_back(Circle{{328, 240}, 18.8f, 1});  // the detector's circle takes in some shirt
+  Harness<AcmClothes> acm("{ altitude: 4.0 }");
+  acm.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, heads).tick();
+  const BodyRegion* body = acm.last(AcmClothes::kBody);
+  ASSERT_NE(body, nullptr) << "the child's shirt was not seen as clothes";
+  cv::Mat px(1, 1, CV_8UC3, cv::Scalar(14, 46, 42)), hsv;
+  cv::cvtColor(px, hsv, cv::COLOR_BGR2HSV);
+  EXPECT_LT(hue_distance(body->model_value, hsv.at<cv::Vec3b>(0, 0)[0]), 8);
+  EXPECT_LT(cv::norm(body->box.center - cv::Point2f(320, 240)), 8);
+  Harness<AcmClothes> outer_only("{ altitude: 4.0, inner_ring: false }");
+  outer_only.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, heads).tick();
+  EXPECT_EQ(outer_only.last(AcmClothes::kBody), nullptr) << "the test no longer needs the inner ring";
+}
+
+// tune/simple_3m_one_r1, frame 0: the grey-haired target's head was not yet a candidate, a circle
+// inside its purple shirt was. The inner ring round that circle is all shirt; the circle itself
+// is of the shirt's colour: not a head.
+TEST(AcmClothes, ACircleInsideTheShirtIsNoHeadForTheInnerRing) {
+  cv::Mat img(480, 640, CV_8UC3, kFloor);
+  cv::ellipse(img, {320, 240}, cv::Size(28, 40), 0, 0, 360, cv::Scalar(201, 5, 149), cv::FILLED, cv::LINE_AA);
+  cv::circle(img, {332, 240}, 20, cv::Scalar(124, 124, 128), cv::FILLED, cv::LINE_AA);
+  Circles heads;
+  heads.items.push_back(Circle{{320, 212}, 15.9f, 1});
+  Harness<AcmClothes> acm("{ altitude: 3.0 }");
+  acm.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, heads).tick();
+  EXPECT_EQ(acm.last(AcmClothes::kBody), nullptr);
+  heads.items.front() = Circle{{332, 240}, 20, 1};  // the real head, once found
+  Harness<AcmClothes> real("{ altitude: 3.0 }");
+  real.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, heads).tick();
+  EXPECT_NE(real.last(AcmClothes::kBody), nullptr);
+}
+
 // A striped shirt: its main hue is under a third of the ring round the head, the white
 // stripes and the arms the rest. What is not floor (the floor learned from further out) is
 // the clothes; the study's one-hue test misses it.
