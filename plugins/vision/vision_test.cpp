@@ -320,6 +320,15 @@ TEST(Colour, DiscriminateKeepsWhatTellsTheObjectApart) {
   EXPECT_LT(r.histogram.at<float>(floor), 0.7 * before);
 }
 
+// Gaussian sensor noise of `sigma` grey levels, saturated at 0 and 255.
+void add_noise(cv::Mat& img, double sigma) {
+  cv::Mat noise(img.size(), CV_16SC3);
+  cv::randn(noise, 0, sigma);
+  img.convertTo(img, CV_16SC3);
+  img += noise;
+  img.convertTo(img, CV_8UC3);
+}
+
 TEST(AcmClothes, AcquiresTheClothesModelUnderTheHead) {
   cv::Mat img = person({300, 240}, 0);
   Harness<AcmClothes> acm("{ altitude: 3.0 }");
@@ -369,11 +378,7 @@ TEST(AcmClothes, ADarkShirtInShadeUnderDarkHairIsAcquired) {
   cv::Mat img(480, 640, CV_8UC3, cv::Scalar(92, 96, 94));
   cv::ellipse(img, {300, 240}, cv::Size(55, 26), 90, 0, 360, cv::Scalar(16, 44, 38), cv::FILLED, cv::LINE_AA);
   cv::circle(img, {311, 240}, 22, cv::Scalar(18, 16, 20), cv::FILLED, cv::LINE_AA);
-  cv::Mat noise(img.size(), CV_16SC3);
-  cv::randn(noise, 0, 4);
-  img.convertTo(img, CV_16SC3);
-  img += noise;
-  img.convertTo(img, CV_8UC3);
+  add_noise(img, 4);
   Harness<AcmClothes> acm("{ altitude: 3.0 }");
   Circles heads;
   heads.items.push_back(Circle{{311, 240}, 22, 1});
@@ -397,11 +402,7 @@ cv::Mat child_with_bare_arms() {
     cv::ellipse(img, {320, 240 + side * 31}, cv::Size(21, 5), 0, 0, 360, cv::Scalar(171, 201, 234), cv::FILLED, cv::LINE_AA);
   cv::ellipse(img, {320, 240}, cv::Size(17, 32), 0, 0, 360, cv::Scalar(14, 46, 42), cv::FILLED, cv::LINE_AA);
   cv::circle(img, {326, 240}, 16, cv::Scalar(22, 20, 24), cv::FILLED, cv::LINE_AA);
-  cv::Mat noise(img.size(), CV_16SC3);
-  cv::randn(noise, 0, 4);
-  img.convertTo(img, CV_16SC3);
-  img += noise;
-  img.convertTo(img, CV_8UC3);
+  add_noise(img, 4);
   return img;
 }
 
