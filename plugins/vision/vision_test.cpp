@@ -320,6 +320,12 @@ TEST(Colour, DiscriminateKeepsWhatTellsTheObjectApart) {
   EXPECT_LT(r.histogram.at<float>(floor), 0.7 * before);
 }
 
+// One colour's HSV (OpenCV's ranges).
+cv::Vec3b hsv_of(const cv::Scalar& bgr) {
+  cv::Mat px(1, 1, CV_8UC3, bgr), hsv;
+  cv::cvtColor(px, hsv, cv::COLOR_BGR2HSV);
+  return hsv.at<cv::Vec3b>(0, 0);
+}
 // Gaussian sensor noise of `sigma` grey levels, saturated at 0 and 255.
 void add_noise(cv::Mat& img, double sigma) {
   cv::Mat noise(img.size(), CV_16SC3);
@@ -337,9 +343,7 @@ TEST(AcmClothes, AcquiresTheClothesModelUnderTheHead) {
   acm.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, heads).tick();
   const BodyRegion* body = acm.last(AcmClothes::kBody);
   ASSERT_NE(body, nullptr);
-  cv::Mat px(1, 1, CV_8UC3, kShirt), hsv;
-  cv::cvtColor(px, hsv, cv::COLOR_BGR2HSV);
-  EXPECT_LT(hue_distance(body->model_value, hsv.at<cv::Vec3b>(0, 0)[0]), 8);
+  EXPECT_LT(hue_distance(body->model_value, hsv_of(kShirt)[0]), 8);
   EXPECT_LT(cv::norm(body->box.center - cv::Point2f(300, 240)), 6);
   // Shoulder line vertical (heading 0 = +x): the box's long side runs along y.
   const double along = std::fmod(std::abs(body->box.angle), 180.0);
@@ -385,9 +389,7 @@ TEST(AcmClothes, ADarkShirtInShadeUnderDarkHairIsAcquired) {
   acm.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, heads).tick();
   const BodyRegion* body = acm.last(AcmClothes::kBody);
   ASSERT_NE(body, nullptr) << "the dark shirt was not seen as clothes";
-  cv::Mat px(1, 1, CV_8UC3, cv::Scalar(16, 44, 38)), hsv;
-  cv::cvtColor(px, hsv, cv::COLOR_BGR2HSV);
-  EXPECT_LT(hue_distance(body->model_value, hsv.at<cv::Vec3b>(0, 0)[0]), 8);
+  EXPECT_LT(hue_distance(body->model_value, hsv_of(cv::Scalar(16, 44, 38))[0]), 8);
   EXPECT_LT(cv::norm(body->box.center - cv::Point2f(300, 240)), 8);
 }
 
@@ -414,9 +416,7 @@ TEST(AcmClothes, ANarrowChildWithBareArmsIsAcquiredJustOutsideTheHair) {
   acm.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, heads).tick();
   const BodyRegion* body = acm.last(AcmClothes::kBody);
   ASSERT_NE(body, nullptr) << "the child's shirt was not seen as clothes";
-  cv::Mat px(1, 1, CV_8UC3, cv::Scalar(14, 46, 42)), hsv;
-  cv::cvtColor(px, hsv, cv::COLOR_BGR2HSV);
-  EXPECT_LT(hue_distance(body->model_value, hsv.at<cv::Vec3b>(0, 0)[0]), 8);
+  EXPECT_LT(hue_distance(body->model_value, hsv_of(cv::Scalar(14, 46, 42))[0]), 8);
   EXPECT_LT(cv::norm(body->box.center - cv::Point2f(320, 240)), 8);
   Harness<AcmClothes> outer_only("{ altitude: 4.0, inner_ring: false }");
   outer_only.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, heads).tick();
@@ -459,9 +459,7 @@ TEST(AcmClothes, AStripedShirtIsClothes) {
   cv::Mat hsv;
   cv::cvtColor(img, hsv, cv::COLOR_BGR2HSV);
   const double ring = 22 + 0.07 * 220;  // 3 m
-  cv::Mat px(1, 1, CV_8UC3, kShirt), shirt_hsv;
-  cv::cvtColor(px, shirt_hsv, cv::COLOR_BGR2HSV);
-  EXPECT_LT(hue_distance(clothes_hue_around(hsv, head, ring, RingTest{0.35, 7, 14}), shirt_hsv.at<cv::Vec3b>(0, 0)[0]), 8);
+  EXPECT_LT(hue_distance(clothes_hue_around(hsv, head, ring, RingTest{0.35, 7, 14}), hsv_of(kShirt)[0]), 8);
   EXPECT_LT(clothes_hue_around(hsv, head, ring, RingTest{0.35, 7, 0}), 0) << "the study's test";
   // The node acquires it; with floor_distance 0 (every sample counts) it does not.
   for (const std::string floor : {"14", "0"}) {
@@ -510,11 +508,6 @@ std::pair<BodyRegion, BodyRegion> acquire_teal(cv::Point2f body) {
   acm.push(AcmClothes::kFrame, Frame{teal_person(body)}).push(AcmClothes::kHeads, heads).tick();
   if (!acm.last(AcmClothes::kBody) || !acm.last(AcmClothes::kHead)) return {};
   return {*acm.last(AcmClothes::kBody), *acm.last(AcmClothes::kHead)};
-}
-cv::Vec3b hsv_of(const cv::Scalar& bgr) {
-  cv::Mat px(1, 1, CV_8UC3, bgr), hsv;
-  cv::cvtColor(px, hsv, cv::COLOR_BGR2HSV);
-  return hsv.at<cv::Vec3b>(0, 0);
 }
 
 TEST(Colour, JointColoursTellAShirtFromAFloorOfItsHue) {
