@@ -11,6 +11,10 @@ namespace {
 // between the arm holes). With body_depth they size the smallest clothes a person has and the
 // core whose colour is the shirt's.
 constexpr double kTorsoWidth = 0.44, kCoreWidth = 0.36;
+// The clothes ring a hand (m) beyond the head's rim; the inner ring just outside the hair (x the
+// head's radius); a "head" whose middle (half its radius) is more than this share of the clothes'
+// hue is in the clothes.
+constexpr double kRingReach = 0.07, kInnerRingRadius = 1.4, kSelfColoured = 0.5;
 // The pixels at 72 points on a circle (those inside the picture), as one row.
 // On a ground circle: an ellipse `aspect` as high as wide in the picture (packets.hpp).
 cv::Mat circle_samples(const cv::Mat& hsv, cv::Point2f c, double radius, double aspect = 1) {
@@ -71,10 +75,11 @@ double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px
     for (int i = 0; i < samples; ++i) {
       const cv::Vec3f a = rl.at<cv::Vec3b>(0, i);
       const cv::Vec3b p = ring.at<cv::Vec3b>(0, i);
+      const bool by_hue = t.hues_apart && hue_trusted(p);
       for (int j = 0; j < ol.cols && !floor[i]; ++j) {
         const cv::Vec3b q = outer.at<cv::Vec3b>(0, j);
         floor[i] = cv::norm(a - cv::Vec3f(ol.at<cv::Vec3b>(0, j))) < t.floor_distance &&
-                   !(t.hues_apart && hue_trusted(p) && hue_trusted(q) && hue_distance(p[0], q[0]) > t.tol);
+                   !(by_hue && hue_trusted(q) && hue_distance(p[0], q[0]) > t.tol);
       }
     }
   }
@@ -218,8 +223,9 @@ void AcmClothes::process(Context& ctx) {
     const double ppm = px_per_m_at(h, st, f.image.cols);
     // The first head (in that order) with clothes under it is the target, as in the study.
     RingTest ring{param(kMinClothes), param(kHueTol), param(kFloorDistance), aspect};
-    double hue = clothes_hue_around(hsv, h, h.radius + 0.07 * ppm, ring);
-    if (hue < 0 && param(kInnerRing) && 1.4 * h.radius < h.radius + 0.07 * ppm - 2) {
+    const double ring_px = h.radius + kRingReach * ppm;
+    double hue = clothes_hue_around(hsv, h, ring_px, ring);
+    if (hue < 0 && param(kInnerRing) && kInnerRingRadius * h.radius < ring_px - 2) {
       // A narrow torso (a child, a slim adult) with bare arms: a hand beyond the head the ring
       // passes arms and floor; just outside the hair it still crosses the shoulders. Dark
       // clothes are close in Lab to the shadows on the floor whatever their hues, so there a
@@ -227,8 +233,8 @@ void AcmClothes::process(Context& ctx) {
       // must not be of the clothes' colour itself (a circle in a shirt: a cap of the shirt's
       // hue passes the first ring).
       ring.hues_apart = true;
-      hue = clothes_hue_around(hsv, h, 1.4 * h.radius, ring);
-      if (hue >= 0 && hue_share_on_circle(hsv, h.center, 0.5 * h.radius, hue, param(kHueTol), aspect) > 0.5) continue;
+      hue = clothes_hue_around(hsv, h, kInnerRingRadius * h.radius, ring);
+      if (hue >= 0 && hue_share_on_circle(hsv, h.center, 0.5 * h.radius, hue, param(kHueTol), aspect) > kSelfColoured) continue;
     }
     if (hue < 0) continue;
     // Head and clothes must agree on the scale: a whole person reaches less than start_radius
@@ -307,7 +313,7 @@ void AcmClothes::process(Context& ctx) {
       // The shirt's pixels are those of its hue band inside the outline; floor of that hue the
       // outline took in would teach the model the floor: what looks like the floor further out
       // (as the ring test learns it) is left out.
-      body.colours = joint_likelihood(hsv, unlike_floor(hsv, shirt, h, h.radius + 0.07 * ppm, param(kFloorDistance), aspect), outside);
+      body.colours = joint_likelihood(hsv, unlike_floor(hsv, shirt, h, ring_px, param(kFloorDistance), aspect), outside);
       cv::Mat near = cv::Mat::zeros(hsv.size(), CV_8U);
       ground_disc(near, h.center, std::max(cvRound(2.2 * h.radius), cvRound(param(kBodyWidth) * ppm)), aspect, 255);
       ground_disc(near, h.center, cvRound(1.3 * h.radius), aspect, 0);
