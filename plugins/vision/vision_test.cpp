@@ -328,9 +328,9 @@ cv::Vec3b hsv_of(const cv::Scalar& bgr) {
 }
 // Gaussian sensor noise of `sigma` grey levels, saturated at 0 and 255; its own generator, so a
 // test sees the same picture whether it runs alone or after others.
-void add_noise(cv::Mat& img, double sigma, uint64_t seed = 1) {
+void add_noise(cv::Mat& img, double sigma) {
   cv::Mat noise(img.size(), CV_16SC3);
-  cv::RNG rng(seed);
+  cv::RNG rng(1);
   rng.fill(noise, cv::RNG::NORMAL, 0, sigma);
   img.convertTo(img, CV_16SC3);
   img += noise;
