@@ -2,6 +2,7 @@
 
 #include <skygraph/pixel_aspect.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace skygraph::predict {
@@ -73,6 +74,13 @@ void KalmanPredictor::process(Context& ctx) {
       y.z() = wrap180(z.z() - x_(2));
     } else {
       outliers_ = 0;
+    }
+    const double body = std::max(in.body.size.width, in.body.size.height);
+    if (param(kGateJump) > 0 && body > 0 && std::hypot(y.x(), y.y()) > param(kGateJump) * body) {
+      x_(0) = z.x(), x_(1) = z.y(), x_(3) = 0, x_(4) = 0;
+      for (int i : {0, 1, 3, 4}) P_.row(i).setZero(), P_.col(i).setZero();
+      P_(0, 0) = P_(1, 1) = param(kRPos), P_(3, 3) = P_(4, 4) = 4;
+      y.x() = y.y() = 0;
     }
     const Eigen::Matrix3d S = H * P_ * H.transpose() + R;
     const Eigen::Matrix<double, 6, 3> K = P_ * H.transpose() * S.inverse();

@@ -37,6 +37,16 @@ class KalmanPredictor : public Node {
   static constexpr Param<double> kTurnDamping{"turn_damping", 0.7,
                                               "turn rate kept from one frame to the next (1: constant, the study's)",
                                               range(0, 1)};
+  // A person moves a few centimetres between frames; a measurement a large part of a body
+  // away is the chain finding the target again (a redetection, a tracker back from someone
+  // else), not motion: taken as motion it became a velocity the prediction carried on with
+  // (tune outdoors_4m_several_r2: re-found 65 px away, then coasted off at 22 px/frame).
+  // Half a body length also caught a shaking camera's real image motion (tune mean of six
+  // cells 85.9 -> 83.7 %); one body length: 86.6 %.
+  static constexpr Param<double> kGateJump{"gate_jump", 1.0,
+                                           "a position innovation beyond this x body length restarts position and velocity "
+                                           "there (0: off, the study's)",
+                                           range(0, 100)};
   static constexpr Param<int> kSeedFrames{"seed_frames", 5, "observations averaged to seed the velocity", range(2, 100)};
   static constexpr Param<int> kMaxPredict{"max_predict", 15, "stop extrapolating after this many lost frames", at_least(0)};
   // The shoulder line measured in one frame swings with the arms and the mask's noise; the
@@ -46,7 +56,7 @@ class KalmanPredictor : public Node {
                                            "measured shoulder line)"};
   static NodeSpec spec() {
     return skygraph::spec("predict.kalman", Kind::predictor, "6-state constant-velocity Kalman filter", kTarget, kOut,
-                          kPrediction, kQPos, kQVel, kQAng, kQTurn, kRPos, kRAng, kGateAng, kGateFrames, kTurnDamping, kSeedFrames,
+                          kPrediction, kQPos, kQVel, kQAng, kQTurn, kRPos, kRAng, kGateAng, kGateFrames, kGateJump, kTurnDamping, kSeedFrames,
                           kMaxPredict, kOrientBody);
   }
   void process(Context& ctx) override;

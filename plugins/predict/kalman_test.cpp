@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "kalman.hpp"
 
@@ -39,6 +40,28 @@ TEST(Kalman, SeedsVelocityFromFiveFramesAndPredictsWhileLost) {
   EXPECT_NEAR(t->body.center.x, 100 + 4 * 24, 2.0);
   EXPECT_NEAR(t->body.center.y, 200 - 2 * 24, 2.0);
   EXPECT_TRUE(k.last(KalmanPredictor::kPrediction)->predicted_only);
+}
+
+TEST(Kalman, AJumpIsTheTargetFoundAgainNotAVelocity) {
+  // Standing still, then the chain finds it again 1.4 body lengths away (a redetection after
+  // a tracker had slid onto something else): standing still there too.
+  for (const char* params : {"{}", "{ gate_jump: 0 }"}) {
+    SCOPED_TRACE(params);
+    Harness<KalmanPredictor> k(params);
+    for (int i = 0; i < 10; ++i) k.push(KalmanPredictor::kTarget, at(100, 200, 10)).tick();
+    k.push(KalmanPredictor::kTarget, at(250, 200, 10)).tick();
+    const Prediction* p = k.last(KalmanPredictor::kPrediction);
+    ASSERT_NE(p, nullptr);
+    if (std::string(params) == "{}") {
+      EXPECT_NEAR(k.last(KalmanPredictor::kOut)->body.center.x, 250, 1e-3);  // taken where it was found
+      EXPECT_NEAR(p->velocity.x, 0, 1e-3);  // not walking off at the jump's speed
+      // Lost right after: the prediction stays where it was found.
+      for (int i = 0; i < 5; ++i) k.push(KalmanPredictor::kTarget, at(0, 0, 0, false, i + 1)).tick();
+      EXPECT_NEAR(k.last(KalmanPredictor::kOut)->body.center.x, 250, 1e-3);
+    } else {
+      EXPECT_GT(p->velocity.x, 10);  // the study's filter: the jump became a walk
+    }
+  }
 }
 
 TEST(Kalman, AnglesWrapAcrossZero) {
