@@ -67,6 +67,29 @@ double Direction::motion_direction(Context& ctx, const Target& t) {
   return image_deg(d);
 }
 
+double Direction::motion_weight(double shape, double motion) {
+  const double w = param(kMotionWeight);
+  if (!param(kAdaptive)) return w;
+  // About a stride (a second): the shoulder line swings with the gait, slower than a frame.
+  constexpr double kMemory = 0.03;
+  const size_t n = size_t(param(kJitterFrames));
+  auto learn = [&](std::deque<double>& seen, double& jitter, double now) {
+    seen.push_back(now);
+    if (seen.size() > n + 1) seen.pop_front();
+    if (seen.size() == n + 1 && now >= 0 && seen.front() >= 0) {
+      const double d = angle_between(now, seen.front());
+      jitter = jitter < 0 ? d * d : (1 - kMemory) * jitter + kMemory * d * d;
+    }
+  };
+  learn(shapes_, shape_jitter_, shape);
+  learn(motions_, motion_jitter_, motion);
+  if (shape_jitter_ < 0 || motion_jitter_ < 0) return w;
+  constexpr double kFloor = 1.0;  // deg^2: two steady cues share evenly, not by their rounding
+  // Only ever more motion: a steady shoulder line can still be steadily off (tune
+  // outdoors_3m_one_r1: shape 10 deg off, jitter 11; motion 6 off, jitter 13).
+  return std::max(w, (shape_jitter_ + kFloor) / (shape_jitter_ + motion_jitter_ + 2 * kFloor));
+}
+
 void Direction::process(Context& ctx) {
   Target t = ctx.get(kTarget);
   const double motion = motion_direction(ctx, t);
@@ -75,8 +98,10 @@ void Direction::process(Context& ctx) {
     const cv::Point2d ahead(t.head.center.x - t.body.center.x, t.head.center.y - t.body.center.y);
     if (cv::norm(ahead) >= param(kMinOffset))
       shape = fuse_directions(shape, image_deg(ahead), param(kHeadWeight));
-    const double d = fuse_directions(shape, motion, param(kMotionWeight));
+    const double d = fuse_directions(shape, motion, motion_weight(shape, motion));
     if (d >= 0) last_ = d;
+  } else {
+    shapes_.clear(), motions_.clear();  // the jitters stay: they describe this person
   }
   t.direction_deg = last_ >= 0 ? last_ : 0;
   ctx.emit(kOut, t);

@@ -41,16 +41,30 @@ class Direction : public Node {
                                            "ground speed (m/s) below which the target counts as standing", range(0, 10)};
   static constexpr Param<bool> kStaticCamera{"static_camera", false,
                                              "no state connected: trust image motion as ground motion"};
+  // Which cue is good depends on the person: a backpack of the shirt's colour or bare arms
+  // turn the shoulder line along the walk, swinging with the stride (tune simple_4m_several_r2:
+  // shape 38 deg off on average, motion 3). The cue that changes more from frame to frame is
+  // the noisier one: each is weighted by the inverse of its recent jitter.
+  static constexpr Param<bool> kAdaptive{"adaptive", true,
+                                         "weigh shape and motion by the inverse of their jitter over the last frames "
+                                         "(their change over jitter_frames, squared, averaged over about a stride), "
+                                         "motion_weight until both are known (false: motion_weight always)"};
+  static constexpr Param<int> kJitterFrames{"jitter_frames", 5, "adaptive: frames between the two readings a jitter compares",
+                                            range(1, 60)};
   static NodeSpec spec() {
     return skygraph::spec("vision.direction", Kind::utility, "Walking direction from head vs shoulder line", kTarget,
                           kFrame, kState, kOut, kMinOffset, kMinElongation, kMotionWeight, kHeadWeight, kMotionFrames, kMinSpeed,
-                          kStaticCamera);
+                          kStaticCamera, kAdaptive, kJitterFrames);
   }
   void process(Context& ctx) override;
 
  private:
   double motion_direction(Context& ctx, const Target& t);
+  double motion_weight(double shape, double motion);
   double last_ = -1;
+  // Adaptive weighting: each cue's recent readings (<0: none) and mean squared jitter (<0: unknown).
+  std::deque<double> shapes_, motions_;
+  double shape_jitter_ = -1, motion_jitter_ = -1;
   // Body centre minus the camera's accumulated ego-motion, per frame (pixels).
   std::deque<std::pair<double, cv::Point2d>> ground_;  // (time, point)
   EgoMotion ego_;

@@ -1186,6 +1186,30 @@ TEST(Direction, MotionPicksTheSideAndUndoesTheDronesOwnMotion) {
   EXPECT_EQ(still.last(Direction::kOut)->direction_deg, 0);  // never measured
 }
 
+TEST(Direction, AShoulderLineThatSwingsWithTheStrideGivesWayToTheMotion) {
+  // Walking right (0 deg) under a hovering drone, 4 px/frame; the measured shoulder line
+  // swings +-60 deg with a 40-frame stride (a backpack or bare arms in the clothes mask).
+  auto worst_error = [](const char* params) {
+    Harness<Direction> h(params);
+    DroneState s;
+    s.altitude_m = 3, s.flying = true;
+    double worst = 0;
+    for (int i = 0; i < 120; ++i) {
+      Target t;
+      t.present = true;
+      const float x = 100.f + 4.f * float(i);
+      t.body = cv::RotatedRect({x, 240}, {60, 30}, float(90 + 60 * std::sin(2 * CV_PI * i / 40)));
+      t.head = Circle{{x + 6, 240}, 15, 1};
+      Frame f{cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(0)), i, i / 30.0};
+      h.push(Direction::kTarget, t).push(Direction::kFrame, f).push(Direction::kState, s).tick();
+      if (i >= 60) worst = std::max(worst, angle_between(h.last(Direction::kOut)->direction_deg, 0));
+    }
+    return worst;
+  };
+  EXPECT_LT(worst_error("{}"), 5);
+  EXPECT_GT(worst_error("{ adaptive: false }"), 15);  // the fixed weight follows the swing
+}
+
 // A third-party source may hand over a frame of no size: every node either skips it or
 // refuses it with a skygraph::Error (a clear message), never crashes or throws OpenCV's.
 TEST(VisionNodes, ZeroSizeFrameIsSkippedOrRefusedClearly) {
