@@ -69,7 +69,7 @@ double Direction::motion_direction(Context& ctx, const Target& t) {
 
 double Direction::motion_weight(double shape, double motion) {
   const double w = param(kMotionWeight);
-  if (!param(kAdaptive)) return w;
+  if (!param(kAdaptive) || w <= 0) return w;  // 0: the study's shape alone, motion not even for the side
   // About a stride (a second): the shoulder line swings with the gait, slower than a frame.
   constexpr double kMemory = 0.03;
   const size_t n = size_t(param(kJitterFrames));

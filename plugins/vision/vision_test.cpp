@@ -1208,6 +1208,7 @@ TEST(Direction, AShoulderLineThatSwingsWithTheStrideGivesWayToTheMotion) {
   };
   EXPECT_LT(worst_error("{}"), 5);
   EXPECT_GT(worst_error("{ adaptive: false }"), 15);  // the fixed weight follows the swing
+  EXPECT_GT(worst_error("{ motion_weight: 0 }"), 40);  // the study's shape alone, adaptive or not
 }
 
 // A third-party source may hand over a frame of no size: every node either skips it or
