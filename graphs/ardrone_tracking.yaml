@@ -28,8 +28,9 @@ nodes:
   exist:    { type: vision.existence, inputs: { frame: drone.frame, head: head.region, body: body.region, acquired: clothes.body }, thread: image }
   person:   { type: vision.particular_person, inputs: { frame: drone.frame, target: exist.target, body: body.region, last: kalman.target@-1, prediction: kalman.prediction@-1, state: drone.state }, thread: image }
   redetect: { type: vision.pf_redetect, inputs: { frame: drone.frame, target: person.target, body: body.region, heads: heads.heads, last: kalman.target@-1 }, thread: image }
-  direction: { type: vision.direction, inputs: { target: redetect.target, frame: drone.frame, state: drone.state }, thread: image }
-  kalman:   { type: predict.kalman, inputs: { target: direction.target }, thread: image }
+  # adaptive: false and gate_jump: 0 as in sim_follow.yaml (closed loop: 143 -> 135 of 165 episodes with them)
+  direction: { type: vision.direction, params: { adaptive: false }, inputs: { target: redetect.target, frame: drone.frame, state: drone.state }, thread: image }
+  kalman:   { type: predict.kalman, params: { gate_jump: 0 }, inputs: { target: direction.target }, thread: image }
   follow:   { type: control.follow, inputs: { target: kalman.target, prediction: kalman.prediction, state: drone.state, frame: drone.frame }, thread: image }
   targets:  { type: io.targets_csv, inputs: { frame: drone.frame, target: kalman.target }, thread: image }
   tracks:   { type: io.mot_csv, inputs: { frame: drone.frame, target: kalman.target }, thread: image }
