@@ -1,0 +1,19 @@
+# outdoors_3m_several.yaml with every appearance factor drawn from randomize seed 1092 (make_split.sh)
+scenario: outdoors_3m_several_r3
+seed: 1092
+ground: outdoors
+altitude: 3.0
+frames: 600
+exposure_drift: 0.12
+noise: 4.5
+wind: { mean: [0.6, 0.2], gust: 0.8, shake: 0.8 }
+people:
+  - { id: 1, target: true, start: [0, 0], heading: 0, clothes: [50, 60, 200],
+      path: [ { for: 5, speed: 0.8 }, { for: 5, speed: 1.6, turn_rate: 8 }, { for: 5, speed: 1.0 }, { for: 5, speed: 1.9, turn_rate: -8 } ] }
+  # same clothes, crossing the target's path and passing close beside it
+  - { id: 2, start: [4.5, -2.8], heading: 115, clothes: [50, 60, 200], path: [ { for: 20, speed: 1.0 } ] }
+  - { id: 3, start: [9, 0.75], heading: 180, clothes: [50, 60, 200], path: [ { for: 20, speed: 1.2 } ] }
+  - { id: 4, start: [-1.2, 0.9], heading: 5, clothes: [50, 60, 200], enter_at: 0, path: [ { for: 3, speed: 1.15 }, { for: 17, speed: 0.9, turn_rate: 9 } ] }
+  # different clothes
+  - { id: 5, start: [2, 2.2], heading: -60, clothes: [170, 110, 40], path: [ { for: 20, speed: 1.1 } ] }
+randomize: { seed: 1092 }
