@@ -10,6 +10,8 @@ namespace skygraph::predict {
 namespace {
 // A measurement variance so large the update takes nothing from that component.
 constexpr double kIgnored = 1e12;
+// A fresh velocity's variance (px^2/frame^2): a walker's image speed is a few px per frame.
+constexpr double kFreshVelocity = 4;
 }  // namespace
 
 void KalmanPredictor::init_from_history() {
@@ -24,7 +26,7 @@ void KalmanPredictor::init_from_history() {
   v /= double(h.size() - 1);
   x_ << h.back().x(), h.back().y(), h.back().z(), v.x(), v.y(), v.z();
   P_ = Eigen::Matrix<double, 6, 6>::Identity();
-  P_.diagonal() << param(kRPos), param(kRPos), param(kRAng), 4, 4, 25;
+  P_.diagonal() << param(kRPos), param(kRPos), param(kRAng), kFreshVelocity, kFreshVelocity, 25;
   ready_ = true;
 }
 
@@ -79,7 +81,7 @@ void KalmanPredictor::process(Context& ctx) {
     if (param(kGateJump) > 0 && body > 0 && std::hypot(y.x(), y.y()) > param(kGateJump) * body) {
       x_(0) = z.x(), x_(1) = z.y(), x_(3) = 0, x_(4) = 0;
       for (int i : {0, 1, 3, 4}) P_.row(i).setZero(), P_.col(i).setZero();
-      P_(0, 0) = P_(1, 1) = param(kRPos), P_(3, 3) = P_(4, 4) = 4;
+      P_(0, 0) = P_(1, 1) = param(kRPos), P_(3, 3) = P_(4, 4) = kFreshVelocity;
       y.x() = y.y() = 0;
     }
     const Eigen::Matrix3d S = H * P_ * H.transpose() + R;

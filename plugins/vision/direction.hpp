@@ -48,7 +48,7 @@ class Direction : public Node {
   static constexpr Param<bool> kAdaptive{"adaptive", true,
                                          "weigh shape and motion by the inverse of their jitter over the last frames "
                                          "(their change over jitter_frames, squared, averaged over about a stride), "
-                                         "motion_weight until both are known (false: motion_weight always)"};
+                                         "never less motion than motion_weight, which holds until both are known (false: motion_weight always)"};
   static constexpr Param<int> kJitterFrames{"jitter_frames", 5, "adaptive: frames between the two readings a jitter compares",
                                             range(1, 60)};
   static NodeSpec spec() {
