@@ -16,10 +16,13 @@ target_link_libraries(cli_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(cli_tests PRIVATE SKYGRAPH_BIN="$<TARGET_FILE:skygraph>"
   SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SKYGRAPH_TEST_PLUGIN_DIR="${test_plugin_dir}")
 add_dependencies(cli_tests skygraph skygraph_util skygraph_sim skygraph_io skygraph_vision skygraph_trackers skygraph_predict skygraph_eval skygraph_control skygraph_ardrone test_faulty test_wrong_abi test_no_entry test_duplicate)
-gtest_discover_tests(cli_tests PROPERTIES TIMEOUT 60 TEST_FILTER "-Chain.ArdroneGraphFlies*:Chain.ScaleFromTheVideoAtEveryAltitude:Chain.ARepeatingStreamDuringAClimbDoesNotFlicker:Chain.FollowsTheWalkerOnEveryDroneProfile:Cli.CalibrateMeasuresTheServedDrone:Chain.DroneCutMidFlight*:Chain.CtrlCLandsTheDroneAndFlushes")
+gtest_discover_tests(cli_tests PROPERTIES TIMEOUT 60 TEST_FILTER "-Chain.ArdroneGraphFlies*:Chain.ScaleFromTheVideoAtEveryAltitude:Chain.TheHeadInTheMiddleIsWaitedForNotPassedOver:Chain.ARepeatingStreamDuringAClimbDoesNotFlicker:Chain.FollowsTheWalkerOnEveryDroneProfile:Cli.CalibrateMeasuresTheServedDrone:Chain.DroneCutMidFlight*:Chain.CtrlCLandsTheDroneAndFlushes")
 # Four renders and four runs of the chain: about 10 s here, several times that under ASan.
 add_test(NAME Chain.ScaleFromTheVideoAtEveryAltitude COMMAND cli_tests --gtest_filter=Chain.ScaleFromTheVideoAtEveryAltitude)
 set_tests_properties(Chain.ScaleFromTheVideoAtEveryAltitude PROPERTIES TIMEOUT 400)
+# Two runs of 24 frames at 1280x720, the first ones searching the whole picture: 20 s here under load.
+add_test(NAME Chain.TheHeadInTheMiddleIsWaitedForNotPassedOver COMMAND cli_tests --gtest_filter=Chain.TheHeadInTheMiddleIsWaitedForNotPassedOver)
+set_tests_properties(Chain.TheHeadInTheMiddleIsWaitedForNotPassedOver PROPERTIES TIMEOUT 400)
 # Issue 14: a recorded climb with repeated pictures through the realtime executor; six closed-loop
 # episodes (one per drone profile); `skygraph calibrate` against `sim serve` in real time (~30 s).
 foreach(t Chain.ARepeatingStreamDuringAClimbDoesNotFlicker Chain.FollowsTheWalkerOnEveryDroneProfile)

@@ -101,7 +101,7 @@ double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px
   }
   // The shoulders cover both sides of the head: what is not floor must take a good share of
   // the ring, the main hue a good share of that (a pattern's other colour may be the rest).
-  if (clothes < t.min_share * samples || best_n < t.min_share * clothes) return -1;
+  if (clothes < t.min_share * samples || best_n < t.min_share * (t.share_of_trusted ? int(hues.size()) : clothes)) return -1;
   // The floor further out must be another colour, or the "clothes" are the floor.
   int floor_same = 0;
   for (int j = 0; j < outer.cols; ++j) floor_same += of_hue(outer.at<cv::Vec3b>(0, j), best, t.tol);
@@ -218,11 +218,18 @@ void AcmClothes::process(Context& ctx) {
     });
   }
   bool centred = param(kPick) == "center" && !new_aspect;  // only the head nearest the centre is retried
+  const cv::Point2f middle(f.image.cols / 2.f, f.image.rows / 2.f);
+  const double zone = param(kCentreZone);
   for (const Circle& h : order) {
     if (&h != &order.front()) centred = false;
+    const bool central = centred && cv::norm(h.center - middle) <= zone * std::min(f.image.cols, f.image.rows);
+    // Strict for its first centre_retries misses (a sleeve's end beside the head is a circle
+    // too, and the head may be found a frame later), looser for as many more.
+    const bool loose = central && centre_misses_ >= param(kCentreRetries);
     const double ppm = px_per_m_at(h, st, f.image.cols);
     // The first head (in that order) with clothes under it is the target, as in the study.
-    RingTest ring{param(kMinClothes), param(kHueTol), param(kFloorDistance), aspect};
+    RingTest ring{param(kMinClothes) * (loose ? 0.75 : 1.0), param(kHueTol), param(kFloorDistance), aspect};
+    ring.share_of_trusted = loose;
     const double ring_px = h.radius + kRingReach * ppm;
     double hue = clothes_hue_around(hsv, h, ring_px, ring);
     if (hue < 0 && param(kInnerRing) && kInnerRingRadius * h.radius < ring_px - 2) {
@@ -234,9 +241,15 @@ void AcmClothes::process(Context& ctx) {
       // hue passes the first ring).
       ring.hues_apart = true;
       hue = clothes_hue_around(hsv, h, kInnerRingRadius * h.radius, ring);
-      if (hue >= 0 && hue_share_on_circle(hsv, h.center, 0.5 * h.radius, hue, param(kHueTol), aspect) > kSelfColoured) continue;
     }
-    if (hue < 0) continue;
+    // Judged loosely, a circle inside the shirt must not pass for a head on it.
+    if (hue >= 0 && (loose || ring.hues_apart) &&
+        hue_share_on_circle(hsv, h.center, 0.5 * h.radius, hue, param(kHueTol), aspect) > kSelfColoured)
+      hue = -1;
+    if (hue < 0) {
+      if (central && ++centre_misses_ <= 2 * param(kCentreRetries)) return;
+      continue;
+    }
     // Head and clothes must agree on the scale: a whole person reaches less than start_radius
     // from the head. Clothes all round that far out mean this "head" is too small for them
     // (a circle inside a head, a button): not this person's head.
@@ -246,7 +259,7 @@ void AcmClothes::process(Context& ctx) {
       // Unless it is the one the drone started over: clothes under its head, the outline
       // did not converge this time (noise). Try it again on the next frames before
       // settling for someone further out.
-      if (centred && ++centre_misses_ <= param(kCentreRetries)) return;
+      if (centred && ++centre_misses_ <= (central ? 2 : 1) * param(kCentreRetries)) return;
       continue;
     }
     BodyRegion body;

@@ -66,6 +66,17 @@ class AcmClothes : public Node {
                                              "pick center: frames the centre head with clothes under it is retried when its "
                                              "outline does not converge, before a head further out is taken",
                                              at_least(0)};
+  // The drone starts over its target: a head near the middle is more likely the target than
+  // its test is to be right. A child's narrow torso, a shirt mostly of white checks or stripes
+  // put less than min_clothes of the ring on one trusted hue; taking someone further out then
+  // loses the whole run.
+  static constexpr Param<double> kCentreZone{"centre_zone", 0.25,
+                                             "pick center: a head within this share of the picture's short side from its "
+                                             "middle is the one the drone started over: it is retried when its ring test "
+                                             "fails too, centre_retries frames, then as many more with a looser ring (3/4 of "
+                                             "min_clothes, the main hue's share counted among the trusted hues) before a "
+                                             "head further out is taken (0: as any head)",
+                                             range(0, 1)};
   static constexpr Param<bool> kInnerRing{"inner_ring", true,
                                           "when the ring a hand beyond the head finds no clothes, try one just outside the "
                                           "hair (a narrow torso with bare arms, a dark shirt beside a shadow); a head of the "
@@ -73,7 +84,7 @@ class AcmClothes : public Node {
   static NodeSpec spec() {
     return skygraph::spec("vision.acm_clothes", Kind::detector, "Active-contour clothes extraction around the head",
                           kFrame, kHeads, kLast, kState, kBody, kHead, kAlpha, kBeta, kGamma, kStart, kPoints, kHueTol,
-                          kMinClothes, kFloorDistance, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kWholeShirt, kMaxReach, kPick, kReacquire, kCentreRetries, kInnerRing,
+                          kMinClothes, kFloorDistance, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kWholeShirt, kMaxReach, kPick, kReacquire, kCentreRetries, kCentreZone, kInnerRing,
                           kMeasureWidth);
   }
   void process(Context& ctx) override;
@@ -99,6 +110,7 @@ struct RingTest {
   double floor_distance = 0;   // Lab distance to a sample of the floor further out that is floor (0: no floor test)
   double aspect = 1;           // the picture's pixel aspect: the ring is a ground circle
   bool hues_apart = false;     // a ring sample whose trusted hue is > tol from a floor sample's is not like it
+  bool share_of_trusted = false;  // the main hue's share of the samples whose hue can be trusted (not of all clothes)
 };
 // Dominant clothes hue on a ring around the head, or <0 when there are no clothes there.
 double clothes_hue_around(const cv::Mat& hsv, const Circle& head, double ring_px, const RingTest& test);

@@ -150,6 +150,7 @@ struct HoughSettings {
   bool alt;  // HOUGH_GRADIENT_ALT
   double canny, votes, perfectness;
   int rmin, rmax;
+  int level_min;  // a range within an octave is searched with its smallest radius at least this
 };
 // Circles in grey (plane 0) and Lab's a and b (1, 2: stretched, a colour step is smaller in
 // numbers than a brightness step the eye sees as alike), each plane stretched back to square
@@ -169,20 +170,22 @@ void find_circles(LabRegion& image, const cv::Rect& roi, const std::array<bool, 
     // A wide range (the scale not known yet) is searched an octave at a time, each octave on
     // the picture shrunk until its smallest radius is rmin again: HOUGH_GRADIENT's cost grows
     // with the radius and the pixels, so a 50 px head then costs what a 6 px one does, and a
-    // range within an octave (the scale locked) is one search at full size, as before.
+    // range within an octave (the scale locked) is one search at full size, as before, or
+    // enlarged until its smallest radius is level_min.
+    const int level_min = h.rmax <= 2 * h.rmin + 1 ? std::max(h.rmin, h.level_min) : h.rmin;
     for (int lo = h.rmin; lo <= h.rmax; lo *= 2) {
       const int hi = lo * 2 >= h.rmax ? h.rmax : lo * 2;
-      const double shrink = double(lo) / h.rmin;
+      const double shrink = double(lo) / level_min;
       const cv::Size size(cvRound(planes[i].cols / shrink), cvRound(planes[i].rows / (aspect * shrink)));
       cv::Mat sized = planes[i], level;
       if (size != sized.size()) cv::resize(planes[i], sized, size, 0, 0, shrink > 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
       cv::GaussianBlur(sized, level, cv::Size(5, 5), 1.2);
-      const int level_max = std::max(h.rmin + 1, cvCeil(hi / shrink));
+      const int level_max = std::max(level_min + 1, cvCeil(hi / shrink));
       std::vector<cv::Vec3f> some;
       if (h.alt)
-        cv::HoughCircles(level, some, cv::HOUGH_GRADIENT_ALT, 1.5, h.rmin * 1.5, h.canny * 3, h.perfectness, h.rmin, level_max);
+        cv::HoughCircles(level, some, cv::HOUGH_GRADIENT_ALT, 1.5, level_min * 1.5, h.canny * 3, h.perfectness, level_min, level_max);
       else
-        cv::HoughCircles(level, some, cv::HOUGH_GRADIENT, 1, h.rmin * 1.5, h.canny, h.votes, h.rmin, level_max);
+        cv::HoughCircles(level, some, cv::HOUGH_GRADIENT, 1, level_min * 1.5, h.canny, h.votes, level_min, level_max);
       for (auto& c : some) c *= float(shrink);
       found.insert(found.end(), some.begin(), some.end());
       plane_of.insert(plane_of.end(), some.size(), i);
@@ -357,7 +360,8 @@ void HoughHeadDetector::process(Context& ctx) {
   const double aspect = pixel_aspect(target, f.image.size());
   std::vector<cv::Vec3f> found;
   std::vector<size_t> plane_of;
-  const HoughSettings hs{param(kMethod) == "gradient_alt", param(kCanny), param(kVotes), param(kPerfectness), rmin, rmax};
+  const HoughSettings hs{param(kMethod) == "gradient_alt", param(kCanny), param(kVotes), param(kPerfectness), rmin, rmax,
+                        param(kMinLevelRadius)};
   LabRegion lab(f.image, roi);
   find_circles(lab, roi, use, aspect, hs, found, plane_of);
   lab.expect(double(found.size()) * std::pow(2 * 1.7 * rmax, 2));  // a disc and its ring each

@@ -60,6 +60,15 @@ class HoughHeadDetector : public Node {
                                              "sees the target's head)",
                                              one_of("grey|lab")};
   static constexpr Param<int> kMax{"max", 8, "at most this many candidates", range(1, 100)};
+  // A 7 px head (320x240 from 4 m) has too few edge pixels for the votes once the picture is
+  // blurred; enlarged, the same head is found. Only with the scale known (a range within an
+  // octave): a wide search enlarged found circles inside heads (tune simple_4m_one_r3 76 -> 21 %).
+  // Off by default: at 10 on the tune split small pictures gained (cluttered_4m_several_r1
+  // 16 -> 56 %) and as much was lost elsewhere (six-cell mean 79.7 % against 79.8 % off).
+  static constexpr Param<int> kMinLevelRadius{"min_level_radius", 0,
+                                              "scale known: circles smaller than this (px) are sought on the picture "
+                                              "enlarged until they are this large (0: never enlarged)",
+                                              range(0, 64)};
   static constexpr Param<std::string> kAspect{"pixel_aspect", "auto",
                                               "pixel height / width: 1 square, 0.75 a 4:3 camera stretched into 16:9 "
                                               "(the AR.Drone 2 bottom stream), auto: on a 16:9 picture both tried until a person is "
@@ -72,7 +81,7 @@ class HoughHeadDetector : public Node {
   static NodeSpec spec() {
     return skygraph::spec("vision.hough_head", Kind::detector, "Hough-circle heads scored against a head colour model",
                           kFrame, kState, kAround, kTarget, kHeads, kHeadRadius, kMargin, kAltitude, kAutoMin, kAutoMax,
-                          kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kMethod, kPerfectness, kEdges, kMax, kAspect,
+                          kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kMethod, kPerfectness, kEdges, kMax, kMinLevelRadius, kAspect,
                           kAspectFrames);
   }
   void open(const RunInfo& run) override;

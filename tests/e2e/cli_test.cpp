@@ -310,6 +310,48 @@ TEST(Chain, TheDroneStartsOverItsTargetAmongLookAlikes) {
   EXPECT_GE(tracking("5", "auto"), 0.9);
 }
 
+// tune/outdoors_3m_several_r6: the drone starts over a child in a brown and white checked shirt
+// (1280x720). The ring round its head holds too little of one trusted hue (white checks, bare
+// arms, floor); the first head further out with clothes under it used to be taken at frame 9, a
+// look-alike, and the whole run was lost. The head in the middle is waited for, then judged more
+// loosely.
+TEST(Chain, TheHeadInTheMiddleIsWaitedForNotPassedOver) {
+  auto tracking = [](const std::string& zone) {
+    auto d = temp("centrezone" + zone);
+    auto r = skygraph("run " + (kSource / "graphs" / "sim_tracking.yaml").string() + " --set camera.scenario=" +
+                      (kSource / "graphs" / "scenarios" / "tune" / "outdoors_3m_several_r6.yaml").string() +
+                      " --set clothes.centre_zone=" + zone + " --frames 24 --out " + d.string());
+    EXPECT_EQ(r.code, 0) << r.out;
+    const auto m = read(d / "metrics.json");
+    const auto p = m.find("\"tracking_sr\": ");
+    return p == std::string::npos ? -1.0 : std::stod(m.substr(p + 15));
+  };
+  EXPECT_GE(tracking("0.25"), 0.3);  // acquired after the wait (about 10 frames), then tracked (0.42 here)
+  EXPECT_LE(tracking("0"), 0.1) << "the test no longer needs the centre's wait";
+}
+
+// tune/cluttered_4m_several_r1 (320x240 from 4 m): the target's 7 px head on a white floor line had
+// too few edge votes once blurred; with min_level_radius the picture is enlarged for the search and
+// the head is a candidate (diagnosis.csv's head column, the first 10 frames).
+TEST(Chain, ASmallHeadIsFoundOnThePictureEnlarged) {
+  auto frames_with_the_head = [](const std::string& level) {
+    auto d = temp("levelmin" + level);
+    auto r = skygraph("run " + (kSource / "graphs" / "sim_tracking.yaml").string() + " --set camera.scenario=" +
+                      (kSource / "graphs" / "scenarios" / "tune" / "cluttered_4m_several_r1.yaml").string() +
+                      " --set heads.min_level_radius=" + level + " --frames 10 --out " + d.string());
+    EXPECT_EQ(r.code, 0) << r.out;
+    std::istringstream csv(read(d / "diagnosis.csv"));
+    std::string line;
+    std::getline(csv, line);
+    EXPECT_EQ(line.rfind("frame,head,", 0), 0u) << line;
+    int n = 0;
+    while (std::getline(csv, line)) n += line.find(",1,") == line.find(',');
+    return n;
+  };
+  EXPECT_GE(frames_with_the_head("10"), 6);
+  EXPECT_LE(frames_with_the_head("0"), 2) << "the test no longer needs the enlargement";
+}
+
 TEST(Chain, OfflineTrackingOnAnUnseenVideo) {
   auto d = temp("offline");
   ASSERT_EQ(skygraph("sim render " + (kSource / "graphs" / "scenarios" / "cluttered_3m_several.yaml").string() +
