@@ -315,14 +315,19 @@ TEST(Chain, TheDroneStartsOverItsTargetAmongLookAlikes) {
 // arms, floor); the first head further out with clothes under it used to be taken at frame 9, a
 // look-alike, and the whole run was lost. The head in the middle is waited for, then judged more
 // loosely.
+// sim_tracking.yaml on one tune/ scene for its first frames, with one --set; the run folder.
+fs::path run_tune_scene(const std::string& scene, const std::string& set, int frames) {
+  auto d = temp(scene + set.substr(set.find('=') + 1));
+  auto r = skygraph("run " + (kSource / "graphs" / "sim_tracking.yaml").string() + " --set camera.scenario=" +
+                    (kSource / "graphs" / "scenarios" / "tune" / (scene + ".yaml")).string() + " --set " + set +
+                    " --frames " + std::to_string(frames) + " --out " + d.string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  return d;
+}
+
 TEST(Chain, TheHeadInTheMiddleIsWaitedForNotPassedOver) {
   auto tracking = [](const std::string& zone) {
-    auto d = temp("centrezone" + zone);
-    auto r = skygraph("run " + (kSource / "graphs" / "sim_tracking.yaml").string() + " --set camera.scenario=" +
-                      (kSource / "graphs" / "scenarios" / "tune" / "outdoors_3m_several_r6.yaml").string() +
-                      " --set clothes.centre_zone=" + zone + " --frames 24 --out " + d.string());
-    EXPECT_EQ(r.code, 0) << r.out;
-    const auto m = read(d / "metrics.json");
+    const auto m = read(run_tune_scene("outdoors_3m_several_r6", "clothes.centre_zone=" + zone, 24) / "metrics.json");
     const auto p = m.find("\"tracking_sr\": ");
     return p == std::string::npos ? -1.0 : std::stod(m.substr(p + 15));
   };
@@ -335,12 +340,7 @@ TEST(Chain, TheHeadInTheMiddleIsWaitedForNotPassedOver) {
 // the head is a candidate (diagnosis.csv's head column, the first 10 frames).
 TEST(Chain, ASmallHeadIsFoundOnThePictureEnlarged) {
   auto frames_with_the_head = [](const std::string& level) {
-    auto d = temp("levelmin" + level);
-    auto r = skygraph("run " + (kSource / "graphs" / "sim_tracking.yaml").string() + " --set camera.scenario=" +
-                      (kSource / "graphs" / "scenarios" / "tune" / "cluttered_4m_several_r1.yaml").string() +
-                      " --set heads.min_level_radius=" + level + " --frames 10 --out " + d.string());
-    EXPECT_EQ(r.code, 0) << r.out;
-    std::istringstream csv(read(d / "diagnosis.csv"));
+    std::istringstream csv(read(run_tune_scene("cluttered_4m_several_r1", "heads.min_level_radius=" + level, 10) / "diagnosis.csv"));
     std::string line;
     std::getline(csv, line);
     EXPECT_EQ(line.rfind("frame,head,", 0), 0u) << line;
