@@ -226,6 +226,7 @@ void AcmClothes::process(Context& ctx) {
     // Strict for its first centre_retries misses (a sleeve's end beside the head is a circle
     // too, and the head may be found a frame later), looser for as many more.
     const bool loose = central && centre_misses_ >= param(kCentreRetries);
+    const int wait = (central ? 2 : 1) * param(kCentreRetries);  // misses the centre head is retried for
     const double ppm = px_per_m_at(h, st, f.image.cols);
     // The first head (in that order) with clothes under it is the target, as in the study.
     RingTest ring{param(kMinClothes) * (loose ? 0.75 : 1.0), param(kHueTol), param(kFloorDistance), aspect};
@@ -247,7 +248,7 @@ void AcmClothes::process(Context& ctx) {
         hue_share_on_circle(hsv, h.center, 0.5 * h.radius, hue, param(kHueTol), aspect) > kSelfColoured)
       hue = -1;
     if (hue < 0) {
-      if (central && ++centre_misses_ <= 2 * param(kCentreRetries)) return;
+      if (central && ++centre_misses_ <= wait) return;
       continue;
     }
     // Head and clothes must agree on the scale: a whole person reaches less than start_radius
@@ -259,7 +260,7 @@ void AcmClothes::process(Context& ctx) {
       // Unless it is the one the drone started over: clothes under its head, the outline
       // did not converge this time (noise). Try it again on the next frames before
       // settling for someone further out.
-      if (centred && ++centre_misses_ <= (central ? 2 : 1) * param(kCentreRetries)) return;
+      if (centred && ++centre_misses_ <= wait) return;
       continue;
     }
     BodyRegion body;

@@ -165,14 +165,14 @@ void find_circles(LabRegion& image, const cv::Rect& roi, const std::array<bool, 
     cv::split(image(roi), ch);
     for (int i = 1; i < 3; ++i) ch[i].convertTo(planes[size_t(i)], CV_8U, 2.0, -128.0);
   }
+  // A wide range (the scale not known yet) is searched an octave at a time, each octave on
+  // the picture shrunk until its smallest radius is rmin again: HOUGH_GRADIENT's cost grows
+  // with the radius and the pixels, so a 50 px head then costs what a 6 px one does, and a
+  // range within an octave (the scale locked) is one search at full size, as before, or
+  // enlarged until its smallest radius is level_min.
+  const int level_min = h.rmax <= 2 * h.rmin + 1 ? std::max(h.rmin, h.level_min) : h.rmin;
   for (size_t i = 0; i < planes.size(); ++i) {
     if (!use[i]) continue;
-    // A wide range (the scale not known yet) is searched an octave at a time, each octave on
-    // the picture shrunk until its smallest radius is rmin again: HOUGH_GRADIENT's cost grows
-    // with the radius and the pixels, so a 50 px head then costs what a 6 px one does, and a
-    // range within an octave (the scale locked) is one search at full size, as before, or
-    // enlarged until its smallest radius is level_min.
-    const int level_min = h.rmax <= 2 * h.rmin + 1 ? std::max(h.rmin, h.level_min) : h.rmin;
     for (int lo = h.rmin; lo <= h.rmax; lo *= 2) {
       const int hi = lo * 2 >= h.rmax ? h.rmax : lo * 2;
       const double shrink = double(lo) / level_min;
