@@ -133,7 +133,12 @@ void ParticularPerson::process(Context& ctx) {
   // Clothes pixels only: the dark part of the mask also takes in shadows.
   const cv::Mat comp = (labels == pick.label);
   const double area = cv::countNonZero(pm.clothes & comp);
-  if (tracked && pred && area_ > 0 && area > param(kMerge) * area_ && coasting_ < param(kCoastMax)) {
+  // The usual area is a share of the body model's box, so it follows the person's image size.
+  const double model_area = model.box.size.area() / (sc * sc), usual = share_ * model_area;
+  // Once coasting, the merge holds until the component is nearly one person's size again: two
+  // shirts overlapping more as the walkers pass make a smaller blob, not two people.
+  const double merged_at = coasting_ > 0 ? 1 + 0.5 * (param(kMerge) - 1) : param(kMerge);
+  if (tracked && pred && usual > 0 && area > merged_at * usual && coasting_ < param(kCoastMax)) {
     // Coast on the target's own (ground) motion: a drone that speeds up or turns while
     // following changes the target's image velocity, and the prediction would miss it.
     if (coasting_++ == 0) {
@@ -146,8 +151,9 @@ void ParticularPerson::process(Context& ctx) {
     // target's head should be places it better than the prediction alone.
     const cv::Point2f offset = offset_;
     const bool head_ok = t.present && cv::norm(t.head.center - (coast_pos_ + offset)) < param(kHeadGate) * size;
+    // The coast itself stays on the motion: a head tracker pulled along by the other walker,
+    // step by step inside the gate, would otherwise drag it off with him.
     const cv::Point2f c = head_ok ? t.head.center - offset : coast_pos_;
-    coast_pos_ = c;
     t.body = cv::RotatedRect(c, last->body.size, last->body.angle);
     t.head.center = c + offset;
     t.present = true;
@@ -166,7 +172,14 @@ void ParticularPerson::process(Context& ctx) {
                            stats.at<int>(pick.label, cv::CC_STAT_WIDTH), stats.at<int>(pick.label, cv::CC_STAT_HEIGHT));
   const cv::Rect bb(small_box.x * sc + win.x, small_box.y * sc + win.y, small_box.width * sc, small_box.height * sc);
   const bool cut = !(bb.x > 1 && bb.y > 1 && bb.br().x < f.image.cols - 1 && bb.br().y < f.image.rows - 1);
-  if (!cut) area_ = area_ == 0 ? area : 0.9 * area_ + 0.1 * area;
+  if (!cut && model_area > 0) {
+    // Learn the usual size from steady frames only: someone walking over the target hides part of
+    // the shirt, and a usual size learned down with it made every later frame look like a merge.
+    // A size that stays different for relearn frames (a new model, a changed light) is the new one.
+    const double s = area / model_area;
+    if (share_ == 0 || ++odd_ > kRelearn) share_ = s, odd_ = 0;
+    else if (s > 0.75 * share_ && s < share_ / 0.75) share_ = 0.9 * share_ + 0.1 * s, odd_ = 0;
+  }
   // The torso: clothes plus the target's head disc (the head lies on the shirt and would
   // leave a hole in it). Dark pixels elsewhere (legs, shadows, a manhole walked over) are
   // not torso, and an elliptical kernel of the torso's size keeps the arms out: both swing

@@ -2,14 +2,15 @@
 # Issue 14's sync table: graphs/sim_follow.yaml (deterministic) over every course_* scenario x
 # every drone profile x SEEDS seeds, `episode_success` from each run's metrics.json.
 #   tests/bench/follow_profiles.sh [BUILD] [SEEDS] [PROFILES...]   (default build/, 10, all five)
-# Environment: OUT (default out/follow_profiles), JOBS (default 2), EXTRA (more `--set k=v`).
+# Environment: OUT (default out/follow_profiles), JOBS (default 2), EXTRA (more `--set k=v`), SKY (the
+# skygraph binary, default BUILD/bin/skygraph: a snapshot keeps a long sweep off a rebuild).
 # Prints episodes kept per profile and per environment (the scenario's `ground:`), then the
 # failed episodes (course:seed). Overlay videos are deleted as each run ends (disk).
 set -uo pipefail
 here=$(cd "$(dirname "$0")/../.." && pwd)
 build=${1:-$here/build}; seeds=${2:-10}; shift 2 2>/dev/null || shift $#
 profiles=("$@"); [ ${#profiles[@]} -gt 0 ] || profiles=(study ardrone2_indoor ardrone2_outdoor sluggish twitchy)
-sky=$build/bin/skygraph
+sky=${SKY:-$build/bin/skygraph}
 [ -x "$sky" ] || { echo "$0: no $sky (build first)" >&2; exit 2; }
 out=${OUT:-$here/out/follow_profiles}
 rm -rf "$out"; mkdir -p "$out"
