@@ -138,7 +138,12 @@ void ParticularPerson::process(Context& ctx) {
   // Once coasting, the merge holds until the component is nearly one person's size again: two
   // shirts overlapping more as the walkers pass make a smaller blob, not two people.
   const double merged_at = coasting_ > 0 ? 1 + 0.5 * (param(kMerge) - 1) : param(kMerge);
-  if (tracked && pred && usual > 0 && area > merged_at * usual && coasting_ < param(kCoastMax)) {
+  // Far from the usual size for kRelearn frames in a row, coasted ones too, is the target's new
+  // size (a new model, the shirt in sun after shade), not a crossing: crossings are shorter.
+  const bool odd = usual > 0 && learnt_ >= kSettle && (area < 0.75 * usual || area > usual / 0.75);
+  odd_ = odd ? odd_ + 1 : 0;
+  if (odd_ > kRelearn) share_ = 0, learnt_ = 0;
+  if (tracked && pred && share_ > 0 && area > merged_at * usual && coasting_ < param(kCoastMax)) {
     // Coast on the target's own (ground) motion: a drone that speeds up or turns while
     // following changes the target's image velocity, and the prediction would miss it.
     if (coasting_++ == 0) {
@@ -175,10 +180,11 @@ void ParticularPerson::process(Context& ctx) {
   if (!cut && model_area > 0) {
     // Learn the usual size from steady frames only: someone walking over the target hides part of
     // the shirt, and a usual size learned down with it made every later frame look like a merge.
-    // A size that stays different for relearn frames (a new model, a changed light) is the new one.
+    // The first kSettle frames are all taken (the first one may be half a person).
     const double s = area / model_area;
-    if (share_ == 0 || ++odd_ > kRelearn) share_ = s, odd_ = 0;
-    else if (s > 0.75 * share_ && s < share_ / 0.75) share_ = 0.9 * share_ + 0.1 * s, odd_ = 0;
+    if (share_ == 0) share_ = s, odd_ = 0;
+    else if (!odd) share_ = 0.9 * share_ + 0.1 * s;
+    learnt_ += !odd;
   }
   // The torso: clothes plus the target's head disc (the head lies on the shirt and would
   // leave a hole in it). Dark pixels elsewhere (legs, shadows, a manhole walked over) are

@@ -75,7 +75,8 @@ class ParticularPerson : public Node {
  private:
   double share_ = 0;  // the target's component area while alone over its body model's (running mean)
   int odd_ = 0;        // frames in a row whose area was far from the usual one
-  static constexpr int kRelearn = 45;
+  int learnt_ = 0;     // frames the usual size was learnt from
+  static constexpr int kRelearn = 45, kSettle = 10;
   int coasting_ = 0;
   cv::Point2f offset_;  // where the head usually sits from the body centre (running mean)
   float offset_size_ = 0;  // the body model's size offset_ was measured at

@@ -815,40 +815,49 @@ TEST(ParticularPerson, HoldsTheTargetThroughASameClothesCrossing) {
   EXPECT_GT(crossing_worst_error("{ window: 4, merge: 10, head_body: 2 }"), 30);
 }
 
+// A target standing at `at` (heading 180), fed to ParticularPerson frame by frame with the
+// Kalman's prediction `pred` (by default: where it stands).
+struct PersonFeed {
+  Harness<ParticularPerson> pp;
+  BodyRegion model;
+  Target last;
+  Prediction pred;
+  PersonFeed(const std::string& params, const cv::Mat& alone, cv::Point2f at) : pp(params), model(clothes_model(alone, at)) {
+    last.present = true;
+    last.body = cv::RotatedRect(at, {110, 53}, 0);
+    last.head = Circle{at + ahead(180, 11), 22, 1};
+    pred.position = at;
+  }
+  // What the trackers report is `seen`; false when the target was lost.
+  bool tick(const cv::Mat& frame, int i, const Target& seen) {
+    pp.push(ParticularPerson::kFrame, Frame{frame, i}).push(ParticularPerson::kTarget, seen)
+        .push(ParticularPerson::kBody, model).push(ParticularPerson::kLast, last).push(ParticularPerson::kPrediction, pred).tick();
+    const Target* out = pp.last(ParticularPerson::kOut);
+    if (!out || !out->present) return false;
+    last = *out;
+    return true;
+  }
+};
+
 // The same-clothes walker stands right beside the target, their shirts one blob, and the head
 // tracker creeps towards his head 2 px a frame (within head_gate each frame, as heads that nearly
 // touch pull a mean-shift window). The coast stays where the target's motion puts it; followed
 // step by step, the head carried it off with him.
 TEST(ParticularPerson, AHeadTrackerCreepingOffDoesNotDragTheCoast) {
   const cv::Point2f target(360, 240), other(400, 250);
-  cv::Mat img(480, 640, CV_8UC3, kFloor);
-  draw_person(img, target, 180);
-  const BodyRegion model = clothes_model(img, target);
-  Harness<ParticularPerson> pp("{ window: 4, coast_max: 30 }");
-  Target last;
-  last.present = true;
-  last.body = cv::RotatedRect(target, {110, 53}, 0);
-  last.head = Circle{target + ahead(180, 11), 22, 1};
-  Prediction still;  // the target stands: the Kalman predicts it where it is
-  still.position = target;
-  auto tick = [&](const cv::Mat& frame, int i, const Target& seen) {
-    pp.push(ParticularPerson::kFrame, Frame{frame, i}).push(ParticularPerson::kTarget, seen)
-        .push(ParticularPerson::kBody, model).push(ParticularPerson::kLast, last).push(ParticularPerson::kPrediction, still).tick();
-    const Target* out = pp.last(ParticularPerson::kOut);
-    EXPECT_TRUE(out && out->present) << "frame " << i;
-    if (out) last = *out;
-  };
-  for (int i = 0; i < 5; ++i) tick(img, i, last);  // alone: its usual size and head offset are learnt
+  cv::Mat img = person(target, 180);
+  PersonFeed feed("{ window: 4, coast_max: 30 }", img, target);
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(feed.tick(img, i, feed.last));  // alone: its usual size and head offset are learnt
   draw_person(img, other, 180);
   double worst = 0;
   for (int i = 5; i < 23; ++i) {
-    Target seen = last;
+    Target seen = feed.last;
     seen.head.center = target + ahead(180, 11) + cv::Point2f(2.f * float(i - 4), 0.f);
-    tick(img, i, seen);
-    worst = std::max(worst, double(cv::norm(last.body.center - target)));
+    ASSERT_TRUE(feed.tick(img, i, seen)) << "frame " << i;
+    worst = std::max(worst, double(cv::norm(feed.last.body.center - target)));
   }
   EXPECT_LT(worst, 10);  // the head is believed only within head_gate of the coast (0.08 x 110 px)
-  EXPECT_LT(cv::norm(last.body.center - target), 3) << last.body.center;
+  EXPECT_LT(cv::norm(feed.last.body.center - target), 3) << feed.last.body.center;
 }
 
 // Someone in other clothes walks over the target and hides half of its shirt for a second. The
@@ -859,27 +868,13 @@ TEST(ParticularPerson, AShirtHalfHiddenForASecondKeepsItsUsualSize) {
   const cv::Mat whole = person(at, 180);
   cv::Mat hidden = whole.clone();
   cv::ellipse(hidden, at + cv::Point2f(-30, 0), cv::Size(40, 40), 0, 0, 360, cv::Scalar(200, 120, 40), cv::FILLED);
-  const BodyRegion model = clothes_model(whole, at);
-  Harness<ParticularPerson> pp("{ window: 4 }");
-  Target last;
-  last.present = true;
-  last.body = cv::RotatedRect(at, {110, 53}, 0);
-  last.head = Circle{at + ahead(180, 11), 22, 1};
-  Prediction pred;
-  pred.position = at;
-  auto tick = [&](const cv::Mat& frame, int i) {
-    Target seen = last;
-    seen.body.center = at, seen.head.center = at + ahead(180, 11);
-    pp.push(ParticularPerson::kFrame, Frame{frame, i}).push(ParticularPerson::kTarget, seen)
-        .push(ParticularPerson::kBody, model).push(ParticularPerson::kLast, last).push(ParticularPerson::kPrediction, pred).tick();
-    const Target* out = pp.last(ParticularPerson::kOut);
-    if (out && out->present) last = *out;
-  };
-  for (int i = 0; i < 10; ++i) tick(whole, i);
-  for (int i = 10; i < 40; ++i) tick(hidden, i);  // 30 frames: a second at 30 fps
-  pred.position = at + cv::Point2f(20, 0), pred.velocity = cv::Point2f(20, 0);  // a coast would go there
-  tick(whole, 40);
-  EXPECT_LT(cv::norm(last.body.center - at), 6) << last.body.center;
+  PersonFeed feed("{ window: 4 }", whole, at);
+  Target seen = feed.last;  // the trackers stay on it throughout
+  for (int i = 0; i < 10; ++i) feed.tick(whole, i, seen);
+  for (int i = 10; i < 40; ++i) feed.tick(hidden, i, seen);  // 30 frames: a second at 30 fps
+  feed.pred.position = at + cv::Point2f(20, 0), feed.pred.velocity = cv::Point2f(20, 0);  // a coast would go there
+  ASSERT_TRUE(feed.tick(whole, 40, seen));
+  EXPECT_LT(cv::norm(feed.last.body.center - at), 6) << feed.last.body.center;
 }
 
 // A shirt striped across the chest, seen from above: bands of the shirt's colour thinner than
