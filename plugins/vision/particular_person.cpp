@@ -133,8 +133,7 @@ void ParticularPerson::process(Context& ctx) {
   // Clothes pixels only: the dark part of the mask also takes in shadows.
   const cv::Mat comp = (labels == pick.label);
   const double area = cv::countNonZero(pm.clothes & comp);
-  // The usual area is a share of the body model's box, so it follows the person's image size.
-  const double model_area = model.box.size.area() / (sc * sc), usual = share_ * model_area;
+  const double usual = area_;  // px at 1/scale; it follows a slow change (a climb) frame by frame
   // Once coasting, the merge holds until the component is nearly one person's size again: two
   // shirts overlapping more as the walkers pass make a smaller blob, not two people.
   const double merged_at = coasting_ > 0 ? 1 + 0.5 * (param(kMerge) - 1) : param(kMerge);
@@ -142,8 +141,8 @@ void ParticularPerson::process(Context& ctx) {
   // size (a new model, the shirt in sun after shade), not a crossing: crossings are shorter.
   const bool odd = usual > 0 && learnt_ >= kSettle && (area < 0.75 * usual || area > usual / 0.75);
   odd_ = odd ? odd_ + 1 : 0;
-  if (odd_ > kRelearn) share_ = 0, learnt_ = 0;
-  if (tracked && pred && share_ > 0 && area > merged_at * usual && coasting_ < param(kCoastMax)) {
+  if (odd_ > kRelearn) area_ = 0, learnt_ = 0;
+  if (tracked && pred && area_ > 0 && area > merged_at * usual && coasting_ < param(kCoastMax)) {
     // Coast on the target's own (ground) motion: a drone that speeds up or turns while
     // following changes the target's image velocity, and the prediction would miss it.
     if (coasting_++ == 0) {
@@ -177,13 +176,13 @@ void ParticularPerson::process(Context& ctx) {
                            stats.at<int>(pick.label, cv::CC_STAT_WIDTH), stats.at<int>(pick.label, cv::CC_STAT_HEIGHT));
   const cv::Rect bb(small_box.x * sc + win.x, small_box.y * sc + win.y, small_box.width * sc, small_box.height * sc);
   const bool cut = !(bb.x > 1 && bb.y > 1 && bb.br().x < f.image.cols - 1 && bb.br().y < f.image.rows - 1);
-  if (!cut && model_area > 0) {
+  if (!cut) {
     // Learn the usual size from steady frames only: someone walking over the target hides part of
     // the shirt, and a usual size learned down with it made every later frame look like a merge.
-    // The first kSettle frames are all taken (the first one may be half a person).
-    const double s = area / model_area;
-    if (share_ == 0) share_ = s, odd_ = 0;
-    else if (!odd) share_ = 0.9 * share_ + 0.1 * s;
+    // The first kSettle frames are all taken (the first one may be half a person). A slow change
+    // (a climb, the chain's scale settling) stays within the band frame by frame and is followed.
+    if (area_ == 0) area_ = area, odd_ = 0;
+    else if (!odd) area_ = 0.9 * area_ + 0.1 * area;
     learnt_ += !odd;
   }
   // The torso: clothes plus the target's head disc (the head lies on the shirt and would

@@ -73,7 +73,7 @@ class ParticularPerson : public Node {
   void process(Context& ctx) override;
 
  private:
-  double share_ = 0;  // the target's component area while alone over its body model's (running mean)
+  double area_ = 0;    // the target's component area while alone (running mean), px at 1/scale
   int odd_ = 0;        // frames in a row whose area was far from the usual one
   int learnt_ = 0;     // frames the usual size was learnt from
   static constexpr int kRelearn = 45, kSettle = 10;
