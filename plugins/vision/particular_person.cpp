@@ -133,16 +133,15 @@ void ParticularPerson::process(Context& ctx) {
   // Clothes pixels only: the dark part of the mask also takes in shadows.
   const cv::Mat comp = (labels == pick.label);
   const double area = cv::countNonZero(pm.clothes & comp);
-  const double usual = area_;  // px at 1/scale; it follows a slow change (a climb) frame by frame
   // Once coasting, the merge holds until the component is nearly one person's size again: two
   // shirts overlapping more as the walkers pass make a smaller blob, not two people.
   const double merged_at = coasting_ > 0 ? 1 + 0.5 * (param(kMerge) - 1) : param(kMerge);
   // Far from the usual size for kRelearn frames in a row, coasted ones too, is the target's new
   // size (a new model, the shirt in sun after shade), not a crossing: crossings are shorter.
-  const bool odd = usual > 0 && learnt_ >= kSettle && (area < 0.75 * usual || area > usual / 0.75);
+  const bool odd = area_ > 0 && learnt_ >= kSettle && (area < 0.75 * area_ || area > area_ / 0.75);
   odd_ = odd ? odd_ + 1 : 0;
   if (odd_ > kRelearn) area_ = 0, learnt_ = 0;
-  if (tracked && pred && area_ > 0 && area > merged_at * usual && coasting_ < param(kCoastMax)) {
+  if (tracked && pred && area_ > 0 && area > merged_at * area_ && coasting_ < param(kCoastMax)) {
     // Coast on the target's own (ground) motion: a drone that speeds up or turns while
     // following changes the target's image velocity, and the prediction would miss it.
     if (coasting_++ == 0) {
@@ -181,7 +180,7 @@ void ParticularPerson::process(Context& ctx) {
     // the shirt, and a usual size learned down with it made every later frame look like a merge.
     // The first kSettle frames are all taken (the first one may be half a person). A slow change
     // (a climb, the chain's scale settling) stays within the band frame by frame and is followed.
-    if (area_ == 0) area_ = area, odd_ = 0;
+    if (area_ == 0) area_ = area;
     else if (!odd) area_ = 0.9 * area_ + 0.1 * area;
     learnt_ += !odd;
   }
