@@ -21,20 +21,16 @@ nodes:
   truth:    { type: io.truth_csv, inputs: { truth: simdrone.truth }, thread: sim }
 
   drone:    { type: ardrone.link, params: { host: 127.0.0.1 }, thread: image }
-  heads:    { type: vision.hough_head, inputs: { frame: drone.frame, state: drone.state, around: kalman.prediction@-1, target: kalman.target@-1 }, thread: image }
-  clothes:  { type: vision.acm_clothes, inputs: { frame: drone.frame, heads: heads.heads, last: kalman.target@-1, state: drone.state }, thread: image }
-  head:     { type: vision.meanshift, params: { part: head }, inputs: { frame: drone.frame, init: clothes.head, recenter: kalman.target@-1, detections: heads.heads }, thread: image }
-  body:     { type: vision.meanshift, params: { part: body }, inputs: { frame: drone.frame, init: clothes.body, recenter: kalman.target@-1, scale: head.region }, thread: image }
-  exist:    { type: vision.existence, inputs: { frame: drone.frame, head: head.region, body: body.region, acquired: clothes.body }, thread: image }
-  person:   { type: vision.particular_person, inputs: { frame: drone.frame, target: exist.target, body: body.region, last: kalman.target@-1, prediction: kalman.prediction@-1, state: drone.state }, thread: image }
-  redetect: { type: vision.pf_redetect, inputs: { frame: drone.frame, target: person.target, body: body.region, heads: heads.heads, last: kalman.target@-1 }, thread: image }
-  # adaptive: false and gate_jump: 0 as in sim_follow.yaml (closed loop: 143 -> 135 of 165 episodes with them)
-  direction: { type: vision.direction, params: { adaptive: false }, inputs: { target: redetect.target, frame: drone.frame, state: drone.state }, thread: image }
-  kalman:   { type: predict.kalman, params: { gate_jump: 0 }, inputs: { target: direction.target }, thread: image }
-  follow:   { type: control.follow, inputs: { target: kalman.target, prediction: kalman.prediction, state: drone.state, frame: drone.frame }, thread: image }
-  targets:  { type: io.targets_csv, inputs: { frame: drone.frame, target: kalman.target }, thread: image }
-  tracks:   { type: io.mot_csv, inputs: { frame: drone.frame, target: kalman.target }, thread: image }
-  overlay:  { type: io.overlay_video, inputs: { frame: drone.frame, target: kalman.target, prediction: kalman.prediction }, thread: image }
+  # The study's chain (graphs/chains/study.yaml), every node of it in the image thread. Flying, it keeps
+  # the fixed direction weights and the Kalman without its position gate, as in sim_follow.yaml
+  # (closed loop: 143 -> 135 of 165 episodes with them).
+  chain:    { type: chains/study.yaml, inputs: { frame: drone.frame, state: drone.state }, thread: image }
+  direction: { params: { adaptive: false } }
+  kalman:   { params: { gate_jump: 0 } }
+  follow:   { type: control.follow, inputs: { target: chain.target, prediction: chain.prediction, state: drone.state, frame: drone.frame }, thread: image }
+  targets:  { type: io.targets_csv, inputs: { frame: drone.frame, target: chain.target }, thread: image }
+  tracks:   { type: io.mot_csv, inputs: { frame: drone.frame, target: chain.target }, thread: image }
+  overlay:  { type: io.overlay_video, inputs: { frame: drone.frame, target: chain.target, prediction: chain.prediction }, thread: image }
 
   fly:      { type: ardrone.command, inputs: { command: { from: follow.command, policy: fifo, capacity: 4 } }, thread: control }
   flight:   { type: io.flight_csv, inputs: { command: { from: follow.command, policy: fifo, capacity: 4 }, state: { from: drone.state, policy: latest, capacity: 1 } }, thread: control }

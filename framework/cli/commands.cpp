@@ -247,9 +247,7 @@ int validate(const std::vector<std::string>& graphs, const std::vector<std::stri
   int code = 0;
   for (const auto& graph : graphs) {  // every one checked: a user fixing variants sees them all
     try {
-      GraphDoc doc = load_graph_file(graph);
-      for (const auto& s : sets) apply_set(doc, s);
-      Graph g = build_graph(doc, registry(), {false, {}, 0});
+      Graph g = load_graph(graph, sets, registry(), {false, {}, 0});
       size_t edges = 0;
       for (const auto& n : g.nodes)
         for (const auto& b : n.inputs) edges += b.connected();
@@ -338,24 +336,37 @@ int inspect(const std::string& type, bool markdown) {
 
 int dot(const std::string& graph, const std::vector<std::string>& sets, const std::string& out) {
   Graph g;
+  GraphDoc doc;
   try {
-    GraphDoc doc = load_graph_file(graph);
-    for (const auto& s : sets) apply_set(doc, s);
+    doc = load_graph_file(graph, sets);
     g = build_graph(doc, registry(), {false, {}, 0});
   } catch (const GraphError& e) {
     return report(e);
   }
   std::ostringstream os;
   os << "digraph \"" << g.name << "\" {\n  rankdir=LR;\n  node [shape=box, fontname=\"Helvetica\"];\n";
-  std::map<std::string, std::vector<size_t>> by_thread;
-  for (size_t i = 0; i < g.nodes.size(); ++i) by_thread[g.nodes[i].thread].push_back(i);
+  // Realtime threads are clusters; inside them (or alone) each expanded subgraph is one too.
+  std::map<std::string, std::map<std::string, std::vector<size_t>>> by_thread;  // thread -> subgraph use -> nodes
+  for (size_t i = 0; i < g.nodes.size(); ++i) by_thread[g.nodes[i].thread][doc.nodes[i].group].push_back(i);
   const bool clusters = g.executor == "realtime";
   int ci = 0;
-  for (const auto& [th, ids] : by_thread) {
+  for (const auto& [th, groups] : by_thread) {
     if (clusters) os << "  subgraph cluster_" << ci++ << " {\n    label=\"thread " << th << "\";\n";
-    for (size_t i : ids)
-      os << (clusters ? "    " : "  ") << "\"" << g.nodes[i].name << "\" [label=\"" << g.nodes[i].name << "\\n"
-         << g.nodes[i].spec.type << "\"];\n";
+    const std::string indent = clusters ? "    " : "  ";
+    for (const auto& [group, ids] : groups) {
+      const bool boxed = !group.empty();
+      if (boxed) {
+        std::string file;
+        for (const auto& u : doc.subgraphs)
+          if (u.name == group.substr(0, group.find('/'))) file = u.file.lexically_normal().string();
+        os << indent << "subgraph cluster_" << ci++ << " {\n" << indent << "  label=\"" << group << " (" << file
+           << ")\";\n" << indent << "  style=rounded;\n";
+      }
+      for (size_t i : ids)
+        os << indent << (boxed ? "  " : "") << "\"" << g.nodes[i].name << "\" [label=\"" << g.nodes[i].name << "\\n"
+           << g.nodes[i].spec.type << "\"];\n";
+      if (boxed) os << indent << "}\n";
+    }
     if (clusters) os << "  }\n";
   }
   for (const auto& n : g.nodes)

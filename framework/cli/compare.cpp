@@ -29,7 +29,6 @@ namespace skygraph::cli {
 namespace fs = std::filesystem;
 using engine::GraphDoc;
 using engine::GraphError;
-using engine::apply_set;
 using engine::load_graph_file;
 
 namespace {
@@ -175,8 +174,7 @@ int compare(const CompareArgs& a) {
   try {
     seqs = sequences(a.scenarios);
     for (const auto& g : a.graphs) {
-      GraphDoc doc = load_graph_file(g);
-      for (const auto& s : a.sets) apply_set(doc, s);
+      GraphDoc doc = load_graph_file(g, a.sets);
       const std::string src = source_node(doc);
       if (src.empty()) throw Error(g + ": no sim.aerial_camera or io.recording node for the sequences to feed");
       if (std::none_of(doc.nodes.begin(), doc.nodes.end(), [](const auto& n) { return n.type == "eval.truth"; }))

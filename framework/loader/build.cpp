@@ -220,9 +220,7 @@ Graph build_graph(const GraphDoc& doc, Registry& registry, const BuildOptions& o
 }
 
 Graph load_graph(const fs::path& file, const std::vector<std::string>& sets, Registry& registry, const BuildOptions& opt) {
-  GraphDoc doc = load_graph_file(file);
-  for (const auto& s : sets) apply_set(doc, s);
-  return build_graph(doc, registry, opt);
+  return build_graph(load_graph_file(file, sets), registry, opt);
 }
 
 }  // namespace skygraph::engine

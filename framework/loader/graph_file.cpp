@@ -15,6 +15,10 @@ namespace {
 using detail::did_you_mean;
 
 const std::vector<std::string> kTopKeys = {"graph", "description", "extends", "plugins", "executor", "threads", "nodes"};
+const std::vector<std::string> kSubgraphKeys = {"graph", "description", "plugins", "inputs", "outputs", "nodes"};
+const std::vector<std::string> kPortKeys = {"doc", "optional", "from"};
+// Inside a subgraph, `in.frame` is the subgraph's own input `frame`.
+constexpr const char* kIn = "in";
 const std::vector<std::string> kNodeKeys = {"type", "params", "inputs", "thread", "replace", "doc"};
 const std::vector<std::string> kInputKeys = {"from", "policy", "capacity"};
 const std::vector<std::string> kThreadKeys = {"rate_hz"};
@@ -23,6 +27,7 @@ struct Reader {
   std::string file;
   fs::path dir;
   std::vector<Diagnostic> errors;
+  bool subgraph = false;  // a file with inputs:/outputs:, read to be used as a node
 
   Loc at(const YAML::Node& n) const {
     auto m = n.Mark();
@@ -177,14 +182,16 @@ void merge_node(NodeEntry& base, NodeEntry&& child) {
 
 GraphDoc parse(const YAML::Node& root, Reader& r, std::vector<fs::path>& stack);
 
-GraphDoc load_file(const fs::path& file, std::vector<fs::path>& stack, const Loc& from) {
+bool declares_ports(const YAML::Node& root) { return root.IsMap() && (root["inputs"] || root["outputs"]); }
+
+GraphDoc load_file(const fs::path& file, std::vector<fs::path>& stack, const Loc& from, bool subgraph = false) {
   std::error_code ec;
   fs::path canon = fs::weakly_canonical(file, ec);
   if (ec) canon = file;
   if (std::find(stack.begin(), stack.end(), canon) != stack.end()) {
     std::string chain;
     for (const auto& s : stack) chain += s.filename().string() + " -> ";
-    throw GraphError(from, "extends loop: " + chain + canon.filename().string());
+    throw GraphError(from, std::string(subgraph ? "subgraph" : "extends") + " loop: " + chain + canon.filename().string());
   }
   if (fs::exists(file, ec) && !fs::is_regular_file(file, ec))  // a folder, /dev/zero, a FIFO: would fail or never end
     throw GraphError(from, "graph file '" + file.string() + "' is not a regular file");
@@ -192,13 +199,19 @@ GraphDoc load_file(const fs::path& file, std::vector<fs::path>& stack, const Loc
   if (!in) throw GraphError(from, "cannot open graph file '" + file.string() + "'");
   std::stringstream ss;
   ss << in.rdbuf();
-  Reader r{file.string(), file.parent_path(), {}};
+  Reader r{file.string(), file.parent_path(), {}, subgraph};
   YAML::Node root;
   try {
     root = YAML::Load(ss.str());
   } catch (const YAML::ParserException& e) {
     throw GraphError(Loc{file.string(), e.mark.line + 1, e.mark.column + 1}, "malformed YAML: " + e.msg);
   }
+  if (subgraph && !declares_ports(root))
+    throw GraphError(from, "'" + file.string() + "' is a graph, not a subgraph: a subgraph file declares inputs: and outputs:");
+  if (!subgraph && declares_ports(root))
+    throw GraphError(from.line ? from : Loc{file.string(), 1, 1},
+                     "'" + file.string() + "' is a subgraph (it declares inputs:/outputs:): use it as a node of a graph, "
+                     "type: <its path from that graph's folder>");
   stack.push_back(canon);
   GraphDoc d = parse(root, r, stack);
   stack.pop_back();
@@ -207,22 +220,145 @@ GraphDoc load_file(const fs::path& file, std::vector<fs::path>& stack, const Loc
   return d;
 }
 
+bool is_subgraph_type(const std::string& type) {
+  return type.size() > 5 && (type.ends_with(".yaml") || type.ends_with(".yml"));
+}
+
+std::vector<std::string> names_of(const std::vector<SubgraphPort>& ports) {
+  std::vector<std::string> v;
+  for (const auto& p : ports) v.push_back(p.name);
+  return v;
+}
+
+// inputs: { frame: { doc: ..., optional: true } } or outputs: { target: kalman.target }
+void read_ports(Reader& r, const YAML::Node& v, bool outputs, std::vector<SubgraphPort>& ports) {
+  const std::string what = outputs ? "outputs" : "inputs";
+  if (!v.IsMap()) return r.error(v, what + " must be a map of port: " + (outputs ? "node.port" : "{doc: ..., optional: true}"));
+  r.each(v, {}, what, [&](const std::string& name, const YAML::Node& kn, const YAML::Node& pv) {
+    SubgraphPort p{name, "", false, "", "", r.at(kn)};
+    if (!valid_name(name)) r.error(kn, what + " name '" + name + "' must be letters, digits, _ or -");
+    YAML::Node from;  // a default Node counts as defined: `has_from` says whether one was given
+    bool has_from = false;
+    if (pv.IsMap()) {
+      r.each(pv, kPortKeys, what + " '" + name + "'", [&](const std::string& k, const YAML::Node&, const YAML::Node& x) {
+        std::string text;
+        if (!r.scalar(x, what + " '" + name + "' " + k, text)) return;
+        if (k == "doc") p.doc = text;
+        else if (k == "optional") p.optional = text == "true";
+        else from.reset(x), has_from = true;
+      });
+    } else if (pv.IsScalar()) {
+      if (outputs) from.reset(pv), has_from = true;
+      else p.doc = pv.Scalar();
+    } else if (!pv.IsNull()) {
+      r.error(pv, what + " '" + name + "' must be " + (outputs ? "node.port" : "a map {doc:, optional:}"));
+    }
+    if (outputs) {
+      InputEntry src;
+      if (!has_from) return r.error(kn, "output '" + name + "' needs the inner node.port it stands for");
+      if (!parse_source(from.Scalar(), src) || src.delay)
+        return r.error(from, "output '" + name + "': expected node.port, got '" + from.Scalar() + "'");
+      p.node = src.src_node, p.port = src.src_port, p.loc = r.at(from);
+    } else if (has_from) {
+      r.error(from, "input '" + name + "' of a subgraph is connected where the subgraph is used, not here");
+    }
+    ports.push_back(std::move(p));
+  });
+}
+
+// `use` (type: some/chain.yaml) replaced by the subgraph's nodes; see the header for the rules.
+void expand(GraphDoc& doc, NodeEntry&& use, Reader& r, std::vector<fs::path>& stack, std::set<std::string>& expanded) {
+  const Loc at_type = use.type_loc.file.empty() ? use.loc : use.type_loc;
+  const fs::path file = fs::path(use.type).is_absolute() ? fs::path(use.type) : r.dir / use.type;
+  GraphDoc sub = load_file(file, stack, at_type, true);
+  const std::string where = "subgraph '" + use.name + "' (" + use.type + ")";
+  for (const auto& p : use.params)
+    r.errors.push_back({p.loc, where + " takes no params: its nodes keep their names, set them there (--set " +
+                                   (sub.nodes.empty() ? std::string("node") : sub.nodes.back().name) + "." + p.name + "=...)"});
+  std::map<std::string, const InputEntry*> given;
+  for (const auto& in : use.inputs) {
+    if (std::none_of(sub.sub_inputs.begin(), sub.sub_inputs.end(), [&](auto& p) { return p.name == in.port; }))
+      r.errors.push_back({in.loc, "no input '" + in.port + "' on " + where + detail::did_you_mean(in.port, names_of(sub.sub_inputs))});
+    given[in.port] = &in;
+  }
+  for (const auto& p : sub.sub_inputs)
+    if (!p.optional && !given.count(p.name))
+      r.errors.push_back({use.loc, "required input '" + p.name + "' of " + where + " is not connected (declared at " +
+                                       p.loc.str() + (p.doc.empty() ? "" : ": " + p.doc) + ")"});
+  for (auto& n : sub.nodes) {
+    if (const NodeEntry* other = doc.node(n.name))
+      r.errors.push_back({use.loc, where + " brings node '" + n.name + "' (" + n.loc.str() + "), but the graph has one (" +
+                                       other->loc.str() + "): a subgraph's nodes keep their names"});
+    for (auto it = n.inputs.begin(); it != n.inputs.end();) {
+      if (it->src_node != kIn) {
+        ++it;
+        continue;
+      }
+      auto g = given.find(it->src_port);
+      if (g == given.end()) {  // an optional input left unconnected: as if never written
+        it = n.inputs.erase(it);
+        continue;
+      }
+      const InputEntry& from = *g->second;
+      if (it->delay && from.delay)
+        r.errors.push_back({from.src_loc, "input '" + from.port + "' of " + where + " is read @-1 inside (" + it->src_loc.str() +
+                                              "): connect it without @-1"});
+      it->src_node = from.src_node, it->src_port = from.src_port, it->src_loc = from.src_loc;
+      it->delay = it->delay || from.delay;
+      if (!from.policy.empty()) it->policy = from.policy;
+      if (from.capacity) it->capacity = from.capacity;
+      ++it;
+    }
+    if (n.thread.empty()) n.thread = use.thread, n.thread_loc = use.thread_loc;
+    n.group = n.group.empty() ? use.name : use.name + "/" + n.group;
+    expanded.insert(n.name);
+    doc.nodes.push_back(std::move(n));
+  }
+  for (const auto& d : sub.plugin_dirs)
+    if (std::find(doc.plugin_dirs.begin(), doc.plugin_dirs.end(), d) == doc.plugin_dirs.end()) doc.plugin_dirs.push_back(d);
+  for (const auto& f : sub.files) doc.files.push_back(f);  // its relative paths resolve against its folder
+  doc.subgraphs.push_back({use.name, file, use.loc, sub.sub_outputs});
+}
+
+// Inputs naming a subgraph use (`chain.target`) name the inner node.port its output stands for.
+void resolve_outputs(GraphDoc& doc, InputEntry& in, std::vector<Diagnostic>& errors) {
+  auto u = std::find_if(doc.subgraphs.begin(), doc.subgraphs.end(), [&](auto& s) { return s.name == in.src_node; });
+  if (u == doc.subgraphs.end()) return;
+  auto o = std::find_if(u->outputs.begin(), u->outputs.end(), [&](auto& p) { return p.name == in.src_port; });
+  if (o == u->outputs.end()) {
+    errors.push_back({in.src_loc, "no output '" + in.src_port + "' on subgraph '" + u->name + "' (" + u->file.string() + ")" +
+                                      detail::did_you_mean(in.src_port, names_of(u->outputs))});
+    return;
+  }
+  in.src_node = o->node, in.src_port = o->port;
+}
+
+const SubgraphUse* use_named(const GraphDoc& doc, const std::string& name) {
+  for (const auto& u : doc.subgraphs)
+    if (u.name == name) return &u;
+  return nullptr;
+}
+
 GraphDoc parse(const YAML::Node& root, Reader& r, std::vector<fs::path>& stack) {
   GraphDoc doc;
   if (!root.IsMap()) throw GraphError(Loc{r.file, 1, 1}, "a graph file must be a YAML map with nodes:");
   // extends first: this file is a diff on top of it.
   bool has_base = false;
-  if (auto ext = root["extends"]) {
+  if (auto ext = root["extends"]; ext && !r.subgraph) {
     std::string base;
     if (!r.scalar(ext, "extends", base)) throw GraphError(r.errors);
     doc = load_file(r.dir / base, stack, r.at(ext));
     has_base = true;
   }
-  std::vector<NodeEntry> nodes;
   std::vector<std::pair<std::string, Loc>> removals;
+  std::vector<std::pair<NodeEntry, bool>> later;  // overrides of nodes a subgraph further down brings
+  std::set<std::string> expanded;                 // nodes this file's subgraph uses brought
   bool saw_nodes = false;
-  r.each(root, kTopKeys, "graph", [&](const std::string& k, const YAML::Node& kn, const YAML::Node& v) {
+  r.each(root, r.subgraph ? kSubgraphKeys : kTopKeys, r.subgraph ? "subgraph" : "graph",
+         [&](const std::string& k, const YAML::Node& kn, const YAML::Node& v) {
     if (k == "graph") r.scalar(v, "graph", doc.name);
+    else if (k == "inputs") read_ports(r, v, false, doc.sub_inputs);
+    else if (k == "outputs") read_ports(r, v, true, doc.sub_outputs);
     else if (k == "executor") {
       std::string e;
       if (!r.scalar(v, "executor", e)) return;
@@ -267,17 +403,42 @@ GraphDoc parse(const YAML::Node& root, Reader& r, std::vector<fs::path>& stack) 
         NodeEntry n;
         bool replace = false;
         read_node(r, nn, nkn, nv, n, replace);
+        if (r.subgraph && nn == kIn) return r.error(nkn, "'in' names the subgraph's own inputs (in.frame): choose another node name");
+        if (const SubgraphUse* u = use_named(doc, nn))
+          return r.error(nkn, "'" + nn + "' is the subgraph " + u->file.string() + " (" + u->loc.str() +
+                                  "): its nodes keep their own names, override them by those");
         NodeEntry* base = doc.node(nn);
+        if (is_subgraph_type(n.type)) {
+          if (base) return r.error(nkn, "subgraph use '" + nn + "' has the name of node '" + nn + "' (" + base->loc.str() + ")");
+          return expand(doc, std::move(n), r, stack, expanded);
+        }
+        if (base && expanded.count(nn) && !n.type.empty() && !replace)
+          return r.error(nkn, "node '" + nn + "' is already brought by subgraph '" + base->group + "' (" + base->loc.str() +
+                                  "): leave out type: to override it, or say replace: true");
         if (base && !replace) merge_node(*base, std::move(n));
         else if (base) *base = std::move(n);
-        else {
-          if (n.type.empty()) r.error(nkn, "node '" + nn + "' has no type:");
-          doc.nodes.push_back(std::move(n));
-        }
+        else if (n.type.empty()) later.emplace_back(std::move(n), false);
+        else doc.nodes.push_back(std::move(n));
       });
     }
     (void)kn;
   });
+  for (auto& [n, unused] : later) {  // an override written above the subgraph use that brings its node
+    if (NodeEntry* base = doc.node(n.name)) merge_node(*base, std::move(n));
+    else r.errors.push_back({n.loc, "node '" + n.name + "' has no type:"});
+  }
+  for (auto& n : doc.nodes)
+    for (auto& in : n.inputs) resolve_outputs(doc, in, r.errors);
+  if (r.subgraph) {  // what it declares must exist: found here, not at every use
+    for (const auto& n : doc.nodes)
+      for (const auto& in : n.inputs)
+        if (in.src_node == kIn && std::none_of(doc.sub_inputs.begin(), doc.sub_inputs.end(), [&](auto& p) { return p.name == in.src_port; }))
+          r.errors.push_back({in.src_loc, "input '" + in.port + "' of " + n.name + " reads in." + in.src_port +
+                                              ", which inputs: does not declare" + did_you_mean(in.src_port, names_of(doc.sub_inputs))});
+    for (const auto& o : doc.sub_outputs)
+      if (!doc.node(o.node))
+        r.errors.push_back({o.loc, "output '" + o.name + "' names node '" + o.node + "', which is not in the subgraph"});
+  }
   for (const auto& removal : removals) {
     const auto& [name, loc] = removal;
     auto it = std::find_if(doc.nodes.begin(), doc.nodes.end(), [&](auto& n) { return n.name == removal.first; });
@@ -298,9 +459,11 @@ NodeEntry* GraphDoc::node(std::string_view n) {
 }
 const NodeEntry* GraphDoc::node(std::string_view n) const { return const_cast<GraphDoc*>(this)->node(n); }
 
-GraphDoc load_graph_file(const fs::path& file) {
+GraphDoc load_graph_file(const fs::path& file, const std::vector<std::string>& sets) {
   std::vector<fs::path> stack;
-  return load_file(file, stack, Loc{file.string(), 0, 0});
+  GraphDoc doc = load_file(file, stack, Loc{file.string(), 0, 0});
+  for (const auto& s : sets) apply_set(doc, s);
+  return doc;
 }
 
 GraphDoc load_graph_text(const std::string& text, const std::string& name, const fs::path& base_dir) {
@@ -311,6 +474,8 @@ GraphDoc load_graph_text(const std::string& text, const std::string& name, const
   } catch (const YAML::ParserException& e) {
     throw GraphError(Loc{name, e.mark.line + 1, e.mark.column + 1}, "malformed YAML: " + e.msg);
   }
+  if (declares_ports(root))
+    throw GraphError(Loc{name, 1, 1}, "'" + name + "' is a subgraph (it declares inputs:/outputs:): use it as a node of a graph");
   std::vector<fs::path> stack;
   GraphDoc d = parse(root, r, stack);
   d.file = name;
@@ -334,6 +499,9 @@ void apply_set(GraphDoc& doc, const std::string& assignment) {
   if (dot == std::string::npos) throw GraphError(loc, "expected node.key=value, got no '.' in '" + key + "'");
   const std::string node = key.substr(0, dot), what = key.substr(dot + 1);
   NodeEntry* n = doc.node(node);
+  if (const SubgraphUse* u = use_named(doc, node); !n && u)
+    throw GraphError(loc, "'" + node + "' is the subgraph " + u->file.string() + ": its nodes keep their own names, so --set " +
+                              (what.find('.') != std::string::npos ? what : "NODE." + what) + "=" + value + " reaches inside");
   if (!n) {
     std::vector<std::string> names;
     for (auto& x : doc.nodes) names.push_back(x.name);
@@ -352,6 +520,9 @@ void apply_set(GraphDoc& doc, const std::string& assignment) {
     in.port = what.substr(7);
     in.loc = in.src_loc = loc;
     if (!parse_source(value, in)) throw GraphError(loc, "expected node.port or node.port@-1, got '" + value + "'");
+    std::vector<Diagnostic> errors;
+    resolve_outputs(doc, in, errors);
+    if (!errors.empty()) throw GraphError(errors);
     NodeEntry child;
     child.inputs.push_back(in);
     merge_node(*n, std::move(child));
@@ -416,7 +587,26 @@ std::string to_yaml(const GraphDoc& doc) {
     e << YAML::EndMap;
   }
   e << YAML::EndMap << YAML::EndMap;
-  return std::string(e.c_str()) + "\n";
+  // Expanded subgraphs: a comment line above the first node of each says where its nodes came from
+  // (yaml-cpp would put a comment at the end of the previous value's line).
+  std::istringstream lines(e.c_str());
+  std::string out, line, group;
+  bool in_nodes = false;
+  while (std::getline(lines, line)) {
+    if (line == "nodes:") in_nodes = true;
+    else if (in_nodes && line.size() > 3 && line[0] == ' ' && line[1] == ' ' && line[2] != ' ' && line.back() == ':') {
+      const NodeEntry* n = doc.node(line.substr(2, line.size() - 3));
+      if (n && n->group != group && !n->group.empty()) {
+        const SubgraphUse* u = use_named(doc, n->group.substr(0, n->group.find('/')));
+        out += "  # from subgraph " + n->group + (u ? " (" + u->file.lexically_normal().string() + ")" : "") + "\n";
+      } else if (n && n->group != group) {
+        out += "  # end of subgraph " + group + "\n";
+      }
+      if (n) group = n->group;
+    }
+    out += line + "\n";
+  }
+  return out;
 }
 
 }  // namespace skygraph::engine

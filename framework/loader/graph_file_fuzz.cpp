@@ -14,6 +14,16 @@
 using namespace skygraph::engine;
 
 namespace {
+// The resolved YAML without its comment lines (those mark expanded subgraphs: the reloaded,
+// already flat graph has none to mark).
+std::string uncommented(const std::string& yaml) {
+  std::istringstream in(yaml);
+  std::string out;
+  for (std::string line; std::getline(in, line);)
+    if (line.find_first_not_of(' ') == std::string::npos || line[line.find_first_not_of(' ')] != '#') out += line + "\n";
+  return out;
+}
+
 Registry& registry() {
   static Registry* r = [] {
     auto* reg = new Registry;  // lives for the whole run: nodes' code stays loaded
@@ -36,7 +46,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // What `skygraph run` saves beside its outputs must load again and say the same.
     const std::string resolved = to_yaml(doc);
     GraphDoc again = load_graph_text(resolved, "resolved.yaml", doc.file.parent_path());
-    if (to_yaml(again) != resolved) __builtin_trap();
+    if (to_yaml(again) != uncommented(resolved)) __builtin_trap();
     BuildOptions validate_only;
     validate_only.instantiate = false;
     build_graph(doc, reg, validate_only);

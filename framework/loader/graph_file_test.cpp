@@ -171,5 +171,117 @@ nodes:
   EXPECT_EQ(again.node("add")->inputs[1].policy, "latest");
 }
 
+// A chain of two nodes, written once, used as one node.
+const char* kChain = R"(graph: chain
+inputs:
+  frame: { doc: the picture }
+  state: { optional: true }
+outputs:
+  sum: add.sum
+  raw: scale.out
+nodes:
+  scale: { type: test.gain, inputs: { in: in.frame, aux: in.state } }
+  add:   { type: test.add, inputs: { a: scale.out, b: add.sum@-1 }, params: { bias: 1 } }
+)";
+
+TEST(Subgraph, ItsNodesJoinTheGraphUnderTheirNamesWithItsInputsConnected) {
+  auto d = temp_dir("subgraph");
+  write(d / "chains", "two.yaml", kChain);
+  write(d, "g.yaml", R"(graph: g
+executor: realtime
+threads: { image: {}, io: {} }
+nodes:
+  src:   { type: test.counter, thread: io }
+  add:   { params: { bias: 3 } }           # an override above the use that brings the node
+  chain: { type: chains/two.yaml, inputs: { frame: { from: src.out, policy: latest } }, thread: image }
+  sink:  { type: test.collect, inputs: { in: chain.sum, last: chain.raw@-1 }, thread: io }
+)");
+  auto doc = load_graph_file(d / "g.yaml", {"scale.gain=2"});
+  ASSERT_EQ(doc.nodes.size(), 4u);
+  EXPECT_EQ(doc.node("chain"), nullptr);
+  const auto* scale = doc.node("scale");
+  ASSERT_NE(scale, nullptr);
+  ASSERT_EQ(scale->inputs.size(), 1u);  // the optional state, unconnected, is dropped
+  EXPECT_EQ(scale->inputs[0].src_node, "src");
+  EXPECT_EQ(scale->inputs[0].policy, "latest");
+  EXPECT_EQ(scale->inputs[0].src_loc.file, (d / "g.yaml").string());  // a bad source is shown where it was written
+  EXPECT_EQ(scale->loc.str(), (d / "chains" / "two.yaml").string() + ":9:3");
+  EXPECT_EQ(scale->thread, "image");
+  EXPECT_EQ(scale->group, "chain");
+  EXPECT_EQ(scale->params[0].value.as<double>(), 2);  // --set reaches inside by the node's own name
+  const auto* add = doc.node("add");
+  EXPECT_EQ(add->params[0].value.as<int>(), 3);
+  EXPECT_EQ(add->inputs[1].delay, 1);
+  const auto* sink = doc.node("sink");
+  EXPECT_EQ(sink->inputs[0].src_node, "add");
+  EXPECT_EQ(sink->inputs[0].src_port, "sum");
+  EXPECT_EQ(sink->inputs[1].src_node, "scale");
+  EXPECT_EQ(sink->inputs[1].delay, 1);
+  EXPECT_EQ(sink->thread, "io");
+
+  // The resolved graph is the expanded one, says where the nodes came from, and loads again as is.
+  const std::string yaml = to_yaml(doc);
+  EXPECT_NE(yaml.find("# from subgraph chain"), std::string::npos);
+  auto again = load_graph_text(yaml, "again.yaml");
+  EXPECT_EQ(to_yaml(again).find("subgraph"), std::string::npos);
+  ASSERT_EQ(again.nodes.size(), 4u);
+  EXPECT_EQ(again.node("sink")->inputs[0].src_node, "add");
+
+  // A variant of the graph swaps an inner node by its name, as it would a node written out.
+  write(d, "variant.yaml", "extends: g.yaml\nnodes:\n  add: { type: test.faulty }\n");
+  EXPECT_EQ(load_graph_file(d / "variant.yaml").node("add")->type, "test.faulty");
+}
+
+TEST(Subgraph, MistakesAreNamedWhereTheyWereWritten) {
+  auto d = temp_dir("subgraph_bad");
+  write(d, "two.yaml", kChain);
+  auto first = [&](const std::string& text) {
+    write(d, "g.yaml", text);
+    return error_of([&] { load_graph_file(d / "g.yaml"); }).diagnostics.at(0);
+  };
+  auto e = first("nodes:\n  src: { type: test.counter }\n  c: { type: two.yaml, inputs: { fram: src.out } }\n");
+  EXPECT_NE(e.message.find("no input 'fram' on subgraph 'c' (two.yaml); did you mean 'frame'?"), std::string::npos) << e.str();
+  EXPECT_EQ(e.loc.line, 3);
+  e = first("nodes:\n  c: { type: two.yaml }\n");
+  EXPECT_NE(e.message.find("required input 'frame' of subgraph 'c'"), std::string::npos) << e.str();
+  e = first("nodes:\n  src: { type: test.counter }\n  c: { type: two.yaml, inputs: { frame: src.out } }\n"
+            "  k: { type: test.collect, inputs: { in: c.summ } }\n");
+  EXPECT_NE(e.message.find("no output 'summ' on subgraph 'c'"), std::string::npos) << e.str();
+  EXPECT_NE(e.message.find("did you mean 'sum'?"), std::string::npos);
+  EXPECT_EQ(e.loc.str(), (d / "g.yaml").string() + ":4:42");
+  e = first("nodes:\n  add: { type: test.counter }\n  c: { type: two.yaml, inputs: { frame: add.out } }\n");
+  EXPECT_NE(e.message.find("brings node 'add'"), std::string::npos) << e.str();
+  e = first("nodes:\n  src: { type: test.counter }\n  c: { type: two.yaml, inputs: { frame: src.out } }\n"
+            "  add: { type: test.collect }\n");
+  EXPECT_NE(e.message.find("node 'add' is already brought by subgraph 'c'"), std::string::npos) << e.str();
+  e = first("nodes:\n  src: { type: test.counter }\n  c: { type: two.yaml, inputs: { frame: src.out }, params: { bias: 2 } }\n");
+  EXPECT_NE(e.message.find("takes no params"), std::string::npos) << e.str();
+  e = first("nodes:\n  c: { type: g.yaml }\n");
+  EXPECT_NE(e.message.find("subgraph loop"), std::string::npos) << e.str();
+
+  // Inside the subgraph file: an undeclared in.X and an output naming no node, at their lines there.
+  write(d, "broken.yaml", "inputs: { frame: {} }\noutputs: { out: nobody.out }\nnodes:\n  a: { type: test.gain, inputs: { in: in.frme } }\n");
+  auto all = error_of([&] { load_graph_text("nodes:\n  b: { type: broken.yaml }\n", "h.yaml", d); }).diagnostics;
+  ASSERT_GE(all.size(), 2u);
+  EXPECT_EQ(all[0].loc.str(), (d / "broken.yaml").string() + ":4:39");
+  EXPECT_NE(all[0].message.find("reads in.frme, which inputs: does not declare; did you mean 'frame'?"), std::string::npos);
+  EXPECT_NE(all[1].message.find("output 'out' names node 'nobody'"), std::string::npos) << all[1].str();
+
+  // A subgraph is not a graph to run, and a graph is not a subgraph to use.
+  e = error_of([&] { load_graph_file(d / "two.yaml"); }).diagnostics.at(0);
+  EXPECT_NE(e.message.find("is a subgraph"), std::string::npos);
+  write(d, "plain.yaml", "nodes:\n  x: { type: test.counter }\n");
+  e = first("nodes:\n  c: { type: plain.yaml }\n");
+  EXPECT_NE(e.message.find("is a graph, not a subgraph"), std::string::npos) << e.str();
+
+  // --set with the use's name in front says the rule instead of "no node".
+  write(d, "g.yaml", "nodes:\n  src: { type: test.counter }\n  c: { type: two.yaml, inputs: { frame: src.out } }\n");
+  auto doc = load_graph_file(d / "g.yaml");
+  e = error_of([&] { apply_set(doc, "c.add.bias=2"); }).diagnostics.at(0);
+  EXPECT_NE(e.message.find("its nodes keep their own names, so --set add.bias=2 reaches inside"), std::string::npos) << e.str();
+  apply_set(doc, "add.inputs.b=c.raw@-1");
+  EXPECT_EQ(doc.node("add")->inputs[1].src_node, "scale");
+}
+
 }  // namespace
 }  // namespace skygraph::engine
