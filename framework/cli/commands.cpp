@@ -251,7 +251,11 @@ int validate(const std::vector<std::string>& graphs, const std::vector<std::stri
       size_t edges = 0;
       for (const auto& n : g.nodes)
         for (const auto& b : n.inputs) edges += b.connected();
-      std::cout << graph << ": ok (" << g.nodes.size() << " nodes, " << edges << " edges, " << g.executor << ")\n";
+      std::cout << graph << ": ok (" << g.nodes.size() << " nodes, " << edges << " edges, ";
+      if (!g.links.empty()) std::cout << g.links.size() << (g.links.size() == 1 ? " link, " : " links, ");
+      std::cout << g.executor << ")\n";
+      for (const auto& l : g.links)
+        std::cout << "  " << l.kind << " '" << l.name << "': " << g.nodes[l.provider].name << " -> " << g.nodes[l.user].name << "\n";
     } catch (const GraphError& e) {
       code = std::max(code, report(e));
     }
@@ -379,6 +383,9 @@ int dot(const std::string& graph, const std::vector<std::string>& sets, const st
       if (b.delay) os << ", style=dashed, constraint=false";
       os << "];\n";
     }
+  for (const auto& l : g.links)  // pairings by name (link:, world:): no packets flow, the nodes share a connection
+    os << "  \"" << g.nodes[l.provider].name << "\" -> \"" << g.nodes[l.user].name << "\" [label=\"" << l.kind << " '"
+       << l.name << "'\", style=dashed, color=gray40, arrowhead=odot, constraint=false];\n";
   os << "}\n";
   if (out.empty()) std::cout << os.str();
   else {

@@ -34,12 +34,19 @@ struct ThreadGroup {
   double rate_hz = 0;
 };
 
+// A pairing by name outside the ports (a node's `link:` or `world:`): provider -> user.
+struct LinkEdge {
+  std::size_t provider, user;
+  std::string kind, name;
+};
+
 struct Graph {
   std::string name;
   std::string executor = "sync";
   std::vector<ThreadGroup> threads;  // declared groups (realtime)
   std::vector<GraphNode> nodes;
   std::vector<int> order;  // topological over same-tick edges; sources first
+  std::vector<LinkEdge> links;
 };
 
 }  // namespace skygraph::engine

@@ -82,6 +82,47 @@ std::optional<std::string> missing_path(const ParamSpec& ps, const Value& v, con
   return "'" + s + "' does not exist (relative paths: from the current folder or the graph's)";
 }
 
+// Pairings by name outside the ports (LinkRole): each user needs exactly one provider in the graph.
+template <class Err>
+void check_links(const GraphDoc& doc, const std::vector<const NodeType*>& types, const std::vector<Params>& params, Graph& g,
+                 Err& err) {
+  auto where = [&](size_t i, const std::string& param) {
+    for (const auto& p : doc.nodes[i].params)
+      if (p.name == param) return p.loc;
+    return doc.nodes[i].loc;  // the default value: the node itself
+  };
+  std::map<std::pair<std::string, std::string>, size_t> providers;  // (kind, name) -> node
+  for (int role : {0, 1})
+    for (size_t i = 0; i < doc.nodes.size(); ++i) {
+      if (!types[i]) continue;
+      for (const auto& ps : types[i]->spec.params) {
+        if (ps.link == LinkRole::none || (ps.link == LinkRole::provides) != (role == 0)) continue;
+        const std::string name = std::get<std::string>(params[i].find(ps.name));
+        const auto key = std::make_pair(ps.link_kind, name);
+        if (role == 0) {
+          auto [it, fresh] = providers.emplace(key, i);
+          if (!fresh)
+            err(where(i, ps.name), describe(doc.nodes[i]) + " provides " + ps.link_kind + " '" + name + "', as " +
+                                       describe(doc.nodes[it->second]) + " (" + doc.nodes[it->second].loc.str() +
+                                       ") already does: give one another " + ps.name + ":");
+          continue;
+        }
+        auto it = providers.find(key);
+        if (it != providers.end()) {
+          g.links.push_back({it->second, i, ps.link_kind, name});
+          continue;
+        }
+        std::vector<std::string> offered;
+        for (const auto& [k, n] : providers)
+          if (k.first == ps.link_kind) offered.push_back(k.second);
+        err(where(i, ps.name), describe(doc.nodes[i]) + " uses " + ps.link_kind + " '" + name + "' (" + ps.name +
+                                   ":), which no node in the graph provides: everything it gets would be lost" +
+                                   (offered.empty() ? std::string(" (no node provides a ") + ps.link_kind + ")"
+                                                    : did_you_mean(name, offered)));
+      }
+    }
+}
+
 }  // namespace
 
 Graph build_graph(const GraphDoc& doc, Registry& registry, const BuildOptions& opt) {
@@ -138,6 +179,8 @@ Graph build_graph(const GraphDoc& doc, Registry& registry, const BuildOptions& o
       err(n.thread_loc, "node '" + n.name + "' names thread '" + n.thread + "', which threads: does not declare" +
                             did_you_mean(n.thread, thread_names));
   }
+
+  check_links(doc, types, params, g, err);
 
   // Edges.
   std::vector<std::vector<Binding>> bindings(doc.nodes.size());

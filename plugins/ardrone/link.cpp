@@ -387,7 +387,15 @@ void ArdroneCommand::process(Context& ctx) {
     std::lock_guard lk(g_mu);
     core = links()[param(kLink)].lock();
   }
-  if (core) core->set_command(ctx.get(kCommand));
+  if (core) return core->set_command(ctx.get(kCommand));
+  // The loader saw the link in the graph, so it is not open yet or closed already: say so.
+  if (dropped_++ == 0)
+    std::cerr << "ardrone.command: link '" << param(kLink) << "' is not open: command not sent (counted until close)\n";
+}
+
+void ArdroneCommand::close() {
+  if (dropped_ > 0) std::cerr << "ardrone.command: " << dropped_ << " command(s) not sent: link '" << param(kLink) << "' was not open\n";
+  dropped_ = 0;
 }
 
 }  // namespace skygraph::ardrone

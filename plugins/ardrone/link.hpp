@@ -1,5 +1,6 @@
 // ardrone.link: a real AR.Drone 2.0 client (PROTOCOL.md §8). Frames and navdata come out
-// of `ardrone.link`; commands go in through `ardrone.command` (same `link:` name), so the
+// of `ardrone.link`; commands go in through `ardrone.command` (same `link:` name, paired when the
+// graph loads: a name no ardrone.link provides is an error at its line), so the
 // image thread and the control thread of a realtime graph each hold one end.
 //
 //   drone: { type: ardrone.link, params: { host: 192.168.1.1 }, thread: image }
@@ -29,7 +30,7 @@ class ArdroneLink : public Node {
   static constexpr Param<int> kAtPort{"at_port", 5556, "AT commands (UDP)", range(1, 65535)};
   static constexpr Param<int> kNavdataPort{"navdata_port", 5554, "navdata (UDP)", range(1, 65535)};
   static constexpr Param<int> kVideoPort{"video_port", 5555, "video (TCP)", range(1, 65535)};
-  static constexpr Param<std::string> kLink{"link", "main", "name shared with ardrone.command"};
+  static constexpr Param<std::string> kLink{"link", "main", "name shared with ardrone.command", provides_link("AR.Drone link")};
   static constexpr Param<int> kChannel{"video_channel", 1, "camera: 0 front, 1 bottom", range(0, 4)};
   static constexpr Param<double> kFrameTimeout{"frame_timeout", 5.0, "no picture for this long ends the run with an error (s)", range(0.1, 600)};
   static constexpr Param<double> kHoverAfter{"hover_after", 0.5, "navdata silent, or no new picture, this long: hover (s)", range(0.05, 60)};
@@ -57,11 +58,15 @@ class ArdroneLink : public Node {
 class ArdroneCommand : public Node {
  public:
   static constexpr Input<Command> kCommand{"command", "sticks in [-1, 1] or an action (takeoff, land, hover, emergency)"};
-  static constexpr Param<std::string> kLink{"link", "main", "name of the ardrone.link to fly"};
+  static constexpr Param<std::string> kLink{"link", "main", "name of the ardrone.link to fly", uses_link("AR.Drone link")};
   static NodeSpec spec() {
     return skygraph::spec("ardrone.command", Kind::sink, "Sends a controller's commands over an ardrone.link", kCommand, kLink);
   }
   void process(Context& ctx) override;
+  void close() override;
+
+ private:
+  std::int64_t dropped_ = 0;  // commands that found no open link (before it opened, after it closed)
 };
 
 }  // namespace skygraph::ardrone

@@ -19,7 +19,7 @@ class AerialCamera : public Node {
   static constexpr Output<DroneState> kState{"state", "what the drone reports: altitude, attitude, speeds, battery"};
   static constexpr Output<GroundTruth> kTruth{"truth", "every person in this frame, and the drone's true pose"};
   static constexpr Param<std::string> kScenario{"scenario", "", "scenario YAML (graphs/scenarios/...)"};
-  static constexpr Param<std::string> kWorld{"world", "main", "name shared with sim.drone"};
+  static constexpr Param<std::string> kWorld{"world", "main", "name shared with sim.drone", provides_link("simulated world")};
   static constexpr Param<int> kSeed{"seed", 0, "world seed (0: the scenario's)", at_least(0)};
   static constexpr Param<int> kFrames{"frames", 0, "frames to render (0: the scenario's length)", at_least(0)};
   static constexpr Param<std::string> kPilot{"pilot", "auto",
@@ -53,7 +53,7 @@ class AerialCamera : public Node {
 class SimDrone : public Node {
  public:
   static constexpr Input<Command> kCommand{"command", "roll/pitch/gaz/yaw in [-1, 1], or an action"};
-  static constexpr Param<std::string> kWorld{"world", "main", "name of the sim.aerial_camera world"};
+  static constexpr Param<std::string> kWorld{"world", "main", "name of the sim.aerial_camera world", uses_link("simulated world")};
   static NodeSpec spec() {
     return skygraph::spec("sim.drone", Kind::sink, "Flies the simulated drone with a controller's commands", kCommand,
                           kWorld);

@@ -57,6 +57,8 @@ double number_or(const std::string& value, double fallback) {
 }
 
 std::string ParamSpec::describe_limits() const {
+  if (link == LinkRole::provides) return link_kind + " name it provides";
+  if (link == LinkRole::uses) return link_kind + " name, provided in the graph";
   if (path == PathCheck::existing) return "an existing file or folder";
   if (path == PathCheck::existing_or_camera) return "an existing file or folder, or a camera index";
   if (type == ParamType::string && !choices.empty() && lo && hi) {
@@ -139,6 +141,8 @@ ParamSpec param_spec(const ParamDecl& d) {
   if (std::isfinite(d.limits.lo)) p.lo = d.limits.lo;
   if (std::isfinite(d.limits.hi)) p.hi = d.limits.hi;
   p.path = d.limits.path;
+  p.link = d.limits.link;
+  if (d.limits.link_kind) p.link_kind = d.limits.link_kind;
   if (d.limits.choices) {
     std::string all = d.limits.choices;
     size_t start = 0;

@@ -242,6 +242,59 @@ TEST(Cli, DotDrawsTheGraph) {
   EXPECT_NE(bad.out.find((d / "missing" / "g.dot").string()), std::string::npos) << bad.out;
 }
 
+// The study's chain is one subgraph file used by the standard graphs: a user sees it as a
+// cluster, reaches inside by the inner nodes' names, and is told where a mistake inside it is.
+TEST(Cli, TheChainIsOneSubgraphUsersReachInto) {
+  const std::string sim = (kSource / "graphs" / "sim_tracking.yaml").string();
+  auto r = skygraph("dot " + sim);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("label=\"chain (" + (kSource / "graphs" / "chains" / "study.yaml").lexically_normal().string() + ")\""),
+            std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"kalman\" -> \"targets\""), std::string::npos) << r.out;  // chain.target is kalman's
+  r = skygraph("validate " + sim + " --set person.merge=1.5");
+  EXPECT_EQ(r.code, 0) << r.out;
+  r = skygraph("validate " + sim + " --set chain.person.merge=1.5");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("its nodes keep their own names, so --set person.merge=1.5 reaches inside"), std::string::npos) << r.out;
+
+  auto d = temp("subgraph");
+  std::ofstream(d / "blob.yaml") << "inputs: { frame: {} }\noutputs: { target: blob.target }\nnodes:\n"
+                                    "  blob: { type: util.dark_blob, params: { threshhold: 3 }, inputs: { frame: in.frame } }\n";
+  std::ofstream(d / "g.yaml") << "nodes:\n  camera: { type: util.test_pattern }\n"
+                                 "  finder: { type: blob.yaml, inputs: { frame: camera.frame } }\n";
+  r = skygraph("validate " + (d / "g.yaml").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find((d / "blob.yaml").string() + ":4:43: error: unknown parameter 'threshhold'"), std::string::npos) << r.out;
+  r = skygraph("run " + (d / "blob.yaml").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("is a subgraph"), std::string::npos) << r.out;
+}
+
+// ardrone.command finds its ardrone.link, sim.drone its sim.aerial_camera, by a name: a name
+// nothing provides would drop every command, so it is refused where it is written.
+TEST(Cli, AMisspeltLinkIsRefusedWhereItIsWritten) {
+  auto d = temp("links");
+  std::ofstream(d / "g.yaml") << "executor: realtime\nnodes:\n"
+                                 "  drone: { type: ardrone.link }\n"
+                                 "  hover: { type: control.follow, inputs: { state: drone.state, frame: drone.frame } }\n"
+                                 "  fly:   { type: ardrone.command, params: { link: mian }, inputs: { command: hover.command } }\n";
+  auto r = skygraph("validate " + (d / "g.yaml").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find((d / "g.yaml").string() + ":5:45: error: fly (ardrone.command) uses AR.Drone link 'mian'"),
+            std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("did you mean 'main'?"), std::string::npos) << r.out;
+
+  const std::string follow = (kSource / "graphs" / "sim_follow.yaml").string();
+  r = skygraph("validate " + follow + " --set drone.world=other");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("drone (sim.drone) uses simulated world 'other'"), std::string::npos) << r.out;
+  r = skygraph("validate " + follow);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("simulated world 'main': camera -> drone"), std::string::npos) << r.out;
+  r = skygraph("dot " + follow);
+  EXPECT_NE(r.out.find("\"camera\" -> \"drone\" [label=\"simulated world 'main'\", style=dashed"), std::string::npos) << r.out;
+}
+
 TEST(Cli, SimRenderWritesVideoAndTruthDeterministically) {
   const std::string sc = (kSource / "graphs" / "scenarios" / "cluttered_3m_several.yaml").string();
   auto a = temp("render_a"), b = temp("render_b"), c = temp("render_c");

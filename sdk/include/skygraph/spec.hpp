@@ -70,11 +70,18 @@ std::string to_string(const Value& v);
 // are left to the node (it says what it needs).
 enum class PathCheck { none, existing, existing_or_camera /* or a camera index: digits */ };
 
+// A string parameter that pairs nodes outside the ports (a drone link, a simulated world): the
+// loader checks that every node that `uses` a name has one node that `provides` it (an unknown
+// name is an error at its file:line), and `validate`/`dot` show the pairing as an edge.
+enum class LinkRole { none, provides, uses };
+
 struct Limits {
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
   const char* choices = nullptr;  // "a|b|c" for string parameters
   PathCheck path = PathCheck::none;
+  LinkRole link = LinkRole::none;
+  const char* link_kind = nullptr;  // what is paired: "AR.Drone link", "simulated world"
 };
 constexpr Limits range(double lo, double hi) { return {lo, hi, nullptr}; }
 constexpr Limits at_least(double lo) { return {lo, std::numeric_limits<double>::infinity(), nullptr}; }
@@ -91,6 +98,16 @@ constexpr Limits existing_path() {
 constexpr Limits existing_path_or_camera() {
   return {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(), nullptr,
           PathCheck::existing_or_camera};
+}
+//   sg::Param<std::string> kLink{"link", "main", "name shared with ardrone.command", sg::provides_link("AR.Drone link")};
+//   sg::Param<std::string> kLink{"link", "main", "name of the ardrone.link to fly", sg::uses_link("AR.Drone link")};
+constexpr Limits provides_link(const char* kind) {
+  return {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(), nullptr, PathCheck::none,
+          LinkRole::provides, kind};
+}
+constexpr Limits uses_link(const char* kind) {
+  return {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(), nullptr, PathCheck::none,
+          LinkRole::uses, kind};
 }
 // The number a word_or_range parameter holds, or `fallback` when it holds a word.
 double number_or(const std::string& value, double fallback);
@@ -150,6 +167,8 @@ struct ParamSpec {
   std::optional<double> lo, hi;
   std::vector<std::string> choices;  // with lo/hi on a string: the words allowed besides a number
   PathCheck path = PathCheck::none;
+  LinkRole link = LinkRole::none;
+  std::string link_kind;
   std::string doc;
   const ParamDecl* decl = nullptr;
 
