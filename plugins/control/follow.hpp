@@ -165,7 +165,7 @@ class FollowController : public Node {
   static constexpr Param<double> kMaxStep{"max_step", 0.15, "largest stick change per tick", range(0.001, 2)};
   static constexpr Param<double> kMinBattery{"min_battery", 15, "land below this battery (%)", range(0, 100)};
   static constexpr Param<double> kFps{"fps", 0, "ticks per second when frames carry no usable timestamps (0: from the timestamps, else 30)", range(0, 1000)};
-  static constexpr Param<double> kViewWidth{"view_width", 0.97, "ground width seen per metre of altitude (study: 2.91 m at 3 m)", range(0.05, 10)};
+  static constexpr Param<double> kViewWidth{"view_width", kBottomCamera.width_per_m(), "ground width seen per metre of altitude (kBottomCamera: 2.91 m at 3 m)", range(0.05, 10)};
   static constexpr Param<int> kWidth{"width", 640, "image width when no frame is connected", range(16, 10000)};
   static constexpr Param<int> kHeight{"height", 480, "image height when no frame is connected", range(16, 10000)};
   static constexpr Param<bool> kTakeoff{"takeoff", true, "take off when the drone is on the ground at the start"};

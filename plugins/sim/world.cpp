@@ -1,6 +1,7 @@
 #include "world.hpp"
 
 #include <skygraph/angles.hpp>
+#include <skygraph/camera.hpp>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -29,8 +30,8 @@ DronePose start_pose(const Scenario& s) {
 CameraModel CameraModel::study(int w, int h, bool square) {
   CameraModel c;
   c.width = w, c.height = h;
-  c.fx = w * 3.0 / 2.91;
-  c.fy = square ? c.fx : h * 3.0 / 2.1;
+  c.fx = kBottomCamera.fx(w);
+  c.fy = square ? c.fx : kBottomCamera.fy(h);
   c.cx = w / 2.0, c.cy = h / 2.0;
   return c;
 }

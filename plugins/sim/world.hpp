@@ -22,7 +22,7 @@
 
 namespace skygraph::sim {
 
-// Pinhole looking straight down, calibrated to the study: 2.91 m x 2.1 m visible at 3 m.
+// Pinhole looking straight down, calibrated to the study (kBottomCamera): 2.91 m x 2.1 m visible at 3 m.
 struct CameraModel {
   int width = 640, height = 480;
   double fx = 0, fy = 0, cx = 0, cy = 0;

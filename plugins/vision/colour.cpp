@@ -1,6 +1,7 @@
 #include "colour.hpp"
 
 #include <opencv2/imgproc.hpp>
+#include <skygraph/camera.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -239,11 +240,9 @@ void describe(BodyRegion& r, const cv::Mat& bgr, const cv::Mat& hsv, const cv::M
   r.sigma_bgr = std::sqrt(sd[0] * sd[0] + sd[1] * sd[1] + sd[2] * sd[2]);
 }
 
-double px_per_m(double altitude_m, int image_width) { return image_width / (2.91 / 3.0 * std::max(altitude_m, 0.3)); }
+double px_per_m(double altitude_m, int image_width) { return kBottomCamera.px_per_m_x(altitude_m, image_width); }
 
-double px_per_m_y(double altitude_m, int image_height) {
-  return image_height / (2.1 / 3.0 * std::max(altitude_m, 0.3));
-}
+double px_per_m_y(double altitude_m, int image_height) { return kBottomCamera.px_per_m_y(altitude_m, image_height); }
 
 cv::Point2d EgoMotion::step(const DroneState& s, double time_s, cv::Size image) {
   const double alt = s.altitude_m;

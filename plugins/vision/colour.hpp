@@ -140,11 +140,11 @@ const Circle* head_detection_near(const Circles* detections, cv::Point2f centre,
 // Fills mean_bgr / sigma_bgr / histogram / model_value of a region from the pixels under mask.
 void describe(BodyRegion& r, const cv::Mat& bgr, const cv::Mat& hsv, const cv::Mat& mask, int channel);
 
-// Head radius in pixels for a head of radius_m seen from altitude_m (the study's camera:
-// 2.91 m across 640 px at 3 m); width scales it to other image widths.
+// Head radius in pixels for a head of radius_m seen from altitude_m (kBottomCamera, the
+// study's camera: 2.91 m across at 3 m); width scales it to other image widths.
 double head_radius_px(double radius_m, double altitude_m, int image_width);
 double px_per_m(double altitude_m, int image_width);
-double px_per_m_y(double altitude_m, int image_height);  // the study's view is 2.91 x 2.1 m at 3 m: not square
+double px_per_m_y(double altitude_m, int image_height);  // kBottomCamera's view is 2.91 x 2.1 m at 3 m: not square
 
 // The camera's own motion in the image, from what the drone reports. A ground point moves
 // against the drone: forward flight pushes it down the image, flight to the right pushes it

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "skygraph/angles.hpp"
+#include "skygraph/camera.hpp"
 #include "skygraph/csv.hpp"
 #include "skygraph/node.hpp"
 #include "skygraph/output_file.hpp"
