@@ -1,5 +1,6 @@
 # The SDK: headers plugin authors include, and the small runtime they link.
-add_library(skygraph_sdk SHARED src/spec.cpp src/yaml_params.cpp src/harness.cpp src/output_file.cpp src/csv.cpp)
+add_library(skygraph_sdk SHARED src/spec.cpp src/yaml_params.cpp src/harness.cpp src/output_file.cpp src/csv.cpp
+                                src/tracker.cpp)
 add_library(skygraph::sdk ALIAS skygraph_sdk)
 set_target_properties(skygraph_sdk PROPERTIES OUTPUT_NAME skygraph_sdk EXPORT_NAME sdk
                                               VERSION ${PROJECT_VERSION} SOVERSION 1)

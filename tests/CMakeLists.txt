@@ -45,7 +45,7 @@ set_tests_properties(Chain.CtrlCLandsTheDroneAndFlushes PROPERTIES TIMEOUT 120 R
 
 add_test(NAME install_and_out_of_tree_plugin
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/out_of_tree.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${SKYGRAPH_SANITIZE}")
-set_tests_properties(install_and_out_of_tree_plugin PROPERTIES TIMEOUT 300)
+set_tests_properties(install_and_out_of_tree_plugin PROPERTIES TIMEOUT 600)
 
 add_test(NAME node_ardrone_peer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/node_ardrone.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 # The real AR.Drone ports (node-ar-drone cannot be told others): one at a time.

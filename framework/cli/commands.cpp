@@ -279,6 +279,7 @@ std::string inspect_text(const NodeSpec& spec, const std::string& library) {
   std::ostringstream os;
   os << spec.type << " — " << spec.doc << "\n";
   os << "  kind:    " << to_string(spec.kind) << "\n";
+  for (const auto& c : spec.contracts) os << "  contract: " << c.name << " (" << c.header << ")\n";
   if (!library.empty()) os << "  library: " << library << "\n";
   auto ports = [&](const char* title, const std::vector<PortSpec>& ps, bool in) {
     os << "\n" << title << ":\n";
@@ -308,6 +309,7 @@ std::string inspect_text(const NodeSpec& spec, const std::string& library) {
 std::string inspect_markdown(const NodeSpec& spec) {
   std::ostringstream os;
   os << "### `" << spec.type << "` (" << to_string(spec.kind) << ")\n\n" << spec.doc << "\n\n";
+  for (const auto& c : spec.contracts) os << "Implements the " << c.name << " contract (`" << c.header << "`).\n\n";
   os << "| port | direction | type | required | doc |\n|---|---|---|---|---|\n";
   for (const auto& p : spec.inputs)
     os << "| `" << p.name << "` | in | " << p.type_name << " | " << (p.optional ? "no" : "yes") << " | " << p.doc << " |\n";

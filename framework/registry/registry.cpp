@@ -108,6 +108,10 @@ bool Registry::insert(NodeSpec spec, const NodeFactory& f, const fs::path& origi
                                     it->second.library.string() + "; this one is skipped"});
     return false;
   }
+  if (std::string why = spec.contract_violation(); !why.empty()) {
+    skipped_.push_back({origin, "type '" + spec.type + "' claims a contract it does not keep: " + why + "; it is skipped"});
+    return false;
+  }
   std::string type = spec.type;
   types_.emplace(type, NodeType{std::move(spec), f, origin, std::move(lib)});
   return true;

@@ -4,6 +4,7 @@
 
 #include <fstream>
 
+#include <skygraph/contracts/tracker.hpp>
 #include <skygraph/packets.hpp>
 
 namespace skygraph::engine {
@@ -49,6 +50,52 @@ TEST(Registry, RefusesWrongAbiMissingEntryAndDuplicates) {
   EXPECT_EQ(r.find("util.passthrough")->library.filename(), "libskygraph_util.so");  // first one wins
 
   EXPECT_NE(r.find("test.faulty"), nullptr);  // the good library in the same folder still loads
+}
+
+// A tracker that claims the contract but forgot `recenter`, one whose `region` is of another
+// type, and one that keeps it: the chain would wire the first two and fail (or drift) at run time.
+struct HalfTracker : Node, TrackerPorts {
+  static NodeSpec spec() {
+    return skygraph::spec("test.half_tracker", Kind::tracker, "no recenter", kTrackerContract, kFrame, kInit, kDetections,
+                          kScale, kState, kRegion);
+  }
+  void process(Context&) override {}
+};
+struct WrongTracker : Node, TrackerPorts {
+  static constexpr Output<Target> kRegionAsTarget{"region", "a Target, not a BodyRegion"};
+  static NodeSpec spec() {
+    return skygraph::spec("test.wrong_tracker", Kind::tracker, "region of another type", kTrackerContract, kFrame, kInit,
+                          kRecenter, kDetections, kScale, kState, kRegionAsTarget);
+  }
+  void process(Context&) override {}
+};
+struct FullTracker : BoxTracker {
+  static NodeSpec spec() { return tracker_spec("test.full_tracker", "keeps the contract"); }
+  void start(const cv::Mat&, const cv::Rect&) override {}
+  bool step(const cv::Mat&, cv::Rect&) override { return true; }
+};
+template <class T>
+NodeFactory factory() {
+  return {&T::spec, []() -> Node* { return new T; }};
+}
+
+TEST(Registry, AContractClaimMustKeepEveryPort) {
+  Registry r;
+  EXPECT_FALSE(r.add(factory<HalfTracker>(), "half.so"));
+  EXPECT_FALSE(r.add(factory<WrongTracker>(), "wrong.so"));
+  EXPECT_TRUE(r.add(factory<FullTracker>(), "full.so"));
+  EXPECT_EQ(r.find("test.half_tracker"), nullptr);
+  EXPECT_EQ(r.find("test.wrong_tracker"), nullptr);
+  ASSERT_NE(r.find("test.full_tracker"), nullptr);
+  EXPECT_EQ(r.find("test.full_tracker")->spec.contracts.at(0).name, "tracker");
+  ASSERT_NE(skipped(r, "half.so"), nullptr);
+  EXPECT_NE(skipped(r, "half.so")->reason.find("type 'test.half_tracker' claims a contract it does not keep: no input "
+                                               "'recenter' (Target) of the tracker contract (skygraph/contracts/tracker.hpp)"),
+            std::string::npos)
+      << skipped(r, "half.so")->reason;
+  ASSERT_NE(skipped(r, "wrong.so"), nullptr);
+  EXPECT_NE(skipped(r, "wrong.so")->reason.find("output 'region' is Target, the contract's is BodyRegion"), std::string::npos)
+      << skipped(r, "wrong.so")->reason;
 }
 
 TEST(Registry, ReportsTheLoaderErrorForABrokenFile) {

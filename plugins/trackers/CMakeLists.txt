@@ -1,4 +1,4 @@
-set(trackers_sources box_tracker.cpp template_match.cpp camshift.cpp opencv_trackers.cpp)
+set(trackers_sources template_match.cpp camshift.cpp opencv_trackers.cpp)
 set(trackers_libs skygraph_colour opencv_imgproc opencv_video opencv_tracking)
 skygraph_add_plugin(skygraph_trackers ${trackers_sources} plugin.cpp LIBRARIES ${trackers_libs})
 

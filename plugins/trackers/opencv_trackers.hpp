@@ -4,7 +4,7 @@
 
 #include <opencv2/video/tracking.hpp>
 
-#include "box_tracker.hpp"
+#include <skygraph/contracts/tracker.hpp>
 
 namespace skygraph::trackers {
 

@@ -1,6 +1,6 @@
 #pragma once
 
-#include "box_tracker.hpp"
+#include <skygraph/contracts/tracker.hpp>
 
 namespace skygraph::trackers {
 

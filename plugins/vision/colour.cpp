@@ -123,17 +123,6 @@ cv::Mat clothes_pixels(const cv::Mat& hsv, const BodyRegion& model, double tol) 
   return m;
 }
 
-const Circle* head_detection_near(const Circles* det, cv::Point2f centre, float radius, double snap, cv::Point2f start,
-                                  double min_score) {
-  if (!det || snap <= 0) return nullptr;
-  const Circle* best = nullptr;
-  for (const auto& k : det->items)
-    if (k.score >= min_score && cv::norm(k.center - centre) < snap * radius && cv::norm(k.center - start) < radius &&
-        (!best || cv::norm(k.center - centre) < cv::norm(best->center - centre)))
-      best = &k;
-  return best;
-}
-
 double main_mode(const cv::Mat& hist, int channel) {
   cv::Point mx;
   cv::minMaxLoc(hist, nullptr, nullptr, nullptr, &mx);
@@ -263,25 +252,6 @@ cv::Point2d EgoMotion::step(const DroneState& s, double time_s, cv::Size image) 
 
 double head_radius_px(double radius_m, double altitude_m, int image_width) {
   return radius_m * px_per_m(altitude_m, image_width);
-}
-
-double SizeFollow::follow_size(const BodyRegion* ref, const DroneState* st, double rate) {
-  if (rate <= 0) return size_scale;
-  double want = size_scale;
-  const double r = ref ? double(std::max(ref->box.size.width, ref->box.size.height)) : 0;
-  if (r > 0 && std::isfinite(r)) {
-    if (ref_size <= 0) ref_size = r;
-    want = r / ref_size;
-  } else if (st && std::isfinite(st->altitude_m) && st->altitude_m > 0.3) {
-    if (ref_alt <= 0) ref_alt = st->altitude_m;
-    want = ref_alt / st->altitude_m;
-  }
-  return follow_size(want, rate);
-}
-
-double SizeFollow::follow_size(double want, double rate) {
-  if (rate > 0 && std::isfinite(want) && want > 0) size_scale += rate * (std::clamp(want, 0.2, 5.0) - size_scale);
-  return size_scale;
 }
 
 }  // namespace skygraph::vision

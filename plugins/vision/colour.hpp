@@ -6,6 +6,7 @@
 
 #include <algorithm>
 
+#include <skygraph/contracts/tracker.hpp>
 #include <skygraph/packets.hpp>
 #include <skygraph/pixel_aspect.hpp>
 #include <skygraph/spec.hpp>
@@ -90,53 +91,9 @@ inline int joint_at(const cv::Mat& colours, const cv::Vec3b& p) {
 // The likelihood image (CV_8U) of a model; all 128 without one.
 cv::Mat joint_back_project(const cv::Mat& hsv, const cv::Mat& colours);
 
-// The head snap that every head tracker shares (vision.meanshift and trackers.*: the same
-// ports and params, so a swap keeps the wiring):
-//   class MyTracker : public Node, public HeadSnap { ... head_detection_near(ctx.try_get(kDetections), ...) };
-struct HeadSnap {
-  static constexpr OptionalInput<Circles> kDetections{"detections", "head candidates of this frame (vision.hough_head): the head snaps to one on it"};
-  // 0.6 -> 1.5 on the tuning set: tracking 54 -> 57 %, direction 42 -> 45 % (mean of six cells;
-  // 3 scored the same). A colour tracker that jumped to a hand is more than 0.6 radii off.
-  static constexpr Param<double> kSnap{"snap", 1.5,
-                                       "head: a detected circle within this x the head's radius of the tracked centre (and "
-                                       "within one radius of where the head was) is the head's position (its colour model "
-                                       "alone drifts on hair like the shirt); 0: never",
-                                       range(0, 3)};
-  static constexpr Param<double> kSnapScore{"snap_score", 0.0,
-                                            "head: only a circle this like the head model is snapped to (hough_head's "
-                                            "score; auto: a round patch alone scores at most 0.71 once the head is learned; "
-                                            "0.75 measured worse on the tuning set)",
-                                            range(0, 1)};
-};
+// HeadSnap, SizeFollow and head_detection_near, which every tracker shares, are the SDK's
+// tracker contract (skygraph/contracts/tracker.hpp).
 
-// The size a tracker's region should have now, which every tracker shares (the same ports and
-// params, so a swap keeps the wiring). Trackers keep the size of the model they were given;
-// the person's image size changes as the drone climbs or descends. The size follows a
-// measurement: a reference region's size change since the model (the head tracker's, for the
-// body), else the altitude's (image size ~ 1 / altitude).
-//   class MyTracker : public Node, public SizeFollow { ... scale = follow_size(ctx.try_get(kScale), ctx.try_get(kState), param(kRescale)); };
-struct SizeFollow {
-  static constexpr OptionalInput<BodyRegion> kScale{"scale", "a region whose size change since the model scales this one (the head tracker's region)"};
-  static constexpr OptionalInput<DroneState> kState{"state", "altitude: without `scale`, the size follows its change since the model"};
-  static constexpr Param<double> kRescale{"rescale", 0.2, "how fast the size follows its measurement, per frame (0: the model's fixed size, as the study)", range(0, 1)};
-  // A new model: sizes are relative to it from the next measurement on.
-  void restart_size() { size_scale = 1, ref_size = 0, ref_alt = 0; }
-  // Moves size_scale towards the measured scale by `rate`; returns it.
-  double follow_size(const BodyRegion* ref, const DroneState* state, double rate);
-  // Moves size_scale towards `want` (the size measured some other way / the model's) by `rate`.
-  double follow_size(double want, double rate);
-  double size_scale = 1;  // the size now / the model's
-  double ref_size = 0, ref_alt = 0;
-};
-
-// A head tracker's answer checked against the head detector of the same frame: the circle
-// nearest `centre` within snap x radius, or nullptr. Trackers of heads follow colour and
-// drift on hair like the shirt; the detector measures the head itself.
-// `start`: where the tracker began this frame (the last answer); a circle further than one
-// radius from it is a jump to someone else's head (a look-alike crossing), not a correction.
-// Only circles scoring at least min_score (a head-model likeness) count.
-const Circle* head_detection_near(const Circles* detections, cv::Point2f centre, float radius, double snap, cv::Point2f start,
-                                  double min_score);
 // Fills mean_bgr / sigma_bgr / histogram / model_value of a region from the pixels under mask.
 void describe(BodyRegion& r, const cv::Mat& bgr, const cv::Mat& hsv, const cv::Mat& mask, int channel);
 

@@ -14,23 +14,19 @@ namespace skygraph::vision {
 // 1.3 m tracked 1047 px boxes at 2.4 m). So the size follows a measurement: the head part
 // the radius of the circles it snaps to, the body part the head tracker's size (`scale`),
 // else the drone's altitude (`state`) since the model was taken.
-class MeanShiftTracker : public Node, public HeadSnap, public SizeFollow {
+// Its ports are the SDK's tracker contract (skygraph/contracts/tracker.hpp), so trackers.* and
+// out-of-tree trackers swap in for it; its own process keeps Mean Shift's window.
+class MeanShiftTracker : public Node, public TrackerPorts {
  public:
-  static constexpr Input<Frame> kFrame{"frame", "BGR image"};
-  static constexpr OptionalInput<BodyRegion> kInit{"init", "a new model and window (from vision.acm_clothes)"};
-  static constexpr OptionalInput<Target> kRecenter{"recenter", "the final target of the previous tick (@-1)"};
-  static constexpr Output<BodyRegion> kRegion{"region", "tracked region with its model"};
-  static constexpr Param<std::string> kPart{"part", "body", "which part of a Target re-centres this tracker", one_of("body|head")};
   static constexpr Param<int> kIterations{"iterations", 10, "mean shift iterations per frame", range(1, 100)};
   static constexpr Param<double> kSearch{"search", 3.0, "colour work window, in region sizes", range(1.2, 10)};
-  static constexpr Param<int> kRecenterMax{"recenter_max_missing", 45, "follow the target's prediction for at most this many lost frames", at_least(0)};
   static constexpr Param<bool> kJoint{"joint", true,
                                       "part body: shift on the clothes model's joint colour likelihood "
                                       "(BodyRegion::colours: colours more the shirt's than its surroundings') when it "
                                       "has one; a head keeps its one-channel histogram (false: the one-channel "
                                       "histogram, as the study)"};
   static NodeSpec spec() {
-    return skygraph::spec("vision.meanshift", Kind::tracker, "Mean Shift on a colour back-projection", kFrame, kInit,
+    return skygraph::spec("vision.meanshift", Kind::tracker, "Mean Shift on a colour back-projection", kTrackerContract, kFrame, kInit,
                           kRecenter, kDetections, kScale, kState, kRegion, kPart, kIterations, kSearch, kRecenterMax, kSnap,
                           kSnapScore, kRescale, kJoint);
   }

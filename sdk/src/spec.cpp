@@ -1,5 +1,6 @@
 #include "skygraph/spec.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -95,6 +96,31 @@ std::optional<std::string> ParamSpec::check(const Value& v) const {
   if (std::isnan(x) || (lo && x < *lo) || (hi && x > *hi))
     return "must be " + describe_limits() + ", got " + to_string(v);
   return std::nullopt;
+}
+
+std::string NodeSpec::contract_violation() const {
+  for (const auto& c : contracts) {
+    auto check = [&](const std::vector<PortSpec>& want, const std::vector<PortSpec>& have, const char* dir) -> std::string {
+      for (const auto& w : want) {
+        auto it = std::find_if(have.begin(), have.end(), [&](const PortSpec& p) { return p.name == w.name; });
+        if (it == have.end()) return std::string("no ") + dir + " '" + w.name + "' (" + w.type_name + ")";
+        if (it->type != w.type)
+          return std::string(dir) + " '" + w.name + "' is " + it->type_name + ", the contract's is " + w.type_name;
+      }
+      return "";
+    };
+    std::string why = check(c.inputs, inputs, "input");
+    if (why.empty()) why = check(c.outputs, outputs, "output");
+    if (!why.empty()) return why + " of the " + c.name + " contract (" + c.header + ")";
+  }
+  return "";
+}
+
+void detail::add(NodeSpec& s, const ContractDecl& d) {
+  ContractSpec c{d.name, d.header, {}, {}};
+  for (int i = 0; i < d.n_inputs; ++i) c.inputs.push_back(port_spec(*d.inputs[i]));
+  for (int i = 0; i < d.n_outputs; ++i) c.outputs.push_back(port_spec(*d.outputs[i]));
+  s.contracts.push_back(std::move(c));
 }
 
 const PortSpec* NodeSpec::input(std::string_view n) const {

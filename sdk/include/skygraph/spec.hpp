@@ -177,12 +177,34 @@ struct ParamSpec {
   std::string describe_limits() const;  // "[0, 255]", "one of a|b", ""
 };
 
+// A family's fixed shape (skygraph/contracts/): the ports a node must have to drop into the
+// chain in place of another of its family. A spec that lists one claims it; the loader refuses
+// a claim the ports do not keep (naming the missing port), and `skygraph inspect` shows it.
+struct ContractDecl {
+  const char* name;    // "tracker"
+  const char* header;  // where it is declared: "skygraph/contracts/tracker.hpp"
+  const InputDecl* const* inputs;
+  int n_inputs;
+  const OutputDecl* const* outputs;
+  int n_outputs;
+};
+
+struct ContractSpec {
+  std::string name, header;
+  std::vector<PortSpec> inputs, outputs;
+};
+
 struct NodeSpec {
   std::string type;  // family.name
   Kind kind = Kind::utility;
   std::string doc;
   std::vector<PortSpec> inputs, outputs;
   std::vector<ParamSpec> params;
+  std::vector<ContractSpec> contracts;  // the family contracts it claims
+
+  // Why this spec does not keep a contract it claims ("no input 'recenter' (Target) of the
+  // tracker contract"), or "" when it keeps them all.
+  std::string contract_violation() const;
 
   const PortSpec* input(std::string_view n) const;
   const PortSpec* output(std::string_view n) const;
@@ -197,11 +219,12 @@ ParamSpec param_spec(const ParamDecl& d);
 inline void add(NodeSpec& s, const InputDecl& d) { s.inputs.push_back(port_spec(d)); }
 inline void add(NodeSpec& s, const OutputDecl& d) { s.outputs.push_back(port_spec(d)); }
 inline void add(NodeSpec& s, const ParamDecl& d) { s.params.push_back(param_spec(d)); }
+void add(NodeSpec& s, const ContractDecl& d);
 }  // namespace detail
 
 template <class... Decls>
 NodeSpec spec(std::string type, Kind kind, std::string doc, const Decls&... decls) {
-  NodeSpec s{std::move(type), kind, std::move(doc), {}, {}, {}};
+  NodeSpec s{std::move(type), kind, std::move(doc), {}, {}, {}, {}};
   (detail::add(s, decls), ...);
   return s;
 }

@@ -1,10 +1,40 @@
-#include "box_tracker.hpp"
-
-#include "colour.hpp"
+// The tracker contract's shared behaviour (skygraph/contracts/tracker.hpp).
+#include "skygraph/contracts/tracker.hpp"
 
 #include <algorithm>
+#include <cmath>
 
-namespace skygraph::trackers {
+namespace skygraph {
+
+const Circle* head_detection_near(const Circles* det, cv::Point2f centre, float radius, double snap, cv::Point2f start,
+                                  double min_score) {
+  if (!det || snap <= 0) return nullptr;
+  const Circle* best = nullptr;
+  for (const auto& k : det->items)
+    if (k.score >= min_score && cv::norm(k.center - centre) < snap * radius && cv::norm(k.center - start) < radius &&
+        (!best || cv::norm(k.center - centre) < cv::norm(best->center - centre)))
+      best = &k;
+  return best;
+}
+
+double SizeFollow::follow_size(const BodyRegion* ref, const DroneState* st, double rate) {
+  if (rate <= 0) return size_scale;
+  double want = size_scale;
+  const double r = ref ? double(std::max(ref->box.size.width, ref->box.size.height)) : 0;
+  if (r > 0 && std::isfinite(r)) {
+    if (ref_size <= 0) ref_size = r;
+    want = r / ref_size;
+  } else if (st && std::isfinite(st->altitude_m) && st->altitude_m > 0.3) {
+    if (ref_alt <= 0) ref_alt = st->altitude_m;
+    want = ref_alt / st->altitude_m;
+  }
+  return follow_size(want, rate);
+}
+
+double SizeFollow::follow_size(double want, double rate) {
+  if (rate > 0 && std::isfinite(want) && want > 0) size_scale += rate * (std::clamp(want, 0.2, 5.0) - size_scale);
+  return size_scale;
+}
 
 namespace {
 cv::Rect centred(cv::Point2f c, cv::Size s, cv::Size img) {
@@ -61,7 +91,7 @@ void BoxTracker::process(Context& ctx) {
   if (!moved && step(f.image, next)) box_ = centred(centre(next), next.size(), size);
   if (param(kPart) == "head") {  // the detector measured the head this frame: restart on it when apart
     const float r = float(std::max(box_.width, box_.height)) / 2;
-    const Circle* k = vision::head_detection_near(ctx.try_get(kDetections), centre(box_), r, param(kSnap), from, param(kSnapScore));
+    const Circle* k = head_detection_near(ctx.try_get(kDetections), centre(box_), r, param(kSnap), from, param(kSnapScore));
     if (k) {
       // A learning tracker restarts only for a real correction (as for re-centring): its
       // start is costly (CSRT ~20 ms) and a pixel or two is what it would follow anyway.
@@ -77,4 +107,4 @@ void BoxTracker::process(Context& ctx) {
   ctx.emit(kRegion, std::move(out));
 }
 
-}  // namespace skygraph::trackers
+}  // namespace skygraph
