@@ -2,7 +2,7 @@
 
 #include <Eigen/Dense>
 
-#include <skygraph/skygraph.hpp>
+#include <skygraph/contracts/predictor.hpp>
 
 #include <deque>
 
@@ -12,11 +12,8 @@ namespace skygraph::predict {
 // velocity, H observes (x, y, theta), the velocity part seeded from the average
 // change over the last 5 observations. Corrects while the target is seen,
 // predicts while it is lost; angles wrap.
-class KalmanPredictor : public Node {
+class KalmanPredictor : public Node, public PredictorPorts {
  public:
-  static constexpr Input<Target> kTarget{"target", "measured target (present or not)"};
-  static constexpr Output<Target> kOut{"target", "smoothed target; predicted position while lost"};
-  static constexpr Output<Prediction> kPrediction{"prediction", "next position, direction and velocity"};
   static constexpr Param<double> kQPos{"q_pos", 1.0, "process noise, position (px^2)", range(0, 1e6)};
   static constexpr Param<double> kQVel{"q_vel", 0.3, "process noise, velocity (px^2/frame^2)", range(0, 1e6)};
   static constexpr Param<double> kQAng{"q_angle", 2.0, "process noise, direction (deg^2)", range(0, 1e6)};
@@ -55,7 +52,7 @@ class KalmanPredictor : public Node {
                                            "turn the body box square to the filtered direction (false: the frame's "
                                            "measured shoulder line)"};
   static NodeSpec spec() {
-    return skygraph::spec("predict.kalman", Kind::predictor, "6-state constant-velocity Kalman filter", kTarget, kOut,
+    return skygraph::spec("predict.kalman", Kind::predictor, "6-state constant-velocity Kalman filter", kPredictorContract, kTarget, kOut,
                           kPrediction, kQPos, kQVel, kQAng, kQTurn, kRPos, kRAng, kGateAng, kGateFrames, kGateJump, kTurnDamping, kSeedFrames,
                           kMaxPredict, kOrientBody);
   }

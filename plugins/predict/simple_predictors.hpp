@@ -1,7 +1,7 @@
-// Baselines beside predict.kalman, with its ports: what does the filter buy?
+// Baselines beside predict.kalman, on the same predictor contract: what does the filter buy?
 #pragma once
 
-#include <skygraph/skygraph.hpp>
+#include <skygraph/contracts/predictor.hpp>
 
 #include <deque>
 
@@ -9,13 +9,10 @@ namespace skygraph::predict {
 
 // No filter: the measurement passes through; the last position seen is the
 // prediction (velocity zero), so a lost target is searched for where it vanished.
-class NoPredictor : public Node {
+class NoPredictor : public Node, public PredictorPorts {
  public:
-  static constexpr Input<Target> kTarget{"target", "measured target (present or not)"};
-  static constexpr Output<Target> kOut{"target", "the measurement, held at the last position while lost"};
-  static constexpr Output<Prediction> kPrediction{"prediction", "the last position seen"};
   static NodeSpec spec() {
-    return skygraph::spec("predict.none", Kind::predictor, "No prediction: last position seen", kTarget, kOut,
+    return skygraph::spec("predict.none", Kind::predictor, "No prediction: last position seen", kPredictorContract, kTarget, kOut,
                           kPrediction);
   }
   void process(Context& ctx) override;
@@ -27,16 +24,13 @@ class NoPredictor : public Node {
 
 // Constant velocity, no filter: the velocity is the average change over the last
 // `frames` observations; positions and direction are extrapolated while lost.
-class ConstantVelocityPredictor : public Node {
+class ConstantVelocityPredictor : public Node, public PredictorPorts {
  public:
-  static constexpr Input<Target> kTarget{"target", "measured target (present or not)"};
-  static constexpr Output<Target> kOut{"target", "the measurement; extrapolated while lost"};
-  static constexpr Output<Prediction> kPrediction{"prediction", "next position, direction and velocity"};
   static constexpr Param<int> kFrames{"frames", 5, "observations averaged for the velocity", range(2, 100)};
   static constexpr Param<int> kMaxPredict{"max_predict", 15, "stop extrapolating after this many lost frames", at_least(0)};
   static NodeSpec spec() {
     return skygraph::spec("predict.constant_velocity", Kind::predictor, "Constant-velocity extrapolation, no filter",
-                          kTarget, kOut, kPrediction, kFrames, kMaxPredict);
+                          kPredictorContract, kTarget, kOut, kPrediction, kFrames, kMaxPredict);
   }
   void process(Context& ctx) override;
 
