@@ -134,14 +134,20 @@ std::string yaml_quoted(const std::string& s) {
 }
 }  // namespace
 
+namespace {
+// The scenario a sim command was given, absolute; empty (and said) when it names no file.
+fs::path scenario_file(const std::string& scenario) {
+  std::error_code ec;
+  if (fs::is_regular_file(scenario, ec)) return fs::absolute(scenario);
+  std::cerr << "error: cannot open scenario file '" << scenario << "'\n";
+  return {};
+}
+}  // namespace
+
 int sim_render(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
                const std::string& codec) {
-  std::error_code ec;
-  if (!fs::is_regular_file(scenario, ec)) {
-    std::cerr << "error: cannot open scenario file '" << scenario << "'\n";
-    return 2;
-  }
-  const fs::path abs = fs::absolute(scenario);
+  const fs::path abs = scenario_file(scenario);
+  if (abs.empty()) return 2;
   std::string text = "graph: sim_render\nnodes:\n";
   text += "  camera: { type: sim.aerial_camera, params: { scenario: " + yaml_quoted(abs.string()) + ", pilot: operator, seed: " +
           std::to_string(seed) + " } }\n";
@@ -188,12 +194,8 @@ int calibrate(const CalibrateArgs& c) {
 
 int sim_serve(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
               const std::string& host, const std::array<int, 3>& ports, const std::string& profile, bool hovering, bool wait) {
-  std::error_code ec;
-  if (!fs::is_regular_file(scenario, ec)) {
-    std::cerr << "error: cannot open scenario file '" << scenario << "'\n";
-    return 2;
-  }
-  const fs::path abs = fs::absolute(scenario);
+  const fs::path abs = scenario_file(scenario);
+  if (abs.empty()) return 2;
   std::string text = "graph: sim_serve\nnodes:\n";
   text += "  drone: { type: sim.ardrone, params: { scenario: " + yaml_quoted(abs.string()) + ", host: " + yaml_quoted(host) +
           ", seed: " + std::to_string(seed) + ", at_port: " + std::to_string(ports[0]) +

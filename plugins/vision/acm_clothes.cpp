@@ -146,12 +146,7 @@ ClothesFit fit_clothes(const cv::Mat& hsv, const Circle& head, double hue, doubl
                                      cvRound(2 * start_px + 12), cvRound(2 * start_px + 12)),
                             hsv.size());
   const cv::Mat like = hue_band(hsv(win), hue, tol);
-  cv::Mat lf, gx, gy, mag;
-  like.convertTo(lf, CV_32F);
-  cv::GaussianBlur(lf, lf, cv::Size(0, 0), 2.0);
-  cv::Sobel(lf, gx, CV_32F, 1, 0);
-  cv::Sobel(lf, gy, CV_32F, 0, 1);
-  cv::magnitude(gx, gy, mag);
+  const cv::Mat mag = edge_strength(like);
   const cv::Point2f off(float(win.x), float(win.y));
   auto init = ellipse_points(head.center - off, float(start_px), float(start_px * aspect), 0, points);
   auto local = greedy_snake(mag, init, sp);

@@ -1,8 +1,20 @@
 #include "snake.hpp"
 
+#include <opencv2/imgproc.hpp>
+
 #include <cmath>
 
 namespace skygraph::vision {
+
+cv::Mat edge_strength(const cv::Mat& mask, double sigma) {
+  cv::Mat f, gx, gy, mag;
+  mask.convertTo(f, CV_32F);
+  cv::GaussianBlur(f, f, cv::Size(0, 0), sigma);
+  cv::Sobel(f, gx, CV_32F, 1, 0);
+  cv::Sobel(f, gy, CV_32F, 0, 1);
+  cv::magnitude(gx, gy, mag);
+  return mag;
+}
 
 std::vector<cv::Point2f> ellipse_points(cv::Point2f c, float ax, float ay, float angle_deg, int n) {
   std::vector<cv::Point2f> pts;

@@ -22,6 +22,10 @@ struct SnakeParams {
 // `edges` is a CV_32F edge-strength image (any scale); returns the converged contour.
 std::vector<cv::Point2f> greedy_snake(const cv::Mat& edges, std::vector<cv::Point2f> contour, const SnakeParams& p);
 
+// The snake's image energy from a mask (CV_8U, 255 = the region): the gradient magnitude of
+// the mask smoothed by a Gaussian of `sigma` px, so the edge pulls from a few pixels away.
+cv::Mat edge_strength(const cv::Mat& mask, double sigma = 2.0);
+
 // n points on an ellipse (for initialisation).
 std::vector<cv::Point2f> ellipse_points(cv::Point2f c, float ax, float ay, float angle_deg, int n);
 

@@ -48,12 +48,7 @@ cv::Mat person(cv::Point2f body, double heading_deg, cv::Size size = {640, 480})
 TEST(Snake, ConvergesOntoAKnownEllipse) {
   cv::Mat like = cv::Mat::zeros(300, 300, CV_8U);
   cv::ellipse(like, cv::Point(150, 150), cv::Size(80, 50), 20, 0, 360, 255, cv::FILLED);
-  cv::Mat f, gx, gy, mag;
-  like.convertTo(f, CV_32F);
-  cv::GaussianBlur(f, f, cv::Size(0, 0), 2);
-  cv::Sobel(f, gx, CV_32F, 1, 0);
-  cv::Sobel(f, gy, CV_32F, 0, 1);
-  cv::magnitude(gx, gy, mag);
+  const cv::Mat mag = edge_strength(like);
   auto c = greedy_snake(mag, ellipse_points({150, 150}, 120, 120, 0, 60), SnakeParams{});
   // Every point ends on the ellipse's outline: |(x/a)^2 + (y/b)^2 - 1| small in the ellipse frame.
   const double t = 20 * CV_PI / 180;
