@@ -296,10 +296,20 @@ void AcmClothes::process(Context& ctx) {
     head.pixel_aspect = aspect;
     cv::Mat hm = cv::Mat::zeros(hsv.size(), CV_8U);
     ground_disc(hm, h.center, std::max(2, cvRound(h.radius * 0.8)), aspect, 255);
-    // A saturated head is a cap: track its hue; hair is tracked by brightness.
-    const int sat = cv::countNonZero(hue_mask(hsv) & hm);
-    describe(head, f.image, hsv, sat > 0.5 * cv::countNonZero(hm) ? hm & hue_mask(hsv) : hm,
-             sat > 0.5 * cv::countNonZero(hm) ? 0 : 2);
+    // A saturated head of one hue is a cap (or coloured hair): track its hue; other hair is
+    // tracked by brightness. Dark grey hair under sensor noise has as many trusted pixels, but
+    // their hues scatter: on the tuning set the heads taken for caps held 78-100 % of their
+    // trusted pixels within 10 of the main hue, except three of dark hair at 4 m (16-23 %),
+    // whose "cap" model existence then never found again (outdoors_4m_several_r5: 0 %).
+    constexpr double kCapSaturated = 0.5, kCapOneHue = 0.5, kCapHueTol = 10;
+    const cv::Mat trusted = hue_mask(hsv) & hm;
+    const int sat = cv::countNonZero(trusted);
+    bool cap = sat > kCapSaturated * cv::countNonZero(hm);
+    if (cap) {
+      const double mode = main_mode(histogram(hsv, trusted, 0), 0);
+      cap = cv::countNonZero(hue_band(hsv, mode, kCapHueTol) & trusted) >= kCapOneHue * sat;
+    }
+    describe(head, f.image, hsv, cap ? trusted : hm, cap ? 0 : 2);
     if (param(kDiscriminative)) {
       // The head against its shoulders and the floor beside them; the shirt against the floor
       // around the outline (the snake's contour, grown by a chest depth).

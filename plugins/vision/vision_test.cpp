@@ -356,6 +356,30 @@ TEST(AcmClothes, AcquiresTheClothesModelUnderTheHead) {
   EXPECT_EQ(none.last(AcmClothes::kBody), nullptr);
 }
 
+// Dark hair under a noisy small sensor (tune/outdoors_4m_several_r5: 320x240 at 4 m, noise 8.9)
+// has as many hue-trusted pixels as a cap, their hues scattered: a "cap" model of noise that
+// existence never matched again (the target lost from frame 2, 0 % tracked). One hue is a cap.
+TEST(AcmClothes, NoisyDarkHairIsHairAColouredCapIsACap) {
+  auto head_model = [](cv::Scalar head_bgr) {
+    cv::Mat img = person({300, 240}, 0);
+    cv::circle(img, {311, 240}, 22, head_bgr, cv::FILLED, cv::LINE_AA);
+    add_noise(img, 16);
+    Harness<AcmClothes> acm("{ altitude: 3.0 }");
+    Circles heads;
+    heads.items.push_back(Circle{{311, 240}, 22, 1});
+    acm.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, heads).tick();
+    const BodyRegion* head = acm.last(AcmClothes::kHead);
+    return head ? *head : BodyRegion{};
+  };
+  const BodyRegion hair = head_model(kHair);
+  EXPECT_EQ(hair.channel, 2) << "modelled by hue " << hair.model_value;
+  EXPECT_LT(hair.model_value, 60);
+  const cv::Scalar red_cap(30, 40, 190);
+  const BodyRegion cap = head_model(red_cap);
+  EXPECT_EQ(cap.channel, 0);
+  EXPECT_LT(hue_distance(cap.model_value, hsv_of(red_cap)[0]), 8);
+}
+
 // A dark olive shirt in dim light (BGR 20, 52, 45: V 52, chroma 32) keeps a hue a pixel of
 // noise cannot move; a dark grey (chroma 4) and a pale tint (chroma 10) do not. The old rule
 // (V >= 50) lost the shirt wherever a shadow or noise took it under V 50.
