@@ -132,9 +132,7 @@ std::string yaml_quoted(const std::string& s) {
   for (char c : s) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
   return q + "\"";
 }
-}  // namespace
 
-namespace {
 // The scenario a sim command was given, absolute; empty (and said) when it names no file.
 fs::path scenario_file(const std::string& scenario) {
   std::error_code ec;
@@ -364,9 +362,8 @@ int dot(const std::string& graph, const std::vector<std::string>& sets, const st
     for (const auto& [group, ids] : groups) {
       const bool boxed = !group.empty();
       if (boxed) {
-        std::string file;
-        for (const auto& u : doc.subgraphs)
-          if (u.name == group.substr(0, group.find('/'))) file = u.file.lexically_normal().string();
+        const SubgraphUse* u = doc.subgraph(group.substr(0, group.find('/')));
+        const std::string file = u ? u->file.lexically_normal().string() : "";
         os << indent << "subgraph cluster_" << ci++ << " {\n" << indent << "  label=\"" << group << " (" << file
            << ")\";\n" << indent << "  style=rounded;\n";
       }

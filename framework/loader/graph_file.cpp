@@ -183,6 +183,10 @@ void merge_node(NodeEntry& base, NodeEntry&& child) {
 GraphDoc parse(const YAML::Node& root, Reader& r, std::vector<fs::path>& stack);
 
 bool declares_ports(const YAML::Node& root) { return root.IsMap() && (root["inputs"] || root["outputs"]); }
+GraphError not_a_graph(const Loc& at, const std::string& file) {
+  return GraphError(at, "'" + file + "' is a subgraph (it declares inputs:/outputs:): use it as a node of a graph, "
+                        "type: <its path from that graph's folder>");
+}
 
 GraphDoc load_file(const fs::path& file, std::vector<fs::path>& stack, const Loc& from, bool subgraph = false) {
   std::error_code ec;
@@ -208,10 +212,7 @@ GraphDoc load_file(const fs::path& file, std::vector<fs::path>& stack, const Loc
   }
   if (subgraph && !declares_ports(root))
     throw GraphError(from, "'" + file.string() + "' is a graph, not a subgraph: a subgraph file declares inputs: and outputs:");
-  if (!subgraph && declares_ports(root))
-    throw GraphError(from.line ? from : Loc{file.string(), 1, 1},
-                     "'" + file.string() + "' is a subgraph (it declares inputs:/outputs:): use it as a node of a graph, "
-                     "type: <its path from that graph's folder>");
+  if (!subgraph && declares_ports(root)) throw not_a_graph(from.line ? from : Loc{file.string(), 1, 1}, file.string());
   stack.push_back(canon);
   GraphDoc d = parse(root, r, stack);
   stack.pop_back();
@@ -222,6 +223,10 @@ GraphDoc load_file(const fs::path& file, std::vector<fs::path>& stack, const Loc
 
 bool is_subgraph_type(const std::string& type) {
   return type.size() > 5 && (type.ends_with(".yaml") || type.ends_with(".yml"));
+}
+
+bool has_port(const std::vector<SubgraphPort>& ports, const std::string& name) {
+  return std::any_of(ports.begin(), ports.end(), [&](const SubgraphPort& p) { return p.name == name; });
 }
 
 std::vector<std::string> names_of(const std::vector<SubgraphPort>& ports) {
@@ -277,7 +282,7 @@ void expand(GraphDoc& doc, NodeEntry&& use, Reader& r, std::vector<fs::path>& st
                                    (sub.nodes.empty() ? std::string("node") : sub.nodes.back().name) + "." + p.name + "=...)"});
   std::map<std::string, const InputEntry*> given;
   for (const auto& in : use.inputs) {
-    if (std::none_of(sub.sub_inputs.begin(), sub.sub_inputs.end(), [&](auto& p) { return p.name == in.port; }))
+    if (!has_port(sub.sub_inputs, in.port))
       r.errors.push_back({in.loc, "no input '" + in.port + "' on " + where + detail::did_you_mean(in.port, names_of(sub.sub_inputs))});
     given[in.port] = &in;
   }
@@ -321,9 +326,9 @@ void expand(GraphDoc& doc, NodeEntry&& use, Reader& r, std::vector<fs::path>& st
 }
 
 // Inputs naming a subgraph use (`chain.target`) name the inner node.port its output stands for.
-void resolve_outputs(GraphDoc& doc, InputEntry& in, std::vector<Diagnostic>& errors) {
-  auto u = std::find_if(doc.subgraphs.begin(), doc.subgraphs.end(), [&](auto& s) { return s.name == in.src_node; });
-  if (u == doc.subgraphs.end()) return;
+void resolve_outputs(const GraphDoc& doc, InputEntry& in, std::vector<Diagnostic>& errors) {
+  const SubgraphUse* u = doc.subgraph(in.src_node);
+  if (!u) return;
   auto o = std::find_if(u->outputs.begin(), u->outputs.end(), [&](auto& p) { return p.name == in.src_port; });
   if (o == u->outputs.end()) {
     errors.push_back({in.src_loc, "no output '" + in.src_port + "' on subgraph '" + u->name + "' (" + u->file.string() + ")" +
@@ -331,12 +336,6 @@ void resolve_outputs(GraphDoc& doc, InputEntry& in, std::vector<Diagnostic>& err
     return;
   }
   in.src_node = o->node, in.src_port = o->port;
-}
-
-const SubgraphUse* use_named(const GraphDoc& doc, const std::string& name) {
-  for (const auto& u : doc.subgraphs)
-    if (u.name == name) return &u;
-  return nullptr;
 }
 
 GraphDoc parse(const YAML::Node& root, Reader& r, std::vector<fs::path>& stack) {
@@ -351,7 +350,7 @@ GraphDoc parse(const YAML::Node& root, Reader& r, std::vector<fs::path>& stack) 
     has_base = true;
   }
   std::vector<std::pair<std::string, Loc>> removals;
-  std::vector<std::pair<NodeEntry, bool>> later;  // overrides of nodes a subgraph further down brings
+  std::vector<NodeEntry> later;                   // overrides of nodes a subgraph further down brings
   std::set<std::string> expanded;                 // nodes this file's subgraph uses brought
   bool saw_nodes = false;
   r.each(root, r.subgraph ? kSubgraphKeys : kTopKeys, r.subgraph ? "subgraph" : "graph",
@@ -404,7 +403,7 @@ GraphDoc parse(const YAML::Node& root, Reader& r, std::vector<fs::path>& stack) 
         bool replace = false;
         read_node(r, nn, nkn, nv, n, replace);
         if (r.subgraph && nn == kIn) return r.error(nkn, "'in' names the subgraph's own inputs (in.frame): choose another node name");
-        if (const SubgraphUse* u = use_named(doc, nn))
+        if (const SubgraphUse* u = doc.subgraph(nn))
           return r.error(nkn, "'" + nn + "' is the subgraph " + u->file.string() + " (" + u->loc.str() +
                                   "): its nodes keep their own names, override them by those");
         NodeEntry* base = doc.node(nn);
@@ -417,13 +416,13 @@ GraphDoc parse(const YAML::Node& root, Reader& r, std::vector<fs::path>& stack) 
                                   "): leave out type: to override it, or say replace: true");
         if (base && !replace) merge_node(*base, std::move(n));
         else if (base) *base = std::move(n);
-        else if (n.type.empty()) later.emplace_back(std::move(n), false);
+        else if (n.type.empty()) later.push_back(std::move(n));
         else doc.nodes.push_back(std::move(n));
       });
     }
     (void)kn;
   });
-  for (auto& [n, unused] : later) {  // an override written above the subgraph use that brings its node
+  for (auto& n : later) {  // an override written above the subgraph use that brings its node
     if (NodeEntry* base = doc.node(n.name)) merge_node(*base, std::move(n));
     else r.errors.push_back({n.loc, "node '" + n.name + "' has no type:"});
   }
@@ -432,7 +431,7 @@ GraphDoc parse(const YAML::Node& root, Reader& r, std::vector<fs::path>& stack) 
   if (r.subgraph) {  // what it declares must exist: found here, not at every use
     for (const auto& n : doc.nodes)
       for (const auto& in : n.inputs)
-        if (in.src_node == kIn && std::none_of(doc.sub_inputs.begin(), doc.sub_inputs.end(), [&](auto& p) { return p.name == in.src_port; }))
+        if (in.src_node == kIn && !has_port(doc.sub_inputs, in.src_port))
           r.errors.push_back({in.src_loc, "input '" + in.port + "' of " + n.name + " reads in." + in.src_port +
                                               ", which inputs: does not declare" + did_you_mean(in.src_port, names_of(doc.sub_inputs))});
     for (const auto& o : doc.sub_outputs)
@@ -458,6 +457,11 @@ NodeEntry* GraphDoc::node(std::string_view n) {
   return nullptr;
 }
 const NodeEntry* GraphDoc::node(std::string_view n) const { return const_cast<GraphDoc*>(this)->node(n); }
+const SubgraphUse* GraphDoc::subgraph(std::string_view use) const {
+  for (const auto& u : subgraphs)
+    if (u.name == use) return &u;
+  return nullptr;
+}
 
 GraphDoc load_graph_file(const fs::path& file, const std::vector<std::string>& sets) {
   std::vector<fs::path> stack;
@@ -474,8 +478,7 @@ GraphDoc load_graph_text(const std::string& text, const std::string& name, const
   } catch (const YAML::ParserException& e) {
     throw GraphError(Loc{name, e.mark.line + 1, e.mark.column + 1}, "malformed YAML: " + e.msg);
   }
-  if (declares_ports(root))
-    throw GraphError(Loc{name, 1, 1}, "'" + name + "' is a subgraph (it declares inputs:/outputs:): use it as a node of a graph");
+  if (declares_ports(root)) throw not_a_graph(Loc{name, 1, 1}, name);
   std::vector<fs::path> stack;
   GraphDoc d = parse(root, r, stack);
   d.file = name;
@@ -499,7 +502,7 @@ void apply_set(GraphDoc& doc, const std::string& assignment) {
   if (dot == std::string::npos) throw GraphError(loc, "expected node.key=value, got no '.' in '" + key + "'");
   const std::string node = key.substr(0, dot), what = key.substr(dot + 1);
   NodeEntry* n = doc.node(node);
-  if (const SubgraphUse* u = use_named(doc, node); !n && u)
+  if (const SubgraphUse* u = doc.subgraph(node); !n && u)
     throw GraphError(loc, "'" + node + "' is the subgraph " + u->file.string() + ": its nodes keep their own names, so --set " +
                               (what.find('.') != std::string::npos ? what : "NODE." + what) + "=" + value + " reaches inside");
   if (!n) {
@@ -597,7 +600,7 @@ std::string to_yaml(const GraphDoc& doc) {
     else if (in_nodes && line.size() > 3 && line[0] == ' ' && line[1] == ' ' && line[2] != ' ' && line.back() == ':') {
       const NodeEntry* n = doc.node(line.substr(2, line.size() - 3));
       if (n && n->group != group && !n->group.empty()) {
-        const SubgraphUse* u = use_named(doc, n->group.substr(0, n->group.find('/')));
+        const SubgraphUse* u = doc.subgraph(n->group.substr(0, n->group.find('/')));
         out += "  # from subgraph " + n->group + (u ? " (" + u->file.lexically_normal().string() + ")" : "") + "\n";
       } else if (n && n->group != group) {
         out += "  # end of subgraph " + group + "\n";

@@ -92,6 +92,7 @@ struct GraphDoc {
 
   NodeEntry* node(std::string_view n);
   const NodeEntry* node(std::string_view n) const;
+  const SubgraphUse* subgraph(std::string_view use) const;  // by the use's name ("chain"), or nullptr
 };
 
 GraphDoc load_graph_file(const fs::path& file, const std::vector<std::string>& sets = {});

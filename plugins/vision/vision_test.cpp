@@ -1,6 +1,8 @@
 // The study's vision steps, each on a case whose answer is known.
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -356,6 +358,21 @@ TEST(AcmClothes, AcquiresTheClothesModelUnderTheHead) {
   EXPECT_EQ(none.last(AcmClothes::kBody), nullptr);
 }
 
+// The clothes (and head) model acm_clothes takes from one frame with one head candidate, at 3 m.
+struct Acquired {
+  std::optional<BodyRegion> body, head;
+};
+Acquired acquire(const cv::Mat& img, const Circle& head) {
+  Harness<AcmClothes> acm("{ altitude: 3.0 }");
+  Circles heads;
+  heads.items.push_back(head);
+  acm.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, heads).tick();
+  Acquired a;
+  if (const BodyRegion* b = acm.last(AcmClothes::kBody)) a.body = *b;
+  if (const BodyRegion* h = acm.last(AcmClothes::kHead)) a.head = *h;
+  return a;
+}
+
 // Dark hair under a noisy small sensor (tune/outdoors_4m_several_r5: 320x240 at 4 m, noise 8.9)
 // has as many hue-trusted pixels as a cap, their hues scattered: a "cap" model of noise that
 // existence never matched again (the target lost from frame 2, 0 % tracked). One hue is a cap.
@@ -364,12 +381,7 @@ TEST(AcmClothes, NoisyDarkHairIsHairAColouredCapIsACap) {
     cv::Mat img = person({300, 240}, 0);
     cv::circle(img, {311, 240}, 22, head_bgr, cv::FILLED, cv::LINE_AA);
     add_noise(img, 16);
-    Harness<AcmClothes> acm("{ altitude: 3.0 }");
-    Circles heads;
-    heads.items.push_back(Circle{{311, 240}, 22, 1});
-    acm.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, heads).tick();
-    const BodyRegion* head = acm.last(AcmClothes::kHead);
-    return head ? *head : BodyRegion{};
+    return acquire(img, Circle{{311, 240}, 22, 1}).head.value_or(BodyRegion{});
   };
   const BodyRegion hair = head_model(kHair);
   EXPECT_EQ(hair.channel, 2) << "modelled by hue " << hair.model_value;
@@ -404,12 +416,8 @@ TEST(AcmClothes, ADarkShirtInShadeUnderDarkHairIsAcquired) {
   cv::ellipse(img, {300, 240}, cv::Size(55, 26), 90, 0, 360, cv::Scalar(16, 44, 38), cv::FILLED, cv::LINE_AA);
   cv::circle(img, {311, 240}, 22, cv::Scalar(18, 16, 20), cv::FILLED, cv::LINE_AA);
   add_noise(img, 4);
-  Harness<AcmClothes> acm("{ altitude: 3.0 }");
-  Circles heads;
-  heads.items.push_back(Circle{{311, 240}, 22, 1});
-  acm.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, heads).tick();
-  const BodyRegion* body = acm.last(AcmClothes::kBody);
-  ASSERT_NE(body, nullptr) << "the dark shirt was not seen as clothes";
+  const std::optional<BodyRegion> body = acquire(img, Circle{{311, 240}, 22, 1}).body;
+  ASSERT_TRUE(body.has_value()) << "the dark shirt was not seen as clothes";
   EXPECT_LT(hue_distance(body->model_value, hsv_of(cv::Scalar(16, 44, 38))[0]), 8);
   EXPECT_LT(cv::norm(body->box.center - cv::Point2f(300, 240)), 8);
 }

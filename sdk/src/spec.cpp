@@ -1,6 +1,5 @@
 #include "skygraph/spec.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -100,17 +99,18 @@ std::optional<std::string> ParamSpec::check(const Value& v) const {
 
 std::string NodeSpec::contract_violation() const {
   for (const auto& c : contracts) {
-    auto check = [&](const std::vector<PortSpec>& want, const std::vector<PortSpec>& have, const char* dir) -> std::string {
+    auto check = [&](const std::vector<PortSpec>& want, bool in) -> std::string {
+      const char* dir = in ? "input" : "output";
       for (const auto& w : want) {
-        auto it = std::find_if(have.begin(), have.end(), [&](const PortSpec& p) { return p.name == w.name; });
-        if (it == have.end()) return std::string("no ") + dir + " '" + w.name + "' (" + w.type_name + ")";
-        if (it->type != w.type)
-          return std::string(dir) + " '" + w.name + "' is " + it->type_name + ", the contract's is " + w.type_name;
+        const PortSpec* have = in ? input(w.name) : output(w.name);
+        if (!have) return std::string("no ") + dir + " '" + w.name + "' (" + w.type_name + ")";
+        if (have->type != w.type)
+          return std::string(dir) + " '" + w.name + "' is " + have->type_name + ", the contract's is " + w.type_name;
       }
       return "";
     };
-    std::string why = check(c.inputs, inputs, "input");
-    if (why.empty()) why = check(c.outputs, outputs, "output");
+    std::string why = check(c.inputs, true);
+    if (why.empty()) why = check(c.outputs, false);
     if (!why.empty()) return why + " of the " + c.name + " contract (" + c.header + ")";
   }
   return "";
