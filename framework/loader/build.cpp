@@ -75,8 +75,13 @@ std::optional<std::string> missing_path(const ParamSpec& ps, const Value& v, con
   if (s.empty()) return std::nullopt;
   if (ps.path == PathCheck::existing_or_camera && std::all_of(s.begin(), s.end(), ::isdigit)) return std::nullopt;
   const fs::path p(s);
-  if (p.is_absolute() ? fs::exists(p) : fs::exists(p) || std::any_of(doc.files.begin(), doc.files.end(), [&](const fs::path& f) {
-        return fs::exists((f.has_parent_path() ? f.parent_path() : fs::path(".")) / p);
+  // A name the filesystem refuses (too long, bad bytes) names nothing: never an exception here.
+  auto exists = [](const fs::path& q) {
+    std::error_code ec;
+    return fs::exists(q, ec);
+  };
+  if (p.is_absolute() ? exists(p) : exists(p) || std::any_of(doc.files.begin(), doc.files.end(), [&](const fs::path& f) {
+        return exists((f.has_parent_path() ? f.parent_path() : fs::path(".")) / p);
       }))
     return std::nullopt;
   return "'" + s + "' does not exist (relative paths: from the current folder or the graph's)";

@@ -113,6 +113,26 @@ TEST_F(Build, ParameterWrongTypeAndOutOfRange) {
   EXPECT_NE(d5.message.find("unknown parameter 'cuont' of s (test.counter); did you mean 'count'?"), std::string::npos);
 }
 
+// A file parameter whose value the filesystem cannot even look up (a name past NAME_MAX) is a
+// "does not exist" diagnostic at its key, not an exception out of the loader (found by fuzz.graph).
+class util_file_reader_for_test : public Node {
+ public:
+  static constexpr Param<std::string> kPath{"path", "", "a file", existing_path()};
+  static NodeSpec spec() { return skygraph::spec("test.file_reader", Kind::source, "reads a file", kPath); }
+  void process(Context&) override {}
+};
+
+TEST_F(Build, UnreadableFileNameIsAMissingFile) {
+  reg.add<util_file_reader_for_test>("<test>");
+  const std::string name = "/nonexistent/" + std::string(5000, 'a') + ".avi";
+  auto d = first_error("nodes:\n  f: { type: test.file_reader, params: { path: " + name + " } }\n");
+  EXPECT_EQ(d.loc.str(), "v.yaml:2:42");  // at the key
+  EXPECT_NE(d.message.find("parameter 'path' of f (test.file_reader): '" + name + "' does not exist"), std::string::npos)
+      << d.message;
+  auto relative = first_error("nodes:\n  f: { type: test.file_reader, params: { path: " + std::string(5000, 'b') + " } }\n");
+  EXPECT_NE(relative.message.find("does not exist"), std::string::npos) << relative.message;
+}
+
 TEST_F(Build, SetErrorsPointAtTheArgument) {
   auto doc = load_graph_text("nodes:\n  s: { type: test.counter }\n", "v.yaml");
   apply_set(doc, "s.count=abc");
