@@ -80,6 +80,10 @@ double SpeedLoop::stick(double want, double measured, double dt, const Tuning& t
   // Learn from the stick past the dead zone, lagged as the drone lags it, against the speed it
   // brought; only while both are clearly non-zero and agree in sign (not while braking).
   const double past = std::copysign(std::max(0.0, std::abs(last_) - prior_.dead_zone), last_);
+  // The lag bank sees the stick as the model shapes it, in units of full stick: a curve drone's
+  // smallest stick already moves it at min_speed, and a raised tilt limit (scale) moves it faster.
+  // (Not the model's speed itself: the gain, learnt at the prior's lag, would bias the lag.)
+  if (known) fit_lag(past == 0 ? 0 : std::copysign(scaled_ * (theta_[0] / theta_[1] + std::abs(past)), past), measured, dt);
   lagged_ += (past - lagged_) * (1 - std::exp(-dt / std::max(prior_.lag_s, 0.05)));
   if (known && t.adapt > 0 && std::abs(lagged_) > 0.02 && measured * lagged_ > 0) {
     // Recursive least squares on |v| = min_speed + gain |x|, forgetting at `adapt` per second;
@@ -117,9 +121,33 @@ double SpeedLoop::stick(double want, double measured, double dt, const Tuning& t
   return u;
 }
 
+void SpeedLoop::fit_lag(double stick, double measured, double dt) {
+  const double forget = std::exp(-dt / 8.0);
+  svv_ = forget * svv_ + measured * measured;
+  for (size_t k = 0; k < kLags.size(); ++k) {
+    LagFit& f = lags_[k];
+    f.x += (stick - f.x) * (1 - std::exp(-dt / kLags[k]));
+    f.sxx = forget * f.sxx + f.x * f.x, f.sxv = forget * f.sxv + f.x * measured;
+  }
+}
+
+double SpeedLoop::lag() const {
+  // Residual of each lag's fit v = g x: svv - sxv^2 / sxx (g > 0 only). Too little stick
+  // (under ~1 s of a tenth of full stick) or a fit that explains under half the speeds' energy
+  // (wind, a hover's own pull, a turn) tells nothing: the prior.
+  double best = INFINITY, lag = prior_.lag_s;
+  for (size_t k = 0; k < kLags.size(); ++k) {
+    const LagFit& f = lags_[k];
+    if (f.sxx < 0.3 || f.sxv <= 0) continue;
+    const double residual = svv_ - f.sxv * f.sxv / f.sxx;
+    if (residual < best) best = residual, lag = kLags[k];
+  }
+  return best < 0.5 * svv_ ? lag : prior_.lag_s;
+}
+
 void SpeedLoop::scale(double f) {
   if (!(f > 0) || !std::isfinite(f)) return;
-  theta_[0] *= f, theta_[1] *= f, prior_.gain *= f, prior_.min_speed *= f;
+  theta_[0] *= f, theta_[1] *= f, prior_.gain *= f, prior_.min_speed *= f, scaled_ *= f;
   for (int i = 0; i < 2; ++i) {
     P0_[i] *= f * f;
     for (int j = 0; j < 2; ++j) P_[i][j] *= f * f;
@@ -353,7 +381,7 @@ cv::Point2d FollowController::toward_last_place(const Now& n) {
 cv::Point2d FollowController::approach(cv::Point2d e) const {
   // Close the gap no faster than the drone can stop at the end of it (v = sqrt(2 a d)): a drone
   // whose speed lags its stick would otherwise arrive fast and overshoot.
-  cv::Point2d v = e / param(kResponse);
+  cv::Point2d v = e / response_s_;
   const double limit = std::sqrt(2 * param(kBrake) * cv::norm(e));
   if (cv::norm(v) > limit) v *= limit / cv::norm(v);
   return v;
@@ -413,7 +441,7 @@ cv::Point2d FollowController::image_velocity(const Now& n, cv::Point2f px, cv::P
 
 cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2d e, cv::Point2d ground, double cw, bool brake) {
   const cv::Point2d ff = ground * param(kFeedForward);
-  const cv::Point2d close = param(kSpeedLoop) && brake ? approach(e) : e / param(kResponse);
+  const cv::Point2d close = param(kSpeedLoop) && brake ? approach(e) : e / response_s_;
   const cv::Point2d v = close + ff;
   fly(c, n, v.x, v.y, climb_to(work_alt_, n), cw);
   return v;
@@ -543,6 +571,10 @@ void FollowController::process(Context& ctx) {
   if (n.seen && n.state && n.state->flying) ground_.observe(t, offset_m(n, n.target->body.center), yaw_rad(n));
 
   update_working_altitude(n);
+  // A position loop faster than the drone's own lag rings (sluggish: a 3 s pitch limit cycle at
+  // response 0.5 s against a measured lag near 1 s): never faster than the lag it measures.
+  response_s_ = param(kResponse);
+  if (param(kSpeedLoop)) response_s_ = std::max(response_s_, param(kLagResponse) * std::max(loops_[0].lag(), loops_[1].lag()));
   mode_ = next_mode(n);
   Command c = act(mode_, n);
   // Sticks move by at most max_step per tick, always inside [-1, 1], never NaN.

@@ -42,8 +42,20 @@ class SpeedLoop {
   double gain() const { return theta_[1]; }
   double min_speed() const { return theta_[0]; }
   const Prior& prior() const { return prior_; }
+  // How late the speed follows the stick, measured (s): of a bank of first-order lags of the
+  // sticks sent, the one whose line through the origin explains the reported speeds best over
+  // the last ~8 s (latency, attitude and drag lags together, as the position loop sees them).
+  // The prior's lag until the sticks have moved enough to tell.
+  double lag() const;
 
  private:
+  static constexpr std::array<double, 14> kLags{0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0, 1.2, 1.5, 2.0};
+  struct LagFit {
+    double x = 0, sxx = 0, sxv = 0;  // the stick lagged by one kLags, and its forgetful sums
+  };
+  void fit_lag(double stick, double measured, double dt);
+  std::array<LagFit, kLags.size()> lags_{};
+  double svv_ = 0, scaled_ = 1;  // scaled_: what scale() has multiplied the speeds by
   Prior prior_;
   double theta_[2] = {0, 3};              // min_speed, gain
   double P_[2][2] = {{0, 0}, {0, 0}}, P0_[2] = {0, 0};  // their covariance, and its prior (a cap)
@@ -98,6 +110,9 @@ class GroundTrack {
 // navdata's vx/vy, the altitude's and the heading's rates, with the gains measured in flight
 // (starting from `profile`, a `skygraph calibrate` file, when given). speed_loop: false is the
 // study's open loop: eq. 37's minimum speeds at the smallest stick, `top_speed` at full stick.
+// The loops also measure how late the drone's speed follows its stick (SpeedLoop::lag()), and a
+// position error is closed no faster than lag_response x that lag (a slower drone, a slower loop:
+// else it rings), nor faster than `response`.
 // A drone whose full stick is slower than the walker (a low control:euler_angle_max, a draggy
 // hull) is asked for more tilt: after 1 s of full stick short of the wanted speed (where the
 // speed is heading, not where it lags: speed + lag x acceleration), 1.5x the
@@ -140,6 +155,9 @@ class FollowController : public Node {
   static constexpr Param<double> kMaxTilt{"max_tilt", 0, "when full stick cannot keep up with the wanted speed, raise control:euler_angle_max step by step up to this (deg, e.g. 25; 0: never change the drone's setting)", range(0, 30)};
   static constexpr Param<double> kDeadZone{"dead_zone", 0.02, "sticks below this do nothing", range(0, 0.5)};
   static constexpr Param<double> kResponse{"response", 0.5, "close a position error in about this long (s)", range(0.05, 20)};
+  // sync sim_follow, 11 courses x 5 profiles x 3 seeds: 140 of 165 episodes at 0, 145 at 0.8
+  // (sluggish 17 -> 21, no profile fewer), 142 at 1.0 (ardrone2_outdoor's gusts 31 -> 27).
+  static constexpr Param<double> kLagResponse{"lag_response", 0.8, "speed loop: close a position error no faster than this many times the drone's measured speed lag (its loops' lag(); a faster position loop on a lagging drone rings: 0 = response alone)", range(0, 10)};
   static constexpr Param<double> kYawResponse{"yaw_response", 4.0, "close a direction error in about this long (s; a faster turn swings the walker out of a slow drone's view: 1.5 lost more courses)", range(0.05, 20)};
   static constexpr Param<double> kFeedForward{"feed_forward", 0.5, "fraction of the target's ground velocity fed forward (1 feeds the drone's own speed back at full gain and runs away)", range(0, 2)};
   static constexpr Param<bool> kTilt{"tilt_compensation", true, "the bottom camera tilts with the drone: take the reported pitch and roll out of the target's offset (else flying tilts the target away and back: the loop rings)"};
@@ -173,7 +191,7 @@ class FollowController : public Node {
     return skygraph::spec("control.follow", Kind::controller, "The study's follow controller: centre, rotate, chase, rise, land",
                           kTarget, kPrediction, kState, kFrame, kCommand, kThPos, kThAngle, kThN, kSpeedLoop, kProfile,
                           kSpeedGain, kMaxSpeed, kBrake, kAdapt, kKpSpeed, kKiSpeed, kClimbRate, kLateral, kForward, kVertical, kYaw,
-                          kTopSpeed, kTopVz, kTopYaw, kTiltLimit, kMaxTilt, kDeadZone, kResponse, kYawResponse, kFeedForward, kTilt, kGroundTrack, kAddOwnVelocity,
+                          kTopSpeed, kTopVz, kTopYaw, kTiltLimit, kMaxTilt, kDeadZone, kResponse, kLagResponse, kYawResponse, kFeedForward, kTilt, kGroundTrack, kAddOwnVelocity,
                           kAltitude, kHeadroom, kTopAltitude, kRiseStep, kMaxRises, kMaxAltitude, kSearchFrames, kMaxStep, kMinBattery, kFps,
                           kViewWidth, kWidth, kHeight, kTakeoff);
   }
@@ -185,6 +203,7 @@ class FollowController : public Node {
   // The axes' loops (0 lateral, 1 forward, 2 vertical, 3 yaw): their measured gains, for tests and logs.
   const SpeedLoop& loop(int axis) const { return loops_[size_t(axis)]; }
   Mode mode() const { return mode_; }
+  double response_s() const { return response_s_; }  // how long a position error takes to close now (s)
 
  private:
   // What one tick knows.
@@ -236,6 +255,7 @@ class FollowController : public Node {
   double along_ = NAN, accel_ = 0;          // the reported speed along the wanted one, and its slope
   bool tilt_raised_ = false;
   double last_time_ = NAN, frame_interval_ = NAN;
+  double response_s_ = 0.5;                 // how long a position error takes to close: response, or the measured lag's
   double walk_speed_ = 0, work_alt_ = NAN;  // the walker's recent top ground speed (m/s); the working altitude (m)
   // Rates measured from navdata: altitude and heading change between packets.
   struct Rate {  // a rate from readings that change slower than ticks

@@ -27,6 +27,8 @@ struct Flight {
   double worst_late = 0;     // the same after 6 s (the start and the climb over)
   double final_gap = 0;      // ground distance from the drone to the walker at the end (m)
   double tilt_limit = 0;     // the drone's control:euler_angle_max at the end (deg)
+  double lag = 0;            // the horizontal loops' measured lag at the end (s, the slower axis)
+  double response = 0;       // how long the controller then takes to close a position error (s)
 };
 
 // What the drone's navdata reports (vx forward, vy right, heading clockwise from the start).
@@ -101,6 +103,8 @@ Flight fly(const sim::DroneProfile& prof, const std::string& params, double star
   out.final_alt = d.pose().z;
   out.tilt_limit = d.profile().euler_angle_max_deg;
   out.final_gap = cv::norm(person - d.pose().xy);
+  out.lag = std::max(h.node().loop(0).lag(), h.node().loop(1).lag());
+  out.response = h.node().response_s();
   const SpeedLoop& l = h.node().loop(0);
   out.gain = (l.min_speed() + l.gain() * (0.25 - l.prior().dead_zone)) / 0.25;
   return out;
@@ -168,6 +172,19 @@ TEST_P(EveryProfile, TheSpeedLoopMeasuresTheDronesGain) {
   sim::DroneModel d(sim::DronePose{}, sim::Wind{}, 1, prof);
   const double truth = d.steady_speed(0, 0.25) / 0.25;
   EXPECT_NEAR(f.gain / truth, 1.0, 0.35) << GetParam() << ": measured " << f.gain << " m/s per stick at 0.25, drone " << truth;
+}
+
+// The position loop is paced by the lag it measures (lag_response): the drone's attitude and drag
+// lags and its link latency together, as a first-order lag seen through navdata.
+TEST_P(EveryProfile, TheSpeedLoopMeasuresTheDronesLag) {
+  const sim::DroneProfile prof = sim::named_profile(GetParam());
+  const Flight f = fly(prof, "{ max_tilt: 0, speed_headroom: 0 }");
+  const double truth = prof.tau + prof.tau_tilt + prof.latency_s;
+  EXPECT_NEAR(f.lag / truth, 1.0, 0.35) << GetParam() << ": measured " << f.lag << " s, drone " << truth;
+  // A lagging drone's position loop is paced by it (lag_response 0.8); a quick one keeps `response`.
+  EXPECT_NEAR(f.response, std::max(0.5, 0.8 * f.lag), 1e-9) << GetParam();
+  const Flight fixed = fly(prof, "{ max_tilt: 0, speed_headroom: 0, lag_response: 0 }");
+  EXPECT_DOUBLE_EQ(fixed.response, 0.5) << GetParam();
 }
 
 TEST_P(EveryProfile, ClimbsToWorkingAltitudeAsFastAsTheDroneCan) {
