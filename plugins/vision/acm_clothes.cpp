@@ -290,6 +290,9 @@ void AcmClothes::process(Context& ctx) {
       if (cv::countNonZero(shirt) < cv::countNonZero(fit.mask)) shirt = fit.mask;
     }
     describe(body, f.image, hsv, shirt, 0);
+    // The ring samples a thin band across the shoulders (shading, arms, the floor's edge pull
+    // it off); the shirt the snake extracted is the shirt: its own pixels of that hue centre it.
+    if (param(kModelHue) == "shirt") hue = hue_centre(hsv, shirt, hue, 2 * param(kHueTol));
     body.model_value = hue;
     BodyRegion head;
     head.box = cv::RotatedRect(h.center, image_size(cv::Size2f(2 * h.radius, 2 * h.radius), 0, aspect), 0);

@@ -25,6 +25,16 @@ class AcmClothes : public Node {
   static constexpr Param<double> kStart{"start_radius", 0.42, "initial circle around the head (m)", range(0.1, 2)};
   static constexpr Param<int> kPoints{"points", 48, "snake points", range(8, 400)};
   static constexpr Param<double> kHueTol{"hue_tolerance", 7.0, "clothes hue band (OpenCV hue units)", range(1, 90)};
+  // The ring crosses the shoulders in a thin band that shading and arms shift (tune
+  // outdoors_3m_one_r6: ring 57, the shirt 49; 65 -> 90 % with shirt). Over the whole split it
+  // did not pay: sim_tracking six-cell tracking mean, tune 83.4 -> 83.0 (outdoors several 73.9 ->
+  // 68.6: same-clothes walkers swapped more), unseen 72.5 -> 74.5; a mean shift to the shirt's
+  // hue mode within hue_tolerance, tune 82.9. Tune decides: ring by default.
+  static constexpr Param<std::string> kModelHue{"model_hue", "ring",
+                                                "the clothes model's hue: ring (the study's, the clothes hue in a ring round "
+                                                "the head) or shirt (that hue re-centred on the extracted shirt's own pixels "
+                                                "within twice hue_tolerance)",
+                                                one_of("ring|shirt")};
   static constexpr Param<double> kMinClothes{"min_clothes", 0.35,
                                              "share of the ring around the head that is not floor to count as clothes, and "
                                              "the main hue's share of that (a pattern's other colours are the rest)",
@@ -83,7 +93,7 @@ class AcmClothes : public Node {
                                           "clothes' own colour is then refused"};
   static NodeSpec spec() {
     return skygraph::spec("vision.acm_clothes", Kind::detector, "Active-contour clothes extraction around the head",
-                          kFrame, kHeads, kLast, kState, kBody, kHead, kAlpha, kBeta, kGamma, kStart, kPoints, kHueTol,
+                          kFrame, kHeads, kLast, kState, kBody, kHead, kAlpha, kBeta, kGamma, kStart, kPoints, kHueTol, kModelHue,
                           kMinClothes, kFloorDistance, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kWholeShirt, kMaxReach, kPick, kReacquire, kCentreRetries, kCentreZone, kInnerRing,
                           kMeasureWidth);
   }

@@ -135,6 +135,20 @@ double hue_distance(double a, double b) {
   return std::min(d, 180.0 - d);
 }
 
+double hue_centre(const cv::Mat& hsv, const cv::Mat& mask, double hue, double tol) {
+  const cv::Mat near = hue_band(hsv, hue, tol) & mask;
+  double sum = 0;
+  int n = 0;
+  for (int y = 0; y < near.rows; ++y)
+    for (int x = 0; x < near.cols; ++x)
+      if (near.at<uchar>(y, x)) {
+        double d = hsv.at<cv::Vec3b>(y, x)[0] - hue;  // signed, across the wrap at 180
+        d -= 180 * std::round(d / 180);
+        sum += d, ++n;
+      }
+  return n < 12 ? hue : std::fmod(hue + sum / n + 180, 180.0);
+}
+
 cv::Mat hue_band(const cv::Mat& hsv, double hue, double tol) {
   const double lo = hue - tol, hi = hue + tol;
   cv::Mat m;

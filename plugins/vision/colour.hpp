@@ -41,6 +41,9 @@ double hue_distance(double a, double b);  // on the 180-step OpenCV hue circle
 
 // Pixels of hue within tol of `hue` (wrapping), saturated and bright enough to trust.
 cv::Mat hue_band(const cv::Mat& hsv, double hue, double tol);
+// The mean hue of the mask's trusted pixels within tol of `hue` (on the hue circle); `hue`
+// itself when under a dozen pixels are.
+double hue_centre(const cv::Mat& hsv, const cv::Mat& mask, double hue, double tol);
 // The shirt's pixels: its main hue within tol, and every colour its histogram holds strongly
 // (at least half its peak): the second colour of stripes, checks or a print.
 cv::Mat clothes_pixels(const cv::Mat& hsv, const BodyRegion& model, double tol);

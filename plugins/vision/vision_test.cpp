@@ -392,6 +392,29 @@ TEST(AcmClothes, NoisyDarkHairIsHairAColouredCapIsACap) {
   EXPECT_LT(hue_distance(cap.model_value, hsv_of(red_cap)[0]), 8);
 }
 
+// The ring round the head crosses the shoulders in a thin band, where shading, arms or the
+// floor's edge shift the hue it samples: on tune/outdoors_3m_one_r6 the ring gave 57, the
+// shirt's own pixels 49. With model_hue: shirt, acm_clothes re-centres the ring's hue on the
+// shirt's own pixels: their mean hue within a band, across the wrap at red, ignoring the rest
+// of the mask (a second colour of a pattern, untrusted greys).
+TEST(Colour, TheHueCentreIsTheMasksOwnHueNearTheGuess) {
+  auto hsv_row = [](std::vector<cv::Vec3b> px) { return cv::Mat(px, true).reshape(3, 1); };
+  std::vector<cv::Vec3b> px(40, cv::Vec3b(49, 200, 150));
+  for (int i = 0; i < 10; ++i) px.push_back(cv::Vec3b(51, 200, 150));   // 49.4 on average
+  for (int i = 0; i < 30; ++i) px.push_back(cv::Vec3b(120, 200, 150));  // a stripe of another colour
+  for (int i = 0; i < 30; ++i) px.push_back(cv::Vec3b(57, 10, 150));    // grey: its hue means nothing
+  const cv::Mat hsv = hsv_row(px), all(hsv.size(), CV_8U, cv::Scalar(255));
+  EXPECT_NEAR(hue_centre(hsv, all, 57, 14), 49.4, 0.05);
+  cv::Mat half = all.clone();
+  half.colRange(0, 40) = 0;  // only the 51s left: too few (10) to move the guess
+  EXPECT_EQ(hue_centre(hsv, half, 57, 14), 57);
+  // Red wraps: 178 and 2 centre on 0 (or 180), not on 90.
+  std::vector<cv::Vec3b> red(20, cv::Vec3b(178, 200, 150));
+  for (int i = 0; i < 20; ++i) red.push_back(cv::Vec3b(2, 200, 150));
+  const cv::Mat rhsv = hsv_row(red), rall(rhsv.size(), CV_8U, cv::Scalar(255));
+  EXPECT_LT(hue_distance(hue_centre(rhsv, rall, 175, 14), 0), 0.05);
+}
+
 // A dark olive shirt in dim light (BGR 20, 52, 45: V 52, chroma 32) keeps a hue a pixel of
 // noise cannot move; a dark grey (chroma 4) and a pale tint (chroma 10) do not. The old rule
 // (V >= 50) lost the shirt wherever a shadow or noise took it under V 50.
