@@ -136,13 +136,15 @@ double hue_distance(double a, double b) {
 }
 
 double hue_centre(const cv::Mat& hsv, const cv::Mat& mask, double hue, double tol) {
-  const cv::Mat near = hue_band(hsv, hue, tol) & mask;
+  const cv::Rect box = cv::boundingRect(mask);  // the shirt, not the whole frame
+  if (box.empty()) return hue;
+  const cv::Mat part = hsv(box), near = hue_band(part, hue, tol) & mask(box);
   double sum = 0;
   int n = 0;
   for (int y = 0; y < near.rows; ++y)
     for (int x = 0; x < near.cols; ++x)
       if (near.at<uchar>(y, x)) {
-        double d = hsv.at<cv::Vec3b>(y, x)[0] - hue;  // signed, across the wrap at 180
+        double d = part.at<cv::Vec3b>(y, x)[0] - hue;  // signed, across the wrap at 180
         d -= 180 * std::round(d / 180);
         sum += d, ++n;
       }
