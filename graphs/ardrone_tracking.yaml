@@ -27,6 +27,9 @@ nodes:
   chain:    { type: chains/study.yaml, inputs: { frame: drone.frame, state: drone.state }, thread: image }
   direction: { params: { adaptive: false } }
   kalman:   { params: { gate_jump: 0 } }
+  # Realtime, a frame's cost is the command's latency: while the target is not seen, the whole frame
+  # in one colour plane a frame, in turn (sluggish profile, 10 runs: fly p95 median 21.2 -> 8.7 ms).
+  heads:    { params: { lost_planes: turn } }
   follow:   { type: control.follow, inputs: { target: chain.target, prediction: chain.prediction, state: drone.state, frame: drone.frame }, thread: image }
   targets:  { type: io.targets_csv, inputs: { frame: drone.frame, target: chain.target }, thread: image }
   tracks:   { type: io.mot_csv, inputs: { frame: drone.frame, target: chain.target }, thread: image }

@@ -335,6 +335,14 @@ std::array<bool, 3> HoughHeadDetector::planes_to_search(bool tracking) {
   } else if (lab && plane_hits_[best] >= 0.3) {
     for (size_t i = 0; i < use.size(); ++i) use[i] = tracking ? i == best : plane_hits_[i] >= 0.3;
   }
+  if (!tracking && lab && param(kLostPlanes) == "turn") {
+    // Not seen: of the planes to search, one this frame and the next one the frame after.
+    std::vector<size_t> planes;
+    for (size_t i = 0; i < use.size(); ++i)
+      if (use[i]) planes.push_back(i);
+    const size_t only = planes[size_t(lost_turn_++) % planes.size()];
+    for (size_t i = 0; i < use.size(); ++i) use[i] = i == only;
+  }
   return use;
 }
 

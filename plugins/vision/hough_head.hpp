@@ -59,6 +59,14 @@ class HoughHeadDetector : public Node {
                                              "two colour axes, the circles of all three; while tracking the one that "
                                              "sees the target's head)",
                                              one_of("grey|lab")};
+  // A search of the whole frame in three planes is the chain's dearest frame (640x480, the
+  // locked head lost: 19-22 ms in the realtime loop beside a simulator): there a frame's cost is
+  // the command's latency, so the planes can take turns while the target is not seen.
+  static constexpr Param<std::string> kLostPlanes{"lost_planes", "all",
+                                                  "edges lab, the target not seen (searching anyone, or its lost head): "
+                                                  "every plane every frame, or turn: one plane a frame in turn (a third "
+                                                  "of the cost; a head only one plane sees is found up to two frames later)",
+                                                  one_of("all|turn")};
   static constexpr Param<int> kMax{"max", 8, "at most this many candidates", range(1, 100)};
   // A 7 px head (320x240 from 4 m) has too few edge pixels for the votes once the picture is
   // blurred; enlarged, the same head is found. Only with the scale known (a range within an
@@ -81,7 +89,7 @@ class HoughHeadDetector : public Node {
   static NodeSpec spec() {
     return skygraph::spec("vision.hough_head", Kind::detector, "Hough-circle heads scored against a head colour model",
                           kFrame, kState, kAround, kTarget, kHeads, kHeadRadius, kMargin, kAltitude, kAutoMin, kAutoMax,
-                          kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kMethod, kPerfectness, kEdges, kMax, kMinLevelRadius, kAspect,
+                          kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kMethod, kPerfectness, kEdges, kLostPlanes, kMax, kMinLevelRadius, kAspect,
                           kAspectFrames);
   }
   void open(const RunInfo& run) override;
@@ -118,6 +126,7 @@ class HoughHeadDetector : public Node {
   // edges lab: how often each plane (grey, a, b) put a circle on the tracked head lately;
   // while tracking only the best is searched (an untried plane keeps 1).
   std::array<double, 3> plane_hits_{1, 1, 1};
+  int lost_turn_ = 0;  // lost_planes turn: which plane is searched next
 };
 
 }  // namespace skygraph::vision

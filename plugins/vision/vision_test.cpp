@@ -142,6 +142,32 @@ TEST(HoughHead, AHeadAsBrightAsTheShirtIsFoundByItsColour) {
   EXPECT_EQ(found, 8) << "frames 4-11 with the head among the candidates";
 }
 
+// lost_planes: turn spreads the search for anyone over frames, one plane each: the same head that
+// only a colour plane sees is still found within every three frames, and not on the frames the
+// grey plane has (so each of those frames really did a third of the work).
+TEST(HoughHead, SearchingAnyoneThePlanesCanTakeTurns) {
+  const cv::Scalar shirt(40, 205, 170), blond(95, 165, 215);
+  cv::Mat img(480, 640, CV_8UC3, kFloor);
+  cv::ellipse(img, {300, 240}, cv::Size(42, 62), 0, 0, 360, shirt, cv::FILLED, cv::LINE_AA);
+  const cv::Point2f head(311, 240);
+  cv::circle(img, head, 22, blond, cv::FILLED, cv::LINE_AA);
+  auto found_on = [&](const std::string& planes) {
+    Harness<HoughHeadDetector> hd("{ lost_planes: " + planes + " }");
+    std::vector<bool> on;
+    for (int i = 0; i < 9; ++i) {
+      hd.push(HoughHeadDetector::kFrame, Frame{img}).tick();
+      const Circles* c = hd.last(HoughHeadDetector::kHeads);
+      on.push_back(c && std::any_of(c->items.begin(), c->items.end(), [&](const Circle& x) { return cv::norm(x.center - head) < 0.25 * 22; }));
+    }
+    return on;
+  };
+  const std::vector<bool> all = found_on("all"), turn = found_on("turn");
+  EXPECT_EQ(std::count(all.begin(), all.end(), true), 9);
+  for (int i = 0; i + 3 <= 9; ++i) EXPECT_TRUE(turn[size_t(i)] || turn[size_t(i + 1)] || turn[size_t(i + 2)]) << "frames " << i << "-" << i + 2;
+  EXPECT_LE(std::count(turn.begin(), turn.end(), true), 6) << "found on the grey plane's frames too: every plane searched";
+  EXPECT_FALSE(turn[0]) << "frame 0 searches grey, which has no edge at this head";
+}
+
 // Once the target is confirmed (the final target @-1, with its head), the range locks on its
 // head: a circle twice its size is no longer a candidate; the learned colour ranks its head first.
 TEST(HoughHead, AutoLocksTheScaleOnTheConfirmedHead) {
