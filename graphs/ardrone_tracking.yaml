@@ -28,7 +28,8 @@ nodes:
   direction: { params: { adaptive: false } }
   kalman:   { params: { gate_jump: 0 } }
   # Realtime, a frame's cost is the command's latency: while the target is not seen, the whole frame
-  # in one colour plane a frame, in turn (sluggish profile, 10 runs: fly p95 median 21.2 -> 8.7 ms).
+  # in one colour plane a frame, in turn (sluggish profile, 10 runs: fly p95 median 21.2 -> 8.6 ms;
+  # offline it costs acquisition: tune mean 83.4 -> 79.8, so elsewhere the default stays all).
   heads:    { params: { lost_planes: turn } }
   follow:   { type: control.follow, inputs: { target: chain.target, prediction: chain.prediction, state: drone.state, frame: drone.frame }, thread: image }
   targets:  { type: io.targets_csv, inputs: { frame: drone.frame, target: chain.target }, thread: image }
