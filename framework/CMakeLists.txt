@@ -3,7 +3,7 @@ add_library(skygraph_engine STATIC
   loader/graph_file.cpp loader/build.cpp
   registry/registry.cpp
   executor/session.cpp executor/sync.cpp executor/realtime.cpp
-  cli/commands.cpp cli/compare.cpp)
+  cli/commands.cpp cli/compare.cpp cli/sweep.cpp)
 target_include_directories(skygraph_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(skygraph_engine PUBLIC skygraph::sdk Boost::filesystem Threads::Threads)
 
@@ -21,7 +21,7 @@ skygraph_add_fuzzer(graph loader/graph_file_fuzz.cpp LIBRARIES skygraph_engine
 if(SKYGRAPH_BUILD_TESTS)
   add_executable(framework_tests
     loader/graph_file_test.cpp loader/build_test.cpp registry/registry_test.cpp
-    executor/sync_test.cpp executor/realtime_test.cpp)
+    executor/sync_test.cpp executor/realtime_test.cpp cli/sweep_test.cpp)
   target_link_libraries(framework_tests PRIVATE skygraph_engine skygraph_test_nodes GTest::gtest_main)
   target_compile_definitions(framework_tests PRIVATE
     SKYGRAPH_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/plugins"

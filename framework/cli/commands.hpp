@@ -60,6 +60,8 @@ struct CompareArgs {
   int jobs = 1;
   std::int64_t frames = -1;
   std::vector<std::string> sets;  // applied to every graph
+  std::vector<std::string> sweeps;  // --sweep node.param=v1,v2 | from:to:step: the grid's axes
+  bool resume = false;  // a cell whose folder holds its finished result is not run again
 };
 int compare(const CompareArgs& a);
 int validate(const std::vector<std::string>& graphs, const std::vector<std::string>& sets);

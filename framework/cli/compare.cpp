@@ -15,12 +15,15 @@
 #include <iostream>
 #include <map>
 #include <sstream>
+#include <chrono>
 #include <thread>
 
 #include <skygraph/csv.hpp>
 #include <skygraph/output_file.hpp>
 
 #include "cli/commands.hpp"
+#include "cli/sweep.hpp"
+#include "loader/build.hpp"
 
 extern char** environ;
 
@@ -165,23 +168,102 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
 }
 
+// One row of the table: a graph at one combination of the swept parameters.
+struct Row {
+  std::string name;  // the graph's name
+  Combination combo;
+  GraphDoc doc;
+  std::string source;  // the node the sequences feed
+  fs::path runs;       // its run folders' parent
+  std::string label() const { return combo.empty() ? name : name + " [" + cli::label(combo) + "]"; }
+};
+
+// The run folder's name for a combination: its label, or its identity when that is too long
+// for a file name.
+std::string combo_folder(const Combination& c) {
+  const std::string l = label(c);
+  return l.size() <= 200 ? l : "combination-" + identity(l);
+}
+
+// The terminal's status line for a long comparison: cells done / failed / running, and when the
+// rest should be done at the pace so far.
+class Progress {
+ public:
+  explicit Progress(size_t total) : total_(total), start_(std::chrono::steady_clock::now()), tty_(::isatty(STDERR_FILENO)) {}
+  void reused() { ++reused_, ++done_; }
+  void started() { ++running_; }
+  void finished(bool ok) {
+    --running_, ++done_, ++ran_;
+    if (!ok) ++failed_;
+    if (!tty_) {  // a log, not a terminal: a line at every tenth of the cells, and the last
+      const size_t d = done_, step = std::max<size_t>(1, total_ / 10);
+      if (d % step == 0 && d < total_) std::cerr << line() << "\n";
+    }
+  }
+  std::string line() const {
+    std::ostringstream o;
+    o << done_ << "/" << total_ << " cells done, " << failed_ << " failed, " << running_ << " running";
+    if (reused_) o << ", " << reused_ << " reused";
+    const size_t left = total_ - done_;
+    if (ran_ > 0 && left > 0) {
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count() / double(ran_) * double(left);
+      o << ", ETA " << int(s) / 60 << "m" << std::setw(2) << std::setfill('0') << int(s) % 60 << "s";
+    }
+    return o.str();
+  }
+  // While `work` runs: the status line redrawn each second on a terminal.
+  template <class F>
+  void show_while(F&& work) {
+    std::atomic<bool> stop{false};
+    std::thread painter;
+    if (tty_)
+      painter = std::thread([&] {
+        while (!stop) {
+          std::cerr << "\r" << line() << "\033[K" << std::flush;
+          for (int i = 0; i < 10 && !stop; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        }
+      });
+    work();
+    stop = true;
+    if (painter.joinable()) painter.join(), std::cerr << "\r" << line() << "\033[K\n";
+    else std::cerr << line() << "\n";
+  }
+
+ private:
+  const size_t total_;
+  const std::chrono::steady_clock::time_point start_;
+  const bool tty_;
+  std::atomic<size_t> done_{0}, failed_{0}, running_{0}, ran_{0}, reused_{0};
+};
+
 }  // namespace
 
 int compare(const CompareArgs& a) {
   std::vector<Sequence> seqs;
-  std::vector<GraphDoc> docs;
-  std::vector<std::string> names, sources;
+  std::vector<Row> rows;
+  std::vector<SweepAxis> axes;
+  const fs::path out = a.out.empty() ? fs::path("out/compare") : fs::path(a.out);
   try {
+    for (const auto& f : a.sweeps) axes.push_back(parse_sweep(f));
+    const std::vector<Combination> grid = sweep_grid(axes);
     seqs = sequences(a.scenarios);
+    std::vector<std::string> names;
     for (const auto& g : a.graphs) {
-      GraphDoc doc = load_graph_file(g, a.sets);
-      const std::string src = source_node(doc);
-      if (src.empty()) throw Error(g + ": no sim.aerial_camera or io.recording node for the sequences to feed");
-      if (std::none_of(doc.nodes.begin(), doc.nodes.end(), [](const auto& n) { return n.type == "eval.truth"; }))
-        throw Error(g + ": no eval.truth node: nothing would score the runs");
       std::string name = fs::path(g).stem().string();
       while (std::find(names.begin(), names.end(), name) != names.end()) name += "'";
-      names.push_back(name), sources.push_back(src), docs.push_back(std::move(doc));
+      names.push_back(name);
+      for (const auto& combo : grid) {
+        std::vector<std::string> sets = a.sets;
+        for (const auto& s : as_sets(combo)) sets.push_back(s);
+        GraphDoc doc = load_graph_file(g, sets);
+        if (!combo.empty()) engine::build_graph(doc, registry(), {false, {}, 0});  // a swept value a node refuses: named here
+        const std::string src = source_node(doc);
+        if (src.empty()) throw Error(g + ": no sim.aerial_camera or io.recording node for the sequences to feed");
+        if (std::none_of(doc.nodes.begin(), doc.nodes.end(), [](const auto& n) { return n.type == "eval.truth"; }))
+          throw Error(g + ": no eval.truth node: nothing would score the runs");
+        const fs::path runs = combo.empty() ? out / "runs" / name : out / "runs" / name / combo_folder(combo);
+        rows.push_back({name, combo, std::move(doc), src, runs});
+      }
     }
   } catch (const GraphError& e) {
     for (const auto& d : e.diagnostics) std::cerr << d.str() << "\n";
@@ -190,39 +272,57 @@ int compare(const CompareArgs& a) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
   }
-  const fs::path out = a.out.empty() ? fs::path("out/compare") : fs::path(a.out);
   std::error_code ec;
   fs::create_directories(out / "runs", ec);
   if (ec || access(out.c_str(), W_OK) != 0) {
     std::cerr << "error: --out " << out.string() << ": cannot write there\n";
     return 2;
   }
-  // Identical inputs for every graph: the same scenario file and seed, the same frames.
-  struct Job { size_t g, s; };
+  // Identical inputs for every row: the same scenario file and seed, the same frames.
+  struct Job { size_t r, s; };
   std::vector<Job> jobs;
-  for (size_t g = 0; g < docs.size(); ++g)
-    for (size_t s = 0; s < seqs.size(); ++s) jobs.push_back({g, s});
+  for (size_t r = 0; r < rows.size(); ++r)
+    for (size_t s = 0; s < seqs.size(); ++s) jobs.push_back({r, s});
   std::vector<Cell> cells(jobs.size());
-  std::atomic<size_t> next{0}, done{0};
+  std::atomic<size_t> next{0};
+  Progress progress(jobs.size());
   const int n_threads = std::max(1, std::min<int>(a.jobs, int(jobs.size())));
   auto worker = [&] {
     for (size_t j; (j = next++) < jobs.size();) {
-      const auto [g, s] = jobs[j];
-      const fs::path dir = fs::absolute(out / "runs" / names[g] / seqs[s].name);
+      const auto [r, s] = jobs[j];
+      const Row& row = rows[r];
+      const fs::path dir = fs::absolute(row.runs / seqs[s].name);
+      const std::string graph_text = engine::to_yaml(row.doc);
+      // A cell is the graph's resolved text on one sequence: an edited graph is another cell.
+      const std::string id = identity(graph_text + "\n" + seqs[s].path.string() + "\n" +
+                                      (seqs[s].recording ? "recording" : "scenario") + "\n" + std::to_string(a.frames));
+      if (a.resume) {
+        std::ifstream done_file(dir / "cell.done");
+        std::string was;
+        if (done_file >> was && was == id) {
+          cells[j] = read_cell(dir, 0);
+          if (cells[j].exit == 0) {
+            progress.reused();
+            continue;
+          }
+        }
+      }
       std::error_code dir_ec;  // one per worker: the threads must not share it
       fs::create_directories(dir, dir_ec);
+      fs::remove(dir / "cell.done", dir_ec);
+      progress.started();
       try {
         OutputFile gy(dir / "graph.yaml");  // the graph exactly as compared
-        gy << engine::to_yaml(docs[g]);
+        gy << graph_text;
         gy.close();
       } catch (const std::exception& e) {
         cells[j].exit = 2;
-        ++done;
-        std::cerr << "compare: " << names[g] << " on " << seqs[s].name << ": " << e.what() << "\n";
+        progress.finished(false);
+        std::cerr << "\ncompare: " << row.label() << " on " << seqs[s].name << ": " << e.what() << "\n";
         continue;
       }
       std::vector<std::string> args = {"skygraph", "run", (dir / "graph.yaml").string(), "--out", dir.string(), "-q"};
-      const std::string& src = sources[g];
+      const std::string& src = row.source;
       if (seqs[s].recording) {
         args.insert(args.end(), {"--set", src + ".type=io.recording", "--set", src + ".path=" + seqs[s].path.string()});
       } else {
@@ -230,71 +330,105 @@ int compare(const CompareArgs& a) {
       }
       if (a.frames > 0) args.insert(args.end(), {"--frames", std::to_string(a.frames)});
       cells[j] = read_cell(dir, spawn_run(args, dir / "log.txt"));
-      const size_t d = ++done;
-      if (cells[j].exit != 0)
-        std::cerr << "compare: " << names[g] << " on " << seqs[s].name << " failed (exit " << cells[j].exit << "), see "
+      if (cells[j].exit == 0) {
+        try {  // finished: --resume takes it as it is
+          OutputFile d(dir / "cell.done");
+          d << id << "\n";
+          d.close();
+        } catch (const std::exception& e) {
+          std::cerr << "\nwarning: " << e.what() << "\n";
+        }
+      } else {
+        std::cerr << "\ncompare: " << row.label() << " on " << seqs[s].name << " failed (exit " << cells[j].exit << "), see "
                   << (dir / "log.txt").string() << "\n";
-      if (::isatty(STDERR_FILENO)) std::cerr << "\r" << d << "/" << jobs.size() << " runs" << std::flush;
+      }
+      progress.finished(cells[j].exit == 0);
     }
   };
-  std::vector<std::thread> pool;
-  for (int i = 0; i < n_threads; ++i) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
-  if (::isatty(STDERR_FILENO)) std::cerr << "\n";
+  progress.show_while([&] {
+    std::vector<std::thread> pool;
+    for (int i = 0; i < n_threads; ++i) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+  });
 
-  // Per graph: tracking SR per ground (frame-weighted), direction and head SR, the
-  // method's ms/frame (sources and sinks excluded) as the median over sequences.
+  // Per row: tracking SR per ground (frame-weighted), direction and head SR, the method's
+  // ms/frame (sources and sinks excluded) as the median over sequences.
   const std::vector<std::string> grounds = {"simple", "cluttered", "outdoors", "other"};
   std::vector<std::string> cols;
   for (const auto& gr : grounds)
     if (std::any_of(seqs.begin(), seqs.end(), [&](const Sequence& s) { return s.ground == gr; })) cols.push_back(gr);
-  std::ostringstream md, csv, detail;
-  md << "| graph |";
-  csv << "graph";
-  for (const auto& c : cols) md << " tracking " << c << " |", csv << ",tracking_" << c;
-  md << " direction | head | ms/frame p50 | ms/frame p95 | failed |\n|---|";
-  csv << ",direction,head,ms_p50,ms_p95,failed\n";
-  for (size_t i = 0; i < cols.size() + 5; ++i) md << "---|";
-  md << "\n";
-  detail << "graph,sequence,ground,exit,frames,head_sr,tracking_sr,direction_sr,ms_p50,ms_p95\n";
-  int failed_total = 0;
-  md << std::fixed << std::setprecision(1);
-  csv << std::fixed << std::setprecision(2);
+  struct Summary { std::vector<double> v; int failed = 0; };  // cols..., direction, head, ms p50, ms p95
+  std::vector<Summary> sums(rows.size());
+  std::ostringstream detail;
+  detail << "graph,";
+  for (const auto& ax : axes) detail << ax.key << ",";
+  detail << "sequence,ground,exit,frames,head_sr,tracking_sr,direction_sr,ms_p50,ms_p95\n";
   detail << std::fixed << std::setprecision(3);
-  for (size_t g = 0; g < docs.size(); ++g) {
+  int failed_total = 0;
+  for (size_t r = 0; r < rows.size(); ++r) {
     std::map<std::string, std::pair<double, double>> track;  // ground -> (sum sr*frames, frames)
     double dir = 0, head = 0, frames = 0;
     std::vector<double> m50, m95;
-    int failed = 0;
     for (size_t j = 0; j < jobs.size(); ++j) {
-      if (jobs[j].g != g) continue;
+      if (jobs[j].r != r) continue;
       const Cell& c = cells[j];
       const Sequence& s = seqs[jobs[j].s];
-      detail << names[g] << "," << s.name << "," << s.ground << "," << c.exit << "," << c.frames << "," << c.head / 100
-             << "," << c.track / 100 << "," << c.dir / 100 << "," << c.ms50 << "," << c.ms95 << "\n";
+      detail << rows[r].name << ",";
+      for (const auto& kv : rows[r].combo) detail << kv.second << ",";
+      detail << s.name << "," << s.ground << "," << c.exit << "," << c.frames << "," << c.head / 100 << "," << c.track / 100
+             << "," << c.dir / 100 << "," << c.ms50 << "," << c.ms95 << "\n";
       if (c.exit != 0) {
-        ++failed;
+        ++sums[r].failed;
         continue;
       }
       track[s.ground].first += c.track * c.frames, track[s.ground].second += c.frames;
       dir += c.dir * c.frames, head += c.head * c.frames, frames += c.frames;
       m50.push_back(c.ms50), m95.push_back(c.ms95);
     }
-    failed_total += failed;
-    md << "| " << names[g] << " |";
-    csv << names[g];
+    failed_total += sums[r].failed;
     for (const auto& col : cols) {
       const auto& t = track[col];
-      md << " " << (t.second > 0 ? t.first / t.second : 0) << " |";
-      csv << "," << (t.second > 0 ? t.first / t.second : 0);
+      sums[r].v.push_back(t.second > 0 ? t.first / t.second : 0);
     }
     const double f = std::max(frames, 1.0);
-    md << " " << dir / f << " | " << head / f << " | " << std::setprecision(2) << median(m50) << " | " << median(m95)
-       << std::setprecision(1) << " | " << failed << " |\n";
-    csv << "," << dir / f << "," << head / f << "," << median(m50) << "," << median(m95) << "," << failed << "\n";
+    sums[r].v.insert(sums[r].v.end(), {dir / f, head / f, median(m50), median(m95)});
   }
+  // The best row of each column (success rates: highest; times: lowest), marked when there is a choice.
+  const size_t n_sr = cols.size() + 2;
+  std::vector<double> best(n_sr + 2);  // over the rows that ran every sequence
+  std::vector<bool> have(best.size(), false);
+  for (size_t k = 0; k < best.size(); ++k)
+    for (size_t r = 0; r < rows.size(); ++r)
+      if (sums[r].failed == 0 && (!have[k] || (k < n_sr ? sums[r].v[k] > best[k] : sums[r].v[k] < best[k])))
+        best[k] = sums[r].v[k], have[k] = true;
+  std::ostringstream md, csv;
+  md << "| graph |";
+  csv << "graph";
+  for (const auto& ax : axes) md << " " << ax.key << " |", csv << "," << ax.key;
+  for (const auto& c : cols) md << " tracking " << c << " |", csv << ",tracking_" << c;
+  md << " direction | head | ms/frame p50 | ms/frame p95 | failed |\n|---|";
+  csv << ",direction,head,ms_p50,ms_p95,failed\n";
+  for (size_t i = 0; i < axes.size() + cols.size() + 5; ++i) md << "---|";
+  md << "\n";
+  csv << std::fixed << std::setprecision(2);
+  for (size_t r = 0; r < rows.size(); ++r) {
+    md << "| " << rows[r].name << " |";
+    csv << rows[r].name;
+    for (const auto& kv : rows[r].combo) md << " " << kv.second << " |", csv << "," << kv.second;
+    for (size_t k = 0; k < sums[r].v.size(); ++k) {
+      const double v = sums[r].v[k];
+      std::ostringstream cell;
+      cell << std::fixed << std::setprecision(k < n_sr ? 1 : 2) << v;
+      const bool mark = rows.size() > 1 && sums[r].failed == 0 && have[k] && v == best[k];
+      md << " " << (mark ? "**" + cell.str() + "**" : cell.str()) << " |";
+      csv << "," << v;
+    }
+    md << " " << sums[r].failed << " |\n";
+    csv << "," << sums[r].failed << "\n";
+  }
+  if (rows.size() > 1) md << "\n(**bold**: the best row of each column)\n";
   // Where the target was lost, per sequence (diagnosis.csv of each run): failures are read, not guessed.
-  // Each graph's sum over its sequences says which stage to work on across a whole split.
+  // Each row's sum over its sequences says which stage to work on across a whole split.
   std::ostringstream diag;
   diag << std::fixed << std::setprecision(1);
   auto lost_line = [&](const std::string& what, const std::map<std::string, double>& lost, double frames,
@@ -312,21 +446,22 @@ int compare(const CompareArgs& a) {
     }
     diag << "\n";
   };
-  struct Sum { std::map<std::string, double> lost; double frames = 0; int sequences = 0; std::vector<std::string> stages; };
-  std::vector<Sum> sums(names.size());
+  struct Lost { std::map<std::string, double> lost; double frames = 0; int sequences = 0; std::vector<std::string> stages; };
+  std::vector<Lost> lost(rows.size());
   for (size_t j = 0; j < jobs.size(); ++j) {
     const Cell& c = cells[j];
     if (c.diag_frames <= 0) continue;
     if (diag.tellp() == 0) diag << "\n## Where the target was lost first (share of its visible frames, from diagnosis.csv)\n\n";
-    lost_line(names[jobs[j].g] + " / " + seqs[jobs[j].s].name, c.lost, c.diag_frames, c.stages);
-    Sum& sum = sums[jobs[j].g];
+    lost_line(rows[jobs[j].r].label() + " / " + seqs[jobs[j].s].name, c.lost, c.diag_frames, c.stages);
+    Lost& sum = lost[jobs[j].r];
     for (const auto& [k, n] : c.lost) sum.lost[k] += n;
     sum.frames += c.diag_frames, ++sum.sequences;
     if (sum.stages.size() < c.stages.size()) sum.stages = c.stages;
   }
-  for (size_t g = 0; g < sums.size(); ++g)
-    if (sums[g].sequences > 1)
-      lost_line(names[g] + " / all " + std::to_string(sums[g].sequences) + " sequences", sums[g].lost, sums[g].frames, sums[g].stages);
+  for (size_t r = 0; r < lost.size(); ++r)
+    if (lost[r].sequences > 1)
+      lost_line(rows[r].label() + " / all " + std::to_string(lost[r].sequences) + " sequences", lost[r].lost, lost[r].frames,
+                lost[r].stages);
   try {
     OutputFile m(out / "compare.md");
     m << md.str() << diag.str();
@@ -341,9 +476,10 @@ int compare(const CompareArgs& a) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
-  std::cout << md.str() << "(" << jobs.size() << " runs of " << seqs.size() << " sequences; SR in %, frame-weighted; "
-            << "ms/frame: the method's nodes only, median over sequences; per sequence: " << (out / "sequences.csv").string()
-            << ")\n";
+  std::cout << md.str() << "(" << jobs.size() << " runs of " << seqs.size() << " sequences";
+  if (!axes.empty()) std::cout << " x " << rows.size() << " rows";
+  std::cout << "; SR in %, frame-weighted; ms/frame: the method's nodes only, median over sequences; per sequence: "
+            << (out / "sequences.csv").string() << ")\n";
   return failed_total ? 1 : 0;
 }
 

@@ -113,6 +113,12 @@ int main(int argc, char** argv) {
   cmp->add_option("--jobs", ca.jobs, "Runs in parallel (default: cores)")->check(CLI::Range(1, 256));
   cmp->add_option("--frames", ca.frames, "Stop each run after N frames");
   cmp->add_option("--set", ca.sets, "Override applied to every graph, as for run");
+  cmp->add_option("--sweep", ca.sweeps,
+                  "node.param=v1,v2,... or node.param=from:to:step: one row per value (several flags: every "
+                  "combination), for every graph");
+  cmp->add_flag("--resume", ca.resume,
+                "Do not run again a cell whose run folder holds its finished result for the same resolved graph and "
+                "sequence (an interrupted or partly failed comparison continues)");
 
   try {
     app.parse(argc, argv);

@@ -638,6 +638,67 @@ TEST(Compare, TwoVariantsTwoScenariosOneTable) {
   EXPECT_NE(noeval.out.find("demo.yaml: no sim.aerial_camera or io.recording"), std::string::npos) << noeval.out;
 }
 
+TEST(Compare, SweepMakesARowPerValueAndResumeRunsOnlyWhatIsMissing) {
+  auto d = temp("compare_sweep");
+  const std::string graph = (kSource / "graphs" / "sim_tracking.yaml").string();
+  const std::string base = "compare " + graph + " --scenarios " + (kSource / "graphs" / "scenarios" / "simple_3m_one.yaml").string() +
+                           " --frames 40 --jobs 2 --sweep heads.votes=20,500 --out " + (d / "out").string();
+  auto r = skygraph(base);
+  ASSERT_EQ(r.code, 0) << r.out;
+  // One row per value, the swept parameter a column of its own, the best of each column marked.
+  std::stringstream ss(read(d / "out" / "compare.csv"));
+  std::string line;
+  std::getline(ss, line);
+  EXPECT_EQ(line, "graph,heads.votes,tracking_simple,direction,head,ms_p50,ms_p95,failed");
+  std::map<std::string, double> track;
+  while (std::getline(ss, line)) {
+    std::stringstream row(line);
+    std::string graph_name, votes, sr;
+    std::getline(row, graph_name, ','), std::getline(row, votes, ','), std::getline(row, sr, ',');
+    track[votes] = std::stod(sr);
+  }
+  ASSERT_EQ(track.size(), 2u);
+  EXPECT_GE(track["20"], 95);
+  EXPECT_EQ(track["500"], 0);  // no head reaches 500 votes
+  EXPECT_NE(r.out.find("| sim_tracking | 20 | **"), std::string::npos) << r.out;
+  const auto seq = read(d / "out" / "sequences.csv");
+  EXPECT_EQ(seq.substr(0, seq.find('\n')), "graph,heads.votes,sequence,ground,exit,frames,head_sr,tracking_sr,direction_sr,ms_p50,ms_p95");
+  EXPECT_EQ(lines(seq), 3);
+  const fs::path kept = d / "out" / "runs" / "sim_tracking" / "heads.votes=20" / "simple_3m_one";
+  const fs::path lost = d / "out" / "runs" / "sim_tracking" / "heads.votes=500" / "simple_3m_one";
+  ASSERT_TRUE(fs::exists(kept / "metrics.json"));
+  ASSERT_TRUE(fs::exists(lost / "cell.done"));
+  // An interrupted sweep: one cell's result is missing. --resume runs that one only and gives the same table.
+  fs::remove(lost / "cell.done");
+  const auto kept_time = fs::last_write_time(kept / "metrics.json");
+  const auto table = read(d / "out" / "compare.csv");
+  auto again = skygraph(base + " --resume");
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_NE(again.out.find("2/2 cells done, 0 failed, 0 running, 1 reused"), std::string::npos) << again.out;
+  EXPECT_EQ(fs::last_write_time(kept / "metrics.json"), kept_time);
+  EXPECT_TRUE(fs::exists(lost / "cell.done"));
+  auto same = [](std::string csv) {  // the success rates, not the times
+    std::stringstream in(csv);
+    std::string out, l;
+    while (std::getline(in, l)) out += l.substr(0, l.find(",", l.find(",", l.find(",") + 1) + 1)) + "\n";
+    return out;
+  };
+  EXPECT_EQ(same(read(d / "out" / "compare.csv")), same(table));
+  // An edited graph is another cell: nothing is reused.
+  auto edited = skygraph(base + " --resume --set score.iou=0.4");
+  ASSERT_EQ(edited.code, 0) << edited.out;
+  EXPECT_EQ(edited.out.find("reused"), std::string::npos) << edited.out;
+  // A value the node refuses: exit 2 naming the node and the parameter, before anything runs.
+  auto bad = skygraph("compare " + graph + " --scenarios " + (kSource / "graphs" / "scenarios" / "simple_3m_one.yaml").string() +
+                      " --sweep heads.votes=20,many --out " + (d / "bad").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("parameter 'votes' of heads (vision.hough_head) expects a number, got 'many'"), std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(d / "bad" / "runs" / "sim_tracking"));
+  auto range = skygraph("compare " + graph + " --scenarios x --sweep heads.votes=1:2 --out " + (d / "bad").string());
+  EXPECT_EQ(range.code, 2);
+  EXPECT_NE(range.out.find("--sweep heads.votes=1:2: a range is from:to:step"), std::string::npos) << range.out;
+}
+
 TEST(Compare, ScoresARecordingLikeTheSimulator) {
   auto d = temp("compare_rec");
   auto r = skygraph("compare " + (kSource / "graphs" / "sim_tracking.yaml").string() + " --scenarios " + clip().string() +
