@@ -3,7 +3,7 @@ add_library(skygraph_engine STATIC
   loader/graph_file.cpp loader/build.cpp
   registry/registry.cpp
   executor/session.cpp executor/sync.cpp executor/realtime.cpp
-  cli/commands.cpp cli/compare.cpp cli/sweep.cpp)
+  cli/commands.cpp cli/compare.cpp cli/sweep.cpp cli/slurm.cpp)
 target_include_directories(skygraph_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(skygraph_engine PUBLIC skygraph::sdk Boost::filesystem Threads::Threads)
 

@@ -65,5 +65,7 @@ add_test(NAME real_footage_vtest COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/real_fo
 # The scale is searched over every size on all 795 frames (no person from above in it): slow under ASan.
 set_tests_properties(real_footage_vtest PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1500)
 
+add_test(NAME slurm_compare COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/slurm.sh $<TARGET_FILE:skygraph> ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm_compare PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
 add_test(NAME aerial_photo_ground COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/aerial_photo_ground.sh $<TARGET_FILE:skygraph> ${PROJECT_SOURCE_DIR})
 set_tests_properties(aerial_photo_ground PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

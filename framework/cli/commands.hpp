@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/slurm.hpp"
 #include "loader/graph_file.hpp"
 #include "registry/registry.hpp"
 
@@ -62,6 +63,10 @@ struct CompareArgs {
   std::vector<std::string> sets;  // applied to every graph
   std::vector<std::string> sweeps;  // --sweep node.param=v1,v2 | from:to:step: the grid's axes
   bool resume = false;  // a cell whose folder holds its finished result is not run again
+  bool slurm = false;   // the cells as one Slurm job array (cli/slurm.hpp)
+  SlurmOptions slurm_opts;
+  bool no_wait = false;  // --slurm: print the job id and return; --gather later
+  std::string gather;    // --gather OUT: the table from OUT's run folders, nothing run
 };
 int compare(const CompareArgs& a);
 int validate(const std::vector<std::string>& graphs, const std::vector<std::string>& sets);

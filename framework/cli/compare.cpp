@@ -1,6 +1,7 @@
 // skygraph compare: every graph over every sequence, one table. Each run is a child
 // `skygraph run` process: runs cannot share state (the simulator's named worlds, a
 // plugin's globals), a crash costs one cell, and --jobs parallelism is plain processes.
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <fcntl.h>
@@ -22,6 +23,7 @@
 #include <skygraph/output_file.hpp>
 
 #include "cli/commands.hpp"
+#include "cli/slurm.hpp"
 #include "cli/sweep.hpp"
 #include "loader/build.hpp"
 
@@ -211,6 +213,12 @@ class Progress {
     }
     return o.str();
   }
+  void set_running(size_t n) { running_ = n; }
+  // The status line now, on a terminal (a log has its tenths from finished()).
+  void paint() const {
+    if (tty_) std::cerr << "\r" << line() << "\033[K" << std::flush;
+  }
+  void end() const { std::cerr << (tty_ ? "\r" : "") << line() << (tty_ ? "\033[K\n" : "\n"); }
   // While `work` runs: the status line redrawn each second on a terminal.
   template <class F>
   void show_while(F&& work) {
@@ -219,14 +227,14 @@ class Progress {
     if (tty_)
       painter = std::thread([&] {
         while (!stop) {
-          std::cerr << "\r" << line() << "\033[K" << std::flush;
+          paint();
           for (int i = 0; i < 10 && !stop; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
         }
       });
     work();
     stop = true;
-    if (painter.joinable()) painter.join(), std::cerr << "\r" << line() << "\033[K\n";
-    else std::cerr << line() << "\n";
+    if (painter.joinable()) painter.join();
+    end();
   }
 
  private:
@@ -236,9 +244,57 @@ class Progress {
   std::atomic<size_t> done_{0}, failed_{0}, running_{0}, ran_{0}, reused_{0};
 };
 
+// --slurm keeps what it was asked in OUT/slurm/compare.yaml, so --gather OUT builds the same table.
+void save_request(const CompareArgs& a, const fs::path& file) {
+  YAML::Emitter e;
+  e << YAML::BeginMap << YAML::Key << "cwd" << YAML::Value << fs::current_path().string();
+  e << YAML::Key << "graphs" << YAML::Value << a.graphs << YAML::Key << "scenarios" << YAML::Value << a.scenarios;
+  e << YAML::Key << "sets" << YAML::Value << a.sets << YAML::Key << "sweeps" << YAML::Value << a.sweeps;
+  e << YAML::Key << "frames" << YAML::Value << a.frames << YAML::EndMap;
+  OutputFile f(file);
+  f << e.c_str() << "\n";
+  f.close();
+}
+
+CompareArgs load_request(const fs::path& out) {
+  const fs::path file = out / "slurm" / "compare.yaml";
+  if (!fs::exists(file)) throw Error("--gather " + out.string() + ": no " + file.string() + " (not a --slurm comparison's folder)");
+  CompareArgs a;
+  try {
+    const YAML::Node y = YAML::LoadFile(file.string());
+    fs::current_path(y["cwd"].as<std::string>());  // the request's relative paths are the submitter's
+    a.graphs = y["graphs"].as<std::vector<std::string>>();
+    a.scenarios = y["scenarios"].as<std::string>();
+    a.sets = y["sets"].as<std::vector<std::string>>();
+    a.sweeps = y["sweeps"].as<std::vector<std::string>>();
+    a.frames = y["frames"].as<std::int64_t>();
+  } catch (const std::exception& e) {
+    throw Error(file.string() + ": unreadable (" + e.what() + ")");
+  }
+  return a;
+}
+
 }  // namespace
 
-int compare(const CompareArgs& a) {
+int compare(const CompareArgs& in) {
+  if (!in.gather.empty() && in.graphs.empty()) {
+    CompareArgs a;
+    try {
+      const fs::path out = fs::absolute(in.gather);
+      a = load_request(out);
+      a.gather = a.out = out.string();
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 2;
+    }
+    return compare(a);
+  }
+  const CompareArgs& a = in;
+  if (a.slurm)
+    if (const std::string why = slurm_missing(); !why.empty()) {
+      std::cerr << "error: " << why << "\n";
+      return 2;
+    }
   std::vector<Sequence> seqs;
   std::vector<Row> rows;
   std::vector<SweepAxis> axes;
@@ -284,72 +340,195 @@ int compare(const CompareArgs& a) {
   for (size_t r = 0; r < rows.size(); ++r)
     for (size_t s = 0; s < seqs.size(); ++s) jobs.push_back({r, s});
   std::vector<Cell> cells(jobs.size());
-  std::atomic<size_t> next{0};
-  Progress progress(jobs.size());
-  const int n_threads = std::max(1, std::min<int>(a.jobs, int(jobs.size())));
-  auto worker = [&] {
-    for (size_t j; (j = next++) < jobs.size();) {
-      const auto [r, s] = jobs[j];
-      const Row& row = rows[r];
-      const fs::path dir = fs::absolute(row.runs / seqs[s].name);
-      const std::string graph_text = engine::to_yaml(row.doc);
-      // A cell is the graph's resolved text on one sequence: an edited graph is another cell.
-      const std::string id = identity(graph_text + "\n" + seqs[s].path.string() + "\n" +
-                                      (seqs[s].recording ? "recording" : "scenario") + "\n" + std::to_string(a.frames));
-      if (a.resume) {
-        std::ifstream done_file(dir / "cell.done");
-        std::string was;
-        if (done_file >> was && was == id) {
-          cells[j] = read_cell(dir, 0);
-          if (cells[j].exit == 0) {
-            progress.reused();
-            continue;
-          }
-        }
-      }
-      std::error_code dir_ec;  // one per worker: the threads must not share it
-      fs::create_directories(dir, dir_ec);
-      fs::remove(dir / "cell.done", dir_ec);
-      progress.started();
-      try {
-        OutputFile gy(dir / "graph.yaml");  // the graph exactly as compared
-        gy << graph_text;
-        gy.close();
-      } catch (const std::exception& e) {
-        cells[j].exit = 2;
-        progress.finished(false);
-        std::cerr << "\ncompare: " << row.label() << " on " << seqs[s].name << ": " << e.what() << "\n";
-        continue;
-      }
-      std::vector<std::string> args = {"skygraph", "run", (dir / "graph.yaml").string(), "--out", dir.string(), "-q"};
-      const std::string& src = row.source;
-      if (seqs[s].recording) {
-        args.insert(args.end(), {"--set", src + ".type=io.recording", "--set", src + ".path=" + seqs[s].path.string()});
-      } else {
-        args.insert(args.end(), {"--set", src + ".type=sim.aerial_camera", "--set", src + ".scenario=" + seqs[s].path.string()});
-      }
-      if (a.frames > 0) args.insert(args.end(), {"--frames", std::to_string(a.frames)});
-      cells[j] = read_cell(dir, spawn_run(args, dir / "log.txt"));
-      if (cells[j].exit == 0) {
-        try {  // finished: --resume takes it as it is
-          OutputFile d(dir / "cell.done");
-          d << id << "\n";
-          d.close();
-        } catch (const std::exception& e) {
-          std::cerr << "\nwarning: " << e.what() << "\n";
-        }
-      } else {
-        std::cerr << "\ncompare: " << row.label() << " on " << seqs[s].name << " failed (exit " << cells[j].exit << "), see "
-                  << (dir / "log.txt").string() << "\n";
-      }
-      progress.finished(cells[j].exit == 0);
-    }
+  // Every cell's folder, identity and `skygraph run` arguments: the same for both paths.
+  struct Plan { fs::path dir; std::string graph_text, id; std::vector<std::string> args; };
+  std::vector<Plan> plan(jobs.size());
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const Row& row = rows[jobs[j].r];
+    const Sequence& seq = seqs[jobs[j].s];
+    Plan& p = plan[j];
+    p.dir = fs::absolute(row.runs / seq.name);
+    p.graph_text = engine::to_yaml(row.doc);
+    // A cell is the graph's resolved text on one sequence: an edited graph is another cell.
+    p.id = identity(p.graph_text + "\n" + seq.path.string() + "\n" + (seq.recording ? "recording" : "scenario") + "\n" +
+                    std::to_string(a.frames));
+    p.args = {"run", (p.dir / "graph.yaml").string(), "--out", p.dir.string(), "-q"};
+    const std::string& src = row.source;
+    if (seq.recording) p.args.insert(p.args.end(), {"--set", src + ".type=io.recording", "--set", src + ".path=" + seq.path.string()});
+    else p.args.insert(p.args.end(), {"--set", src + ".type=sim.aerial_camera", "--set", src + ".scenario=" + seq.path.string()});
+    if (a.frames > 0) p.args.insert(p.args.end(), {"--frames", std::to_string(a.frames)});
+  }
+  auto finished = [&](size_t j) {  // the cell's folder holds its own finished result
+    std::ifstream done_file(plan[j].dir / "cell.done");
+    std::string was;
+    if (!(done_file >> was) || was != plan[j].id) return false;
+    cells[j] = read_cell(plan[j].dir, 0);
+    return cells[j].exit == 0;
   };
-  progress.show_while([&] {
-    std::vector<std::thread> pool;
-    for (int i = 0; i < n_threads; ++i) pool.emplace_back(worker);
-    for (auto& t : pool) t.join();
-  });
+  auto failed_line = [&](size_t j) {
+    return "compare: " + rows[jobs[j].r].label() + " on " + seqs[jobs[j].s].name + " failed (exit " +
+           std::to_string(cells[j].exit) + ")";
+  };
+  // A cell about to run: its folder, the graph exactly as compared, no result of an earlier run.
+  auto prepare = [&](size_t j, bool for_slurm) {
+    std::error_code e;  // one per call: the threads must not share it
+    fs::create_directories(plan[j].dir, e);
+    for (const char* f : {"cell.done", "cell.exit"}) fs::remove(plan[j].dir / f, e);
+    OutputFile gy(plan[j].dir / "graph.yaml");
+    gy << plan[j].graph_text;
+    gy.close();
+    if (!for_slurm) return;
+    OutputFile args(plan[j].dir / "cell.args");  // one argument a line, read by the task's mapfile
+    for (const auto& x : plan[j].args) {
+      if (x.find('\n') != std::string::npos) throw Error("--slurm: an argument holds a newline: " + x);
+      args << x << "\n";
+    }
+    args.close();
+    OutputFile id(plan[j].dir / "cell.id");
+    id << plan[j].id << "\n";
+    id.close();
+  };
+  Progress progress(jobs.size());
+  int code = 0;  // beyond failed runs: 130 when interrupted
+  if (!a.gather.empty()) {
+    // The folders as the array left them: finished, failed (cell.exit) or not run yet.
+    for (size_t j = 0; j < jobs.size(); ++j) {
+      if (finished(j)) continue;
+      std::ifstream ex(plan[j].dir / "cell.exit");
+      int c = -1;
+      std::string job, task;
+      if (ex >> c >> job >> task) {
+        cells[j].exit = c == 0 ? 1 : c;  // exit 0 but no readable result: a failure all the same
+        std::cerr << failed_line(j) << ", Slurm job " << job << " task " << task << ", see " << (plan[j].dir / "log.txt").string()
+                  << " and " << (out / "slurm" / "logs" / (job + "_" + task + ".out")).string() << "\n";
+      } else {
+        cells[j].exit = -1;
+        std::cerr << "compare: " << rows[jobs[j].r].label() << " on " << seqs[jobs[j].s].name
+                  << ": no result yet (still queued or running, or its task was lost)\n";
+      }
+    }
+  } else if (a.slurm) {
+    std::vector<size_t> to_run;
+    try {
+      fs::create_directories(out / "slurm");
+      save_request(a, out / "slurm" / "compare.yaml");
+      for (size_t j = 0; j < jobs.size(); ++j) {
+        if (a.resume && finished(j)) {
+          progress.reused();
+          continue;
+        }
+        prepare(j, true);
+        to_run.push_back(j);
+      }
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 2;
+    }
+    if (!to_run.empty()) {
+      std::vector<fs::path> dirs;
+      for (size_t j : to_run) dirs.push_back(plan[j].dir);
+      SlurmJob job;
+      try {
+        job = slurm_submit(dirs, out / "slurm", a.slurm_opts);
+        OutputFile jf(out / "slurm" / "job.txt");
+        jf << job.id << "\n";
+        jf.close();
+      } catch (const std::exception& e) {
+        std::cerr << "error: " << e.what() << "\n";
+        return 2;
+      }
+      std::cerr << "submitted Slurm job " << job.id << ": " << job.tasks << " array tasks for " << to_run.size() << " cells"
+                << (job.chunk > 1 ? " (" + std::to_string(job.chunk) + " a task: past MaxArraySize)" : std::string()) << "\n";
+      if (a.no_wait) {
+        std::cout << job.id << "\n";
+        std::cerr << "gather the table when it is done: skygraph compare --gather " << out.string() << "\n";
+        return 0;
+      }
+      static std::atomic<bool> interrupted{false};
+      interrupted = false;
+      auto on_signal = +[](int) { interrupted = true; };
+      struct sigaction act {}, old_int {}, old_term {};
+      act.sa_handler = on_signal;
+      sigaction(SIGINT, &act, &old_int);
+      sigaction(SIGTERM, &act, &old_term);
+      std::vector<bool> seen(to_run.size(), false);
+      const bool done = slurm_wait(job, [&](int running) {
+        for (size_t k = 0; k < to_run.size(); ++k)
+          if (!seen[k] && fs::exists(plan[to_run[k]].dir / "cell.exit")) {
+            seen[k] = true;
+            std::ifstream ex(plan[to_run[k]].dir / "cell.exit");
+            int c = 1;
+            ex >> c;
+            progress.started(), progress.finished(c == 0);
+          }
+        progress.set_running(size_t(running) * size_t(job.chunk));
+        progress.paint();
+      }, interrupted);
+      sigaction(SIGINT, &old_int, nullptr);
+      sigaction(SIGTERM, &old_term, nullptr);
+      progress.end();
+      if (!done) {
+        std::cerr << "interrupted: cancelled Slurm job " << job.id << " (scancel); the table has what finished\n";
+        code = 130;
+      }
+      for (size_t k = 0; k < to_run.size(); ++k) {
+        const size_t j = to_run[k];
+        if (finished(j)) continue;
+        std::ifstream ex(plan[j].dir / "cell.exit");
+        int c = -1;
+        const std::string where = "Slurm job " + job.id + " array index " + std::to_string(job.task_of(k));
+        if (ex >> c) {
+          cells[j].exit = c == 0 ? 1 : c;  // exit 0 but no readable result: a failure all the same
+          std::cerr << failed_line(j) << ", " << where << ", see " << (plan[j].dir / "log.txt").string() << " and "
+                    << job.log_of(k).string() << "\n";
+        } else {
+          cells[j].exit = -1;
+          std::cerr << "compare: " << rows[jobs[j].r].label() << " on " << seqs[jobs[j].s].name << ": did not run (" << where
+                    << ", see " << job.log_of(k).string() << ")\n";
+        }
+      }
+    }
+  } else {
+    std::atomic<size_t> next{0};
+    const int n_threads = std::max(1, std::min<int>(a.jobs, int(jobs.size())));
+    auto worker = [&] {
+      for (size_t j; (j = next++) < jobs.size();) {
+        if (a.resume && finished(j)) {
+          progress.reused();
+          continue;
+        }
+        progress.started();
+        try {
+          prepare(j, false);
+        } catch (const std::exception& e) {
+          cells[j].exit = 2;
+          progress.finished(false);
+          std::cerr << "\ncompare: " << rows[jobs[j].r].label() << " on " << seqs[jobs[j].s].name << ": " << e.what() << "\n";
+          continue;
+        }
+        std::vector<std::string> args = plan[j].args;
+        args.insert(args.begin(), "skygraph");
+        cells[j] = read_cell(plan[j].dir, spawn_run(args, plan[j].dir / "log.txt"));
+        if (cells[j].exit == 0) {
+          try {  // finished: --resume takes it as it is
+            OutputFile d(plan[j].dir / "cell.done");
+            d << plan[j].id << "\n";
+            d.close();
+          } catch (const std::exception& e) {
+            std::cerr << "\nwarning: " << e.what() << "\n";
+          }
+        } else {
+          std::cerr << "\n" << failed_line(j) << ", see " << (plan[j].dir / "log.txt").string() << "\n";
+        }
+        progress.finished(cells[j].exit == 0);
+      }
+    };
+    progress.show_while([&] {
+      std::vector<std::thread> pool;
+      for (int i = 0; i < n_threads; ++i) pool.emplace_back(worker);
+      for (auto& t : pool) t.join();
+    });
+  }
 
   // Per row: tracking SR per ground (frame-weighted), direction and head SR, the method's
   // ms/frame (sources and sinks excluded) as the median over sequences.
@@ -480,7 +659,7 @@ int compare(const CompareArgs& a) {
   if (!axes.empty()) std::cout << " x " << rows.size() << " rows";
   std::cout << "; SR in %, frame-weighted; ms/frame: the method's nodes only, median over sequences; per sequence: "
             << (out / "sequences.csv").string() << ")\n";
-  return failed_total ? 1 : 0;
+  return code ? code : failed_total ? 1 : 0;
 }
 
 }  // namespace skygraph::cli

@@ -106,9 +106,8 @@ int main(int argc, char** argv) {
   c::CompareArgs ca;
   ca.jobs = int(std::max(1u, std::thread::hardware_concurrency()));
   auto* cmp = app.add_subcommand("compare", "Run every graph over every scenario/recording and print one table");
-  cmp->add_option("graphs", ca.graphs, "Graphs or variants (graphs/variants/*.yaml)")->required();
-  cmp->add_option("--scenarios", ca.scenarios, "Folder of scenario YAMLs / recordings (video + truth.csv), or a comma list")
-      ->required();
+  cmp->add_option("graphs", ca.graphs, "Graphs or variants (graphs/variants/*.yaml)");
+  cmp->add_option("--scenarios", ca.scenarios, "Folder of scenario YAMLs / recordings (video + truth.csv), or a comma list");
   cmp->add_option("--out", ca.out, "Output folder (default out/compare)");
   cmp->add_option("--jobs", ca.jobs, "Runs in parallel (default: cores)")->check(CLI::Range(1, 256));
   cmp->add_option("--frames", ca.frames, "Stop each run after N frames");
@@ -119,6 +118,16 @@ int main(int argc, char** argv) {
   cmp->add_flag("--resume", ca.resume,
                 "Do not run again a cell whose run folder holds its finished result for the same resolved graph and "
                 "sequence (an interrupted or partly failed comparison continues)");
+  cmp->add_flag("--slurm", ca.slurm,
+                "Run the cells as one Slurm job array (sbatch --array), poll squeue, then build the same table. Assumes "
+                "a filesystem shared with the nodes for --out, the graphs, the sequences and this binary");
+  cmp->add_option("--slurm-partition", ca.slurm_opts.partition, "--slurm: sbatch --partition");
+  cmp->add_option("--slurm-time", ca.slurm_opts.time, "--slurm: sbatch --time, per array task");
+  cmp->add_option("--slurm-max-running", ca.slurm_opts.max_running, "--slurm: at most this many tasks at once (--array=...%K)")
+      ->check(CLI::Range(1, 1000000));
+  cmp->add_option("--slurm-extra", ca.slurm_opts.extra, "--slurm: one more sbatch argument as it is (repeat: --slurm-extra=--mem=2G)");
+  cmp->add_flag("--no-wait", ca.no_wait, "--slurm: print the job id and return; the table later with --gather OUT");
+  cmp->add_option("--gather", ca.gather, "The table of an earlier --slurm comparison from its folder OUT, running nothing");
 
   try {
     app.parse(argc, argv);
@@ -129,7 +138,22 @@ int main(int argc, char** argv) {
   try {
     if (*run) return c::run(ra);
     if (*val) return c::validate(graphs_to_check, sets);
-    if (*cmp) return c::compare(ca);
+    if (*cmp) {
+      if (ca.gather.empty() && (ca.graphs.empty() || ca.scenarios.empty())) {
+        std::cerr << "compare: GRAPH... and --scenarios are required (or --gather OUT)\n";
+        return 2;
+      }
+      if (!ca.gather.empty() && (!ca.graphs.empty() || ca.slurm)) {
+        std::cerr << "compare: --gather OUT takes the comparison as it was submitted: no GRAPH, no --slurm\n";
+        return 2;
+      }
+      if ((ca.no_wait || !ca.slurm_opts.partition.empty() || !ca.slurm_opts.time.empty() || ca.slurm_opts.max_running ||
+           !ca.slurm_opts.extra.empty()) && !ca.slurm) {
+        std::cerr << "compare: --no-wait and --slurm-* go with --slurm\n";
+        return 2;
+      }
+      return c::compare(ca);
+    }
     if (*plg) return c::plugins();
     if (*ins) return c::inspect(type, markdown);
     if (*dot) return c::dot(graph, sets, out);
