@@ -3,6 +3,7 @@
 # here from Debian's packages, stopped by PID at the end, pass or fail:
 #   - a 2-graph x 2-value sweep x 3-sequence comparison runs as one array and gives exactly the
 #     success rates `--jobs 2` gives locally (sequences.csv, the time columns aside);
+#   - past the cluster's MaxArraySize (set to 8 here) each task runs a chunk of cells;
 #   - its tasks ran on both nodes; --no-wait + --gather build the same table;
 #   - a cell forced to fail is reported with its job id, array index, exit code and log; the rest completes;
 #   - Ctrl-C on the head cancels the array (scancel); --resume then runs only the missing cells;
@@ -21,7 +22,8 @@ cleanup() {
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; exit 1; }
-eval "$("$cluster" start "$tmp/cluster" 2)" || fail "the cluster did not start"
+# MaxArraySize 8 (indices 0-7): a 12-cell sweep must be chunked, two cells a task.
+eval "$("$cluster" start "$tmp/cluster" 2 8)" || fail "the cluster did not start"
 cd "$tmp"
 
 sc="$src/graphs/scenarios"
@@ -33,13 +35,14 @@ rates() { cut -d, -f1-9 "$1/sequences.csv"; }
 
 "$sky" compare $graphs --scenarios "$scenarios" "${grid[@]}" --jobs 2 --out local > local.txt 2>&1 || fail "local: $(cat local.txt)"
 "$sky" compare $graphs --scenarios "$scenarios" "${grid[@]}" --slurm --out array > array.txt 2>&1 || fail "slurm: $(cat array.txt)"
-grep -q "submitted Slurm job [0-9]*: 12 array tasks for 12 cells" array.txt || fail "no submission line: $(cat array.txt)"
+grep -q "submitted Slurm job [0-9]*: 6 array tasks for 12 cells (2 a task: past MaxArraySize)" array.txt ||
+  fail "not chunked past MaxArraySize: $(cat array.txt)"
 [ "$(rates local)" = "$(rates array)" ] || fail "the array's numbers are not the local ones: $(diff <(rates local) <(rates array))"
 [ "$(wc -l < array/sequences.csv)" -eq 13 ] || fail "expected 12 cells: $(cat array/sequences.csv)"
 job=$(cat array/slurm/job.txt)
 nodes=$(grep "ArrayJobId=$job " cluster/log/jobcomp.txt | grep -o 'NodeList=[^ ]*' | sort -u | tr '\n' ' ')
 [ "$nodes" = "NodeList=n1 NodeList=n2 " ] || fail "the tasks did not spread over both nodes: $nodes"
-echo "ok: 12 cells as array $job on $nodes, the same success rates as --jobs 2"
+echo "ok: 12 cells as array $job of 6 tasks (MaxArraySize 8) on $nodes, the same success rates as --jobs 2"
 
 # --no-wait, then --gather when the queue is empty.
 "$sky" compare $graphs --scenarios "$scenarios" "${grid[@]}" --slurm --no-wait --out later > later.txt 2> later.err ||

@@ -1,7 +1,7 @@
 #!/bin/bash
 # A private single-machine Slurm cluster for the tests, from Debian's packages (slurmctld, slurmd,
 # slurm-client, munge), on loopback, as root, no systemd, no cgroups; everything under DIR.
-#   tests/e2e/slurm_cluster.sh start DIR [NODES]   # prints "export SLURM_CONF=DIR/etc/slurm.conf"
+#   tests/e2e/slurm_cluster.sh start DIR [NODES [MAX_ARRAY_SIZE]]   # prints "export SLURM_CONF=..."
 #   tests/e2e/slurm_cluster.sh stop DIR            # stops every daemon it started, by PID
 # Facts behind the configuration: ../shared/SLURM.md (measured on these machines).
 set -euo pipefail
@@ -28,7 +28,7 @@ free_port() {  # a TCP port nobody listens on (the kernel's choice)
 }
 
 start() {
-  local nodes=${3:-1}
+  local nodes=${3:-1} max_array=${4:-1001}
   for b in slurmctld slurmd sbatch squeue scancel munged mungekey; do
     command -v "$b" >/dev/null || [ -x "/usr/sbin/$b" ] || { echo "slurm_cluster: $b is not installed" >&2; exit 3; }
   done
@@ -79,6 +79,7 @@ SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
 SchedulerParameters=batch_sched_delay=0,sched_min_interval=0
 MpiDefault=none
+MaxArraySize=$max_array
 $node_line
 PartitionName=main Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 CONF
