@@ -438,7 +438,7 @@ int compare(const CompareArgs& in) {
         return 2;
       }
       std::cerr << "submitted Slurm job " << job.id << ": " << job.tasks << " array tasks for " << to_run.size() << " cells"
-                << (job.chunk > 1 ? " (" + std::to_string(job.chunk) + " a task: past MaxArraySize)" : std::string()) << "\n";
+                << (job.chunk > 1 ? " (" + std::to_string(job.chunk) + " a task: past the cluster's limit of " + std::to_string(job.limit) + " tasks, min(MaxArraySize, MaxJobCount/2))" : std::string()) << "\n";
       if (a.no_wait) {
         std::cout << job.id << "\n";
         std::cerr << "gather the table when it is done: skygraph compare --gather " << out.string() << "\n";

@@ -62,20 +62,25 @@ bool on_path(const std::string& name) {
   return false;
 }
 
-// The cluster's MaxArraySize (the highest index is one less), 1001 if it cannot be read.
-int max_array_size() {
-  std::string cfg;
-  if (capture({"scontrol", "show", "config"}, cfg) == 0) {
-    std::stringstream ss(cfg);
-    for (std::string line; std::getline(ss, line);)
-      if (line.rfind("MaxArraySize", 0) == 0 && line.find('=') != std::string::npos) {
-        try {
-          return std::max(1, std::stoi(line.substr(line.find('=') + 1)));
-        } catch (const std::exception&) {
-        }
+// A number from `scontrol show config` ("MaxArraySize = 1001"), `fallback` if it cannot be read.
+int slurm_config(const std::string& config, const std::string& key, int fallback) {
+  std::stringstream ss(config);
+  for (std::string line; std::getline(ss, line);)
+    if (line.rfind(key + " ", 0) == 0 && line.find('=') != std::string::npos) {
+      try {
+        return std::max(1, std::stoi(line.substr(line.find('=') + 1)));
+      } catch (const std::exception&) {
       }
-  }
-  return 1001;
+    }
+  return fallback;
+}
+
+// How many tasks one array may have here: MaxArraySize (indices 0..N-1), and no more than half of
+// MaxJobCount (every array task is a job record; the cluster's other users need the rest).
+int max_tasks() {
+  std::string cfg;
+  if (capture({"scontrol", "show", "config"}, cfg) != 0) cfg.clear();
+  return std::max(1, std::min(slurm_config(cfg, "MaxArraySize", 1001), slurm_config(cfg, "MaxJobCount", 10000) / 2));
 }
 
 std::string quoted(const std::string& s) {  // for the script: single quotes, ' as '\''
@@ -99,8 +104,8 @@ SlurmJob slurm_submit(const std::vector<fs::path>& cells, const fs::path& dir, c
   fs::create_directories(dir / "logs");
   SlurmJob job;
   job.logs = fs::absolute(dir / "logs");
-  const int most = max_array_size();
-  job.chunk = int((cells.size() + size_t(most) - 1) / size_t(most));  // past MaxArraySize: several cells a task
+  const int most = job.limit = max_tasks();
+  job.chunk = int((cells.size() + size_t(most) - 1) / size_t(most));  // past the limits: several cells a task
   job.tasks = int((cells.size() + size_t(job.chunk) - 1) / size_t(job.chunk));
   {
     OutputFile list(dir / "cells.txt");

@@ -25,6 +25,7 @@ struct SlurmOptions {
 struct SlurmJob {
   std::string id;        // the array's job id
   int tasks = 0, chunk = 1;  // array tasks 0..tasks-1, each running `chunk` consecutive cells
+  int limit = 0;             // the most tasks one array may have here: min(MaxArraySize, MaxJobCount / 2)
   std::filesystem::path logs;  // the tasks' own logs: logs / "<id>_<task>.out"
   std::filesystem::path log_of(size_t cell) const;
   int task_of(size_t cell) const { return int(cell / size_t(chunk)); }

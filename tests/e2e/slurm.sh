@@ -35,7 +35,7 @@ rates() { cut -d, -f1-9 "$1/sequences.csv"; }
 
 "$sky" compare $graphs --scenarios "$scenarios" "${grid[@]}" --jobs 2 --out local > local.txt 2>&1 || fail "local: $(cat local.txt)"
 "$sky" compare $graphs --scenarios "$scenarios" "${grid[@]}" --slurm --out array > array.txt 2>&1 || fail "slurm: $(cat array.txt)"
-grep -q "submitted Slurm job [0-9]*: 6 array tasks for 12 cells (2 a task: past MaxArraySize)" array.txt ||
+grep -q "submitted Slurm job [0-9]*: 6 array tasks for 12 cells (2 a task: past the cluster's limit of 8 tasks" array.txt ||
   fail "not chunked past MaxArraySize: $(cat array.txt)"
 [ "$(rates local)" = "$(rates array)" ] || fail "the array's numbers are not the local ones: $(diff <(rates local) <(rates array))"
 [ "$(wc -l < array/sequences.csv)" -eq 13 ] || fail "expected 12 cells: $(cat array/sequences.csv)"
