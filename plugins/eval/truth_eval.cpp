@@ -35,11 +35,11 @@ void TruthEval::open(const RunInfo& run) {
   }
 }
 
-void TruthEval::diagnose(Context& ctx, const GroundTruth& gt, const PersonTruth& truth, bool final_ok) {
+void TruthEval::diagnose(Context& ctx, const GroundTruth& gt, const PersonTruth& truth, const Target* final) {
   if (!diag_.is_open()) return;
   // -1: stage not connected (or silent this frame); 0 lost; 1 has it.
-  auto tracked = [&](const Target* t) { return t ? int(t->present && tracks(*t, truth, param(kIou))) : -1; };
-  int v[8];
+  auto right = [&](const Target* t) { return t ? int(t->present && on_head(t->head.center, truth)) : -1; };
+  int v[9];
   const Circles* heads = ctx.try_get(kHeads);
   v[0] = heads ? int(std::any_of(heads->items.begin(), heads->items.end(), [&](const Circle& c) { return on_head(c.center, truth); })) : -1;
   v[1] = model_right_ < 0 ? 0 : model_right_;
@@ -49,15 +49,18 @@ void TruthEval::diagnose(Context& ctx, const GroundTruth& gt, const PersonTruth&
   v[3] = bt ? int(in_body(bt->box.center, truth)) : -1;
   const Target* ex = ctx.try_get(kExist);
   v[4] = ex ? int(ex->present) : -1;
-  v[5] = tracked(ctx.try_get(kPerson));
-  v[6] = tracked(ctx.try_get(kRedetect));
-  v[7] = int(final_ok);
+  v[5] = right(ctx.try_get(kPerson));
+  v[6] = right(ctx.try_get(kRedetect));
+  v[7] = final && right(final) == 1;
+  // The right person with a box that does not overlap theirs: a size or angle to work on, not
+  // a labelling failure (tune: most frames lost "at labelling" with the head right were this).
+  v[8] = v[7] && iou(final->body.boundingRect2f(), truth.body.boundingRect2f()) >= param(kIou);
   std::string lost;
-  if (!final_ok) {
-    const int from = model_right_ == 1 ? 2 : 0, to = model_right_ == 1 ? 7 : 2;
+  if (!(v[7] && v[8])) {
+    const int from = model_right_ == 1 ? 2 : 0, to = model_right_ == 1 ? 9 : 2;
     for (int k = from; k < to && lost.empty(); ++k)
       if (v[k] == 0) lost = diagnosis_stages()[size_t(k)];
-    if (lost.empty()) lost = model_right_ == 1 ? "final" : "clothes";
+    if (lost.empty()) lost = "clothes";
   }
   diag_ << gt.frame;
   for (int x : v) diag_ << "," << (x < 0 ? "" : std::to_string(x));
@@ -88,7 +91,7 @@ void TruthEval::process(Context& ctx) {
   if (truth->moving) ++c_.moving;
   if (!t || !t->present) {
     ticks_.push_back({true, false, airborne});
-    diagnose(ctx, gt, *truth, false);
+    diagnose(ctx, gt, *truth, t);
     return;
   }
   ++c_.reported;
@@ -96,7 +99,7 @@ void TruthEval::process(Context& ctx) {
   c_.head += head;
   const bool tracked = tracks(*t, *truth, param(kIou));
   c_.tracking += tracked;
-  diagnose(ctx, gt, *truth, tracked);
+  diagnose(ctx, gt, *truth, t);
   ticks_.push_back({true, tracked, airborne});
   if (truth->moving && head) {  // someone else's direction is no success
     c_.direction += angle_between(t->direction_deg, truth->direction_deg) < param(kTolerance);

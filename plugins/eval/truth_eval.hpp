@@ -23,8 +23,9 @@ namespace skygraph::eval {
 // column: not connected), and `lost_at`, the first stage that lost it on a frame the final
 // answer failed. Until a clothes model from the right person exists the loss is `head` (no
 // head candidate on the target) or `clothes`; after that the first of head_tracker,
-// body_tracker, existence, labelling, redetection that failed, else `final` (the stages after
-// redetection: direction, Kalman).
+// body_tracker, existence, labelling, redetection (each: the right person's head), `final`
+// (the stages after redetection: direction, Kalman) that failed, else `body_box`: the final
+// answer is the right person, its body box overlaps theirs less than `iou`.
 class TruthEval : public Node {
  public:
   static constexpr OptionalInput<Target> kTarget{"target", "the chain's answer"};
@@ -65,7 +66,7 @@ class TruthEval : public Node {
     bool visible, tracked, airborne;
   };
   std::vector<Tick> ticks_;
-  void diagnose(Context& ctx, const GroundTruth& gt, const PersonTruth& truth, bool final_ok);
+  void diagnose(Context& ctx, const GroundTruth& gt, const PersonTruth& truth, const Target* final);
   OutputFile diag_;
   int model_right_ = -1;  // the clothes model: -1 none yet, 0 from someone else, 1 from the target
   RunInfo run_;
@@ -76,7 +77,8 @@ double iou(const cv::Rect2f& a, const cv::Rect2f& b);
 
 // The diagnosis stages in chain order, as diagnosis.csv's columns and lost_at's values.
 inline const std::vector<std::string>& diagnosis_stages() {
-  static const std::vector<std::string> s = {"head", "clothes", "head_tracker", "body_tracker", "existence", "labelling", "redetection", "final"};
+  static const std::vector<std::string> s = {"head",      "clothes",     "head_tracker", "body_tracker", "existence",
+                                             "labelling", "redetection", "final",        "body_box"};
   return s;
 }
 

@@ -104,14 +104,22 @@ TEST(TruthEval, DiagnosisNamesTheFirstStageThatLostTheTarget) {
         .push(TruthEval::kTarget, answer(300)).tick();
     // 7: all good.
     e.push(TruthEval::kTruth, truth(100)).push(TruthEval::kTarget, answer(100)).tick();
+    // 8: every stage on the right person, the final box twice the person's: body_box, not labelling.
+    Target wide = answer(100);
+    wide.body.size = {220, 106};
+    e.push(TruthEval::kTruth, truth(100)).push(TruthEval::kHeadTrack, region({111, 100})).push(TruthEval::kBodyTrack, region({100, 100}))
+        .push(TruthEval::kExist, wide).push(TruthEval::kPerson, wide).push(TruthEval::kRedetect, wide).push(TruthEval::kTarget, wide).tick();
   }
   const CsvFile t = read_csv(d / "diagnosis.csv");
   ASSERT_EQ(t.header, (std::vector<std::string>{"frame", "head", "clothes", "head_tracker", "body_tracker", "existence",
-                                                 "labelling", "redetection", "final", "lost_at"}));
-  ASSERT_EQ(t.rows.size(), 7u);
+                                                 "labelling", "redetection", "final", "body_box", "lost_at"}));
+  ASSERT_EQ(t.rows.size(), 8u);
   std::vector<std::string> lost_at;
-  for (const auto& r : t.rows) lost_at.push_back(r.fields[9]);
-  EXPECT_EQ(lost_at, (std::vector<std::string>{"head", "clothes", "clothes", "labelling", "head_tracker", "final", ""}));
+  for (const auto& r : t.rows) lost_at.push_back(r.fields[10]);
+  EXPECT_EQ(lost_at, (std::vector<std::string>{"head", "clothes", "clothes", "labelling", "head_tracker", "final", "", "body_box"}));
+  EXPECT_EQ(t.rows[7].fields[6], "1");  // labelling had the right person
+  EXPECT_EQ(t.rows[7].fields[8], "1");  // so did the final answer
+  EXPECT_EQ(t.rows[7].fields[9], "0");  // its box did not overlap theirs
   EXPECT_EQ(t.rows[3].fields[1], "");   // heads not connected that frame
   EXPECT_EQ(t.rows[3].fields[2], "1");  // the model is the target's
   EXPECT_EQ(t.rows[3].fields[6], "0");
