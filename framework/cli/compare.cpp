@@ -388,25 +388,28 @@ int compare(const CompareArgs& in) {
     id << plan[j].id << "\n";
     id.close();
   };
+  // A cell an array task left without a result: failed as its cell.exit says (the task's job,
+  // index and log named), else `missing`.
+  auto settle = [&](size_t j, const std::string& missing) {
+    std::ifstream ex(plan[j].dir / "cell.exit");
+    int c = -1;
+    std::string job, task;
+    if (ex >> c >> job >> task) {
+      cells[j].exit = c == 0 ? 1 : c;  // exit 0 but no readable result: a failure all the same
+      std::cerr << failed_line(j) << ", Slurm job " << job << " array index " << task << ", see "
+                << (plan[j].dir / "log.txt").string() << " and "
+                << fs::absolute(out / "slurm" / "logs" / (job + "_" + task + ".out")).string() << "\n";
+    } else {
+      cells[j].exit = -1;
+      std::cerr << "compare: " << rows[jobs[j].r].label() << " on " << seqs[jobs[j].s].name << ": " << missing << "\n";
+    }
+  };
   Progress progress(jobs.size());
   int code = 0;  // beyond failed runs: 130 when interrupted
   if (!a.gather.empty()) {
     // The folders as the array left them: finished, failed (cell.exit) or not run yet.
-    for (size_t j = 0; j < jobs.size(); ++j) {
-      if (finished(j)) continue;
-      std::ifstream ex(plan[j].dir / "cell.exit");
-      int c = -1;
-      std::string job, task;
-      if (ex >> c >> job >> task) {
-        cells[j].exit = c == 0 ? 1 : c;  // exit 0 but no readable result: a failure all the same
-        std::cerr << failed_line(j) << ", Slurm job " << job << " task " << task << ", see " << (plan[j].dir / "log.txt").string()
-                  << " and " << (out / "slurm" / "logs" / (job + "_" + task + ".out")).string() << "\n";
-      } else {
-        cells[j].exit = -1;
-        std::cerr << "compare: " << rows[jobs[j].r].label() << " on " << seqs[jobs[j].s].name
-                  << ": no result yet (still queued or running, or its task was lost)\n";
-      }
-    }
+    for (size_t j = 0; j < jobs.size(); ++j)
+      if (!finished(j)) settle(j, "no result yet (still queued or running, or its task was lost)");
   } else if (a.slurm) {
     std::vector<size_t> to_run;
     try {
@@ -471,22 +474,10 @@ int compare(const CompareArgs& in) {
         std::cerr << "interrupted: cancelled Slurm job " << job.id << " (scancel); the table has what finished\n";
         code = 130;
       }
-      for (size_t k = 0; k < to_run.size(); ++k) {
-        const size_t j = to_run[k];
-        if (finished(j)) continue;
-        std::ifstream ex(plan[j].dir / "cell.exit");
-        int c = -1;
-        const std::string where = "Slurm job " + job.id + " array index " + std::to_string(job.task_of(k));
-        if (ex >> c) {
-          cells[j].exit = c == 0 ? 1 : c;  // exit 0 but no readable result: a failure all the same
-          std::cerr << failed_line(j) << ", " << where << ", see " << (plan[j].dir / "log.txt").string() << " and "
-                    << job.log_of(k).string() << "\n";
-        } else {
-          cells[j].exit = -1;
-          std::cerr << "compare: " << rows[jobs[j].r].label() << " on " << seqs[jobs[j].s].name << ": did not run (" << where
-                    << ", see " << job.log_of(k).string() << ")\n";
-        }
-      }
+      for (size_t k = 0; k < to_run.size(); ++k)
+        if (!finished(to_run[k]))
+          settle(to_run[k], "did not run (Slurm job " + job.id + " array index " + std::to_string(job.task_of(k)) + ", see " +
+                                job.log_of(k).string() + ")");
     }
   } else {
     std::atomic<size_t> next{0};

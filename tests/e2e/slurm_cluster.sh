@@ -23,8 +23,13 @@ stop() {
   done
 }
 
-free_port() {  # a TCP port nobody listens on (the kernel's choice)
-  /usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'
+free_port() {  # a TCP port nobody listens on (bash's /dev/tcp: no helper to install)
+  local p
+  for _ in $(seq 100); do
+    p=$((20000 + RANDOM % 40000))
+    (exec 3<>"/dev/tcp/127.0.0.1/$p") 2>/dev/null || { echo "$p"; return; }
+  done
+  echo "slurm_cluster: no free port found" >&2; exit 4
 }
 
 start() {
