@@ -69,3 +69,10 @@ add_test(NAME slurm_compare COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/slurm.sh $<T
 set_tests_properties(slurm_compare PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
 add_test(NAME aerial_photo_ground COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/aerial_photo_ground.sh $<TARGET_FILE:skygraph> ${PROJECT_SOURCE_DIR})
 set_tests_properties(aerial_photo_ground PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+# skygraph report in a real browser (Debian's Chromium, headless); screenshots kept in the build.
+add_test(NAME report_browser COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/report.sh $<TARGET_FILE:skygraph> ${PROJECT_SOURCE_DIR}
+                                     ${CMAKE_BINARY_DIR}/test-output/report)
+set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+add_test(NAME display_xvfb COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/display.sh $<TARGET_FILE:skygraph> ${PROJECT_SOURCE_DIR}
+                                   ${CMAKE_BINARY_DIR}/test-output/display)
+set_tests_properties(display_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

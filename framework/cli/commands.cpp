@@ -12,6 +12,7 @@
 
 #include "executor/executor.hpp"
 #include "loader/build.hpp"
+#include "cli/report.hpp"
 
 namespace skygraph::cli {
 
@@ -69,11 +70,36 @@ int run(const RunArgs& a) {
   return run_doc(std::move(doc), a);
 }
 
+// --display: an io.display node fed what the graph's io.overlay_video is fed (on its thread), so
+// the window shows the same annotations. Without a display there is no window to open: refused
+// here, before anything runs (OpenCV's GUI would abort the process).
+namespace {
+void add_display(GraphDoc& doc) {
+  const char* x = std::getenv("DISPLAY");
+  const char* w = std::getenv("WAYLAND_DISPLAY");
+  if ((!x || !*x) && (!w || !*w))
+    throw Error("--display: no display to open a window on (DISPLAY is not set); run it in a desktop session, "
+                       "under xvfb-run, or without --display");
+  const auto overlay = std::find_if(doc.nodes.begin(), doc.nodes.end(), [](const auto& n) { return n.type == "io.overlay_video"; });
+  if (overlay == doc.nodes.end())
+    throw Error("--display: the graph has no io.overlay_video node to show (add one, or an io.display node)");
+  engine::NodeEntry d;
+  d.name = "display";
+  while (doc.node(d.name)) d.name += "_";
+  d.type = "io.display";
+  d.inputs = overlay->inputs;
+  d.thread = overlay->thread;
+  d.loc = overlay->loc;
+  doc.nodes.push_back(std::move(d));
+}
+}  // namespace
+
 int run_doc(GraphDoc doc, const RunArgs& a) {
   Graph g;
   fs::path out;
   try {
     for (const auto& s : a.sets) apply_set(doc, s);
+    if (a.display) add_display(doc);
     const std::string name = doc.name.empty() ? fs::path(a.graph).stem().string() : doc.name;
     out = a.out.empty() ? fs::path("out") / name : fs::path(a.out);
     build_graph(doc, registry(), {false, out, a.seed});  // validate everything before touching the disk
@@ -121,6 +147,16 @@ int run_doc(GraphDoc doc, const RunArgs& a) {
   if (a.stats) std::cout << format_stats(r);
   if (!r.ok()) std::cerr << "error: " << r.error << "\n";
   if (r.interrupted) std::cerr << "interrupted after " << r.ticks << " ticks; outputs flushed\n";
+  // A page to look at, when there is something to look at: a score or a flight.
+  if (!a.no_report && (r.ok() || r.interrupted) &&
+      std::any_of(doc.nodes.begin(), doc.nodes.end(), [](const auto& n) { return n.type == "eval.truth" || n.type == "io.flight_csv"; })) {
+    try {
+      const fs::path page = write_report(out);
+      if (!a.quiet) std::cerr << "report: " << page.string() << "\n";
+    } catch (const std::exception& e) {
+      std::cerr << "warning: no report: " << e.what() << "\n";
+    }
+  }
   if (!a.quiet) std::cerr << "ran " << r.ticks << " ticks of " << g.name << " (" << g.executor << ") in " << std::fixed
                           << std::setprecision(2) << r.wall_s << " s; outputs in " << out.string() << "\n";
   return code;

@@ -25,6 +25,8 @@ struct RunArgs {
   std::uint64_t seed = 0;
   bool quiet = false;
   int cv_threads = 1;  // OpenCV's own pool: 1 keeps nodes from competing with the executor's threads
+  bool no_report = false;  // OUT/report.html is written when the graph has eval.truth or io.flight_csv
+  bool display = false;    // an io.display window beside the graph's io.overlay_video (or its source)
 };
 
 int run(const RunArgs& a);

@@ -23,6 +23,7 @@
 #include <skygraph/output_file.hpp>
 
 #include "cli/commands.hpp"
+#include "cli/report.hpp"
 #include "cli/slurm.hpp"
 #include "cli/sweep.hpp"
 #include "loader/build.hpp"
@@ -51,6 +52,14 @@ struct Cell {
   double diag_frames = 0;
   std::vector<std::string> stages;     // its stages in chain order
 };
+
+// A CSV field, quoted when it must be (RFC 4180).
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
 
 std::string ground_of_name(const std::string& n) {
   for (const char* g : {"simple", "cluttered", "outdoors"})
@@ -352,7 +361,7 @@ int compare(const CompareArgs& in) {
     // A cell is the graph's resolved text on one sequence: an edited graph is another cell.
     p.id = identity(p.graph_text + "\n" + seq.path.string() + "\n" + (seq.recording ? "recording" : "scenario") + "\n" +
                     std::to_string(a.frames));
-    p.args = {"run", (p.dir / "graph.yaml").string(), "--out", p.dir.string(), "-q"};
+    p.args = {"run", (p.dir / "graph.yaml").string(), "--out", p.dir.string(), "-q", "--no-report"};  // one page for the whole comparison, at the end
     const std::string& src = row.source;
     if (seq.recording) p.args.insert(p.args.end(), {"--set", src + ".type=io.recording", "--set", src + ".path=" + seq.path.string()});
     else p.args.insert(p.args.end(), {"--set", src + ".type=sim.aerial_camera", "--set", src + ".scenario=" + seq.path.string()});
@@ -532,7 +541,7 @@ int compare(const CompareArgs& in) {
   std::ostringstream detail;
   detail << "graph,";
   for (const auto& ax : axes) detail << ax.key << ",";
-  detail << "sequence,ground,exit,frames,head_sr,tracking_sr,direction_sr,ms_p50,ms_p95\n";
+  detail << "sequence,ground,exit,frames,head_sr,tracking_sr,direction_sr,ms_p50,ms_p95,run_dir\n";
   detail << std::fixed << std::setprecision(3);
   int failed_total = 0;
   for (size_t r = 0; r < rows.size(); ++r) {
@@ -546,7 +555,7 @@ int compare(const CompareArgs& in) {
       detail << rows[r].name << ",";
       for (const auto& kv : rows[r].combo) detail << kv.second << ",";
       detail << s.name << "," << s.ground << "," << c.exit << "," << c.frames << "," << c.head / 100 << "," << c.track / 100
-             << "," << c.dir / 100 << "," << c.ms50 << "," << c.ms95 << "\n";
+             << "," << c.dir / 100 << "," << c.ms50 << "," << c.ms95 << "," << csv_field(fs::relative(plan[j].dir, fs::absolute(out)).string()) << "\n";
       if (c.exit != 0) {
         ++sums[r].failed;
         continue;
@@ -650,6 +659,11 @@ int compare(const CompareArgs& in) {
   if (!axes.empty()) std::cout << " x " << rows.size() << " rows";
   std::cout << "; SR in %, frame-weighted; ms/frame: the method's nodes only, median over sequences; per sequence: "
             << (out / "sequences.csv").string() << ")\n";
+  try {  // the page to look at: the same tables, per-sequence bars, the diagnosis, failures named
+    std::cerr << "report: " << write_report(out).string() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "warning: no report: " << e.what() << "\n";
+  }
   return code ? code : failed_total ? 1 : 0;
 }
 

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "cli/commands.hpp"
+#include "cli/report.hpp"
 
 int main(int argc, char** argv) {
   namespace c = skygraph::cli;
@@ -25,6 +26,10 @@ int main(int argc, char** argv) {
   run->add_option("--cv-threads", ra.cv_threads, "OpenCV worker threads inside nodes (default 1: no gain measured from more)")
       ->check(CLI::Range(0, 64));
   run->add_flag("-q,--quiet", ra.quiet, "No summary line");
+  run->add_flag("--no-report", ra.no_report, "Do not write OUT/report.html (written when the graph has eval.truth or io.flight_csv)");
+  run->add_flag("--display", ra.display,
+                "A window with the overlay (head, body box, direction, prediction, controller state, fps, latency); q or Esc "
+                "ends the run as Ctrl-C does");
 
   std::string graph, out, type;
   std::vector<std::string> sets;
@@ -33,6 +38,11 @@ int main(int argc, char** argv) {
   auto* val = app.add_subcommand("validate", "Check graphs without running them (each reported; exit 2 if any is refused)");
   val->add_option("graph", graphs_to_check, "Graph YAML file(s)")->required();
   val->add_option("--set", sets, "Overrides, as for run");
+
+  std::string report_dir, report_out;
+  auto* rep = app.add_subcommand("report", "One offline HTML page of a run or comparison folder (tables, plots, failure frames)");
+  rep->add_option("dir", report_dir, "A run folder (skygraph run --out) or a comparison folder (skygraph compare --out)")->required();
+  rep->add_option("-o,--output", report_out, "The page (default DIR/report.html)");
 
   auto* plg = app.add_subcommand("plugins", "List every node type with its library");
 
@@ -154,6 +164,7 @@ int main(int argc, char** argv) {
       }
       return c::compare(ca);
     }
+    if (*rep) return c::report(report_dir, report_out);
     if (*plg) return c::plugins();
     if (*ins) return c::inspect(type, markdown);
     if (*dot) return c::dot(graph, sets, out);

@@ -107,8 +107,24 @@ void write_stats_json(const RunResult& r, const std::filesystem::path& file) {
       << ", \"calls\": " << s.calls << ", \"skipped\": " << s.skipped << ", \"mean_us\": " << s.mean_us()
       << ", \"p50_us\": " << s.percentile_us(0.5) << ", \"p95_us\": " << s.percentile_us(0.95)
       << ", \"rate_hz\": " << s.rate_hz();
-    if (!s.latency_ns.empty())
+    if (!s.latency_ns.empty()) {
       o << ", \"latency_p50_ms\": " << s.latency_ms(0.5) << ", \"latency_p95_ms\": " << s.latency_ms(0.95);
+      // The distribution (skygraph report's histogram), over the kept samples (a uniform sample
+      // of every latency past kKept): 40 equal bins from 0 to 1.25 x p99 (one start-up outlier
+      // must not squash the rest into a bin), the slower ones counted apart, with the maximum.
+      const double top_ms = std::max(1.25 * s.latency_ms(0.99), 1e-3);
+      const double width_ms = top_ms / 40;
+      std::vector<std::int64_t> bins(40, 0);
+      std::int64_t over = 0;
+      for (std::int64_t ns : s.latency_ns) {
+        const double ms = std::max<std::int64_t>(ns, 0) / 1e6;
+        if (ms >= top_ms) ++over;
+        else ++bins[std::min<size_t>(39, size_t(ms / width_ms))];
+      }
+      o << ", \"latency_max_ms\": " << s.latency_ms(1.0) << ", \"latency_bin_ms\": " << width_ms << ", \"latency_bins\": [";
+      for (size_t b = 0; b < bins.size(); ++b) o << (b ? ", " : "") << bins[b];
+      o << "], \"latency_over\": " << over;
+    }
     o << "}" << (i + 1 < r.stats.size() ? "," : "") << "\n";
   }
   o << "  ]\n}\n";

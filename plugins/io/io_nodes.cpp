@@ -124,7 +124,7 @@ void TruthCsv::open(const RunInfo& run) {
   if (!param(kDroneFile).empty()) {
     const auto d = run.output_file(param(kDroneFile));
     drone_.open(d);
-    drone_ << "frame,time_s,x_m,y_m,z_m,yaw_deg\n";
+    drone_ << "frame,time_s,x_m,y_m,z_m,yaw_deg,u_x,u_y,u_0,v_x,v_y,v_0\n";
   }
 }
 
@@ -142,9 +142,14 @@ void TruthCsv::process(Context& ctx) {
   }
   people_.check();
   if (drone_.is_open()) {
-    std::snprintf(buf, sizeof buf, "%lld,%.4f,%.4f,%.4f,%.4f,%.2f\n", static_cast<long long>(gt.frame), gt.time_s,
+    std::snprintf(buf, sizeof buf, "%lld,%.4f,%.4f,%.4f,%.4f,%.2f", static_cast<long long>(gt.frame), gt.time_s,
                   gt.drone_x_m, gt.drone_y_m, gt.drone_z_m, gt.drone_yaw_deg);
     drone_ << buf;
+    for (double a : gt.view) {  // empty when the view is not known (a recording without it)
+      if (gt.has_view) std::snprintf(buf, sizeof buf, ",%.6g", std::abs(a) < 1e-9 ? 0.0 : a);  // no -1.3e-13
+      drone_ << (gt.has_view ? buf : ",");
+    }
+    drone_ << "\n";
     drone_.check();
   }
 }
@@ -222,13 +227,10 @@ void MotCsv::process(Context& ctx) {
   out_.check();
 }
 
-void OverlayVideo::process(Context& ctx) {
-  const Frame& f = ctx.get(kFrame);
-  if (f.image.empty()) return;
-  cv::Mat img = f.image.clone();  // drawing must not touch the shared frame
-  const Target* t = ctx.try_get(kTarget);
+void draw_overlay(cv::Mat& img, std::int64_t frame, const Target* t, const Prediction* p, const Command* c,
+                  const std::string& extra) {
   const cv::Scalar green(60, 220, 60), amber(0, 190, 255), white(255, 255, 255);
-  std::string text = "frame " + std::to_string(f.index);
+  std::string text = "frame " + std::to_string(frame);
   if (t && t->present) {
     cv::circle(img, t->head.center, cvRound(t->head.radius), green, 2, cv::LINE_AA);
     cv::Point2f pts[4];
@@ -243,10 +245,18 @@ void OverlayVideo::process(Context& ctx) {
   } else if (t) {
     text += "  LOST N=" + std::to_string(t->missing);
   }
-  if (const Prediction* p = ctx.try_get(kPrediction)) cv::drawMarker(img, p->position, amber, cv::MARKER_CROSS, 16, 2);
-  if (const Command* c = ctx.try_get(kCommand); c && !c->state.empty()) text += "  " + c->state;
+  if (p) cv::drawMarker(img, p->position, amber, cv::MARKER_CROSS, 16, 2);
+  if (c && !c->state.empty()) text += "  " + c->state;
+  if (!extra.empty()) text += "  " + extra;
   cv::putText(img, text, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
   cv::putText(img, text, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, white, 1, cv::LINE_AA);
+}
+
+void OverlayVideo::process(Context& ctx) {
+  const Frame& f = ctx.get(kFrame);
+  if (f.image.empty()) return;
+  cv::Mat img = f.image.clone();  // drawing must not touch the shared frame
+  draw_overlay(img, f.index, ctx.try_get(kTarget), ctx.try_get(kPrediction), ctx.try_get(kCommand));
   if (!w_.isOpened()) {
     const auto c = param(kCodec);
     if (!w_.open(path_, cv::VideoWriter::fourcc(c[0], c[1], c[2], c[3]), param(kFps), img.size(), true))
@@ -257,4 +267,4 @@ void OverlayVideo::process(Context& ctx) {
 
 }  // namespace skygraph::io
 
-SKYGRAPH_PLUGIN(skygraph::io::RecordingSource, skygraph::io::FlightCsv, skygraph::io::MotCsv, skygraph::io::OverlayVideo, skygraph::io::VideoSource, skygraph::io::VideoWriter, skygraph::io::TruthCsv, skygraph::io::TargetsCsv)
+SKYGRAPH_PLUGIN(skygraph::io::RecordingSource, skygraph::io::FlightCsv, skygraph::io::MotCsv, skygraph::io::OverlayVideo, skygraph::io::Display, skygraph::io::VideoSource, skygraph::io::VideoWriter, skygraph::io::TruthCsv, skygraph::io::TargetsCsv)

@@ -133,6 +133,11 @@ class MotCsv : public Node {
   OutputFile out_;
 };
 
+// The annotations io.overlay_video and io.display draw: head circle, body box, direction arrow,
+// prediction, the frame number, the controller's state and `extra` text.
+void draw_overlay(cv::Mat& img, std::int64_t frame, const Target* t, const Prediction* p, const Command* c,
+                  const std::string& extra = "");
+
 // An annotated video: head circle, body box, direction arrow, prediction, state text.
 class OverlayVideo : public Node {
  public:
@@ -154,6 +159,30 @@ class OverlayVideo : public Node {
  private:
   cv::VideoWriter w_;
   std::string path_;
+};
+
+// A window with the overlay, for watching a run live (skygraph run --display adds one beside
+// io.overlay_video). q or Esc, or closing the window, ends the run as Ctrl-C does. Needs a
+// display: with none, the CLI refuses before running (OpenCV's GUI would abort the process).
+class Display : public Node {
+ public:
+  static constexpr Input<Frame> kFrame{"frame", "the camera frame"};
+  static constexpr OptionalInput<Target> kTarget{"target", "the target to draw"};
+  static constexpr OptionalInput<Prediction> kPrediction{"prediction", "the predictor's next position"};
+  static constexpr OptionalInput<Command> kCommand{"command", "the controller's command (state text)"};
+  static constexpr Param<std::string> kTitle{"title", "skygraph", "window title"};
+  static constexpr Param<double> kScale{"scale", 1.0, "window size / picture size", range(0.25, 4)};
+  static NodeSpec spec() {
+    return skygraph::spec("io.display", Kind::sink, "A window with the overlay, fps and latency; q or Esc ends the run",
+                          kFrame, kTarget, kPrediction, kCommand, kTitle, kScale);
+  }
+  void process(Context& ctx) override;
+  void close() override;
+
+ private:
+  bool open_ = false, quit_ = false;
+  std::int64_t last_ns_ = 0;
+  double fps_ = 0;
 };
 
 }  // namespace skygraph::io

@@ -200,7 +200,8 @@ TEST(TruthCsv, DesignColumns) {
   std::ifstream dr(d / "drone_truth.csv");
   std::getline(dr, header);
   std::getline(dr, row);
-  EXPECT_EQ(row, "4,0.0000,0.0000,0.0000,3.0000,0.00");
+  EXPECT_EQ(header, "frame,time_s,x_m,y_m,z_m,yaw_deg,u_x,u_y,u_0,v_x,v_y,v_0");
+  EXPECT_EQ(row, "4,0.0000,0.0000,0.0000,3.0000,0.00,,,,,,");  // no view known: its six fields empty
 }
 
 TEST(TargetsAndMotCsv, DesignColumnsAndMotRows) {

@@ -64,6 +64,11 @@ void RecordingSource::open(const RunInfo& run) {
       auto& gt = truth_[std::int64_t(v["frame"])];
       gt.drone_z_m = v["z_m"], gt.drone_yaw_deg = v["yaw_deg"];
       gt.drone_x_m = v.count("x_m") ? v["x_m"] : 0, gt.drone_y_m = v.count("y_m") ? v["y_m"] : 0;
+      if (v.count("u_x") && v.count("v_0")) {  // the view, when the recording has it (skygraph sim render writes it)
+        const char* k[] = {"u_x", "u_y", "u_0", "v_x", "v_y", "v_0"};
+        for (size_t i = 0; i < 6; ++i) gt.view[i] = v.count(k[i]) ? v[k[i]] : 0;
+        gt.has_view = true;
+      }
     });
 }
 

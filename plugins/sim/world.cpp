@@ -257,6 +257,8 @@ GroundTruth World::truth() const {
   const DronePose& d = drone_.pose();
   gt.drone_x_m = d.xy.x, gt.drone_y_m = d.xy.y, gt.drone_z_m = d.z, gt.drone_yaw_deg = d.yaw_deg;
   const cv::Matx23d A = view();
+  for (int k = 0; k < 6; ++k) gt.view[size_t(k)] = A.val[k];
+  gt.has_view = true;
   auto px = [&](cv::Point2d w) {
     return cv::Point2f(float(A(0, 0) * w.x + A(0, 1) * w.y + A(0, 2)), float(A(1, 0) * w.x + A(1, 1) * w.y + A(1, 2)));
   };

@@ -5,6 +5,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -122,6 +123,11 @@ struct GroundTruth {
   std::vector<PersonTruth> people;
   // The drone's true pose (world metres, heading CCW from +x), when known.
   double drone_x_m = 0, drone_y_m = 0, drone_z_m = 0, drone_yaw_deg = 0;
+  // The camera's view of the floor, when known: image pixels from world metres,
+  // u = view[0] x + view[1] y + view[2], v = view[3] x + view[4] y + view[5] (the lean included):
+  // what turns image positions back into ground paths (skygraph report's trajectory).
+  std::array<double, 6> view{};
+  bool has_view = false;
   double time_s = 0;
 };
 
