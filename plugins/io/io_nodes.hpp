@@ -139,12 +139,16 @@ void draw_overlay(cv::Mat& img, std::int64_t frame, const Target* t, const Predi
                   const std::string& extra = "");
 
 // An annotated video: head circle, body box, direction arrow, prediction, state text.
-class OverlayVideo : public Node {
- public:
+// What an overlay draws from: the ports of io.overlay_video and io.display, declared once.
+struct OverlayPorts {
   static constexpr Input<Frame> kFrame{"frame", "the camera frame"};
   static constexpr OptionalInput<Target> kTarget{"target", "the target to draw"};
   static constexpr OptionalInput<Prediction> kPrediction{"prediction", "the predictor's next position"};
   static constexpr OptionalInput<Command> kCommand{"command", "the controller's command (state text)"};
+};
+
+class OverlayVideo : public Node, public OverlayPorts {
+ public:
   static constexpr Param<std::string> kFile{"file", "overlay.avi", "output video (relative to --out)"};
   static constexpr Param<std::string> kCodec{"codec", "MJPG", "FourCC", one_of("MJPG|FFV1|XVID|mp4v")};
   static constexpr Param<double> kFps{"fps", 30.0, "frame rate written in the file", range(1, 240)};
@@ -164,12 +168,8 @@ class OverlayVideo : public Node {
 // A window with the overlay, for watching a run live (skygraph run --display adds one beside
 // io.overlay_video). q or Esc, or closing the window, ends the run as Ctrl-C does. Needs a
 // display: with none, the CLI refuses before running (OpenCV's GUI would abort the process).
-class Display : public Node {
+class Display : public Node, public OverlayPorts {
  public:
-  static constexpr Input<Frame> kFrame{"frame", "the camera frame"};
-  static constexpr OptionalInput<Target> kTarget{"target", "the target to draw"};
-  static constexpr OptionalInput<Prediction> kPrediction{"prediction", "the predictor's next position"};
-  static constexpr OptionalInput<Command> kCommand{"command", "the controller's command (state text)"};
   static constexpr Param<std::string> kTitle{"title", "skygraph", "window title"};
   static constexpr Param<double> kScale{"scale", 1.0, "window size / picture size", range(0.25, 4)};
   static NodeSpec spec() {
