@@ -75,4 +75,5 @@ add_test(NAME report_browser COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/report.sh $
 set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 add_test(NAME display_xvfb COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/display.sh $<TARGET_FILE:skygraph> ${PROJECT_SOURCE_DIR}
                                    ${CMAKE_BINARY_DIR}/test-output/display)
-set_tests_properties(display_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# RUN_SERIAL: its second part flies the standard graph on the AR.Drone ports (5554-5556).
+set_tests_properties(display_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)

@@ -315,6 +315,7 @@ std::string inspect_text(const NodeSpec& spec, const std::string& library) {
   std::ostringstream os;
   os << spec.type << " — " << spec.doc << "\n";
   os << "  kind:    " << to_string(spec.kind) << "\n";
+  if (spec.main_thread) os << "  thread:  the main thread (realtime: its group runs on the caller)\n";
   for (const auto& c : spec.contracts) os << "  contract: " << c.name << " (" << c.header << ")\n";
   if (!library.empty()) os << "  library: " << library << "\n";
   auto ports = [&](const char* title, const std::vector<PortSpec>& ps, bool in) {

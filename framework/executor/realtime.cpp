@@ -131,9 +131,24 @@ class Realtime {
         for (const auto& in : grp->inbound)
           probes.push_back({g_.nodes[size_t(in.node)].name + "." + g_.nodes[size_t(in.node)].spec.inputs[size_t(in.input)].name,
                             [ch = in.ch] { return ch->look(); }});
+      // A group with a node that must run on the main thread (a GUI window: Qt's event loop and
+      // timers live there) runs on the calling thread; the others each get a thread.
+      int on_caller = -1;
+      std::string first;
+      for (size_t gi = 0; gi < groups_.size(); ++gi)
+        for (int n : groups_[gi]->nodes)
+          if (g_.nodes[size_t(n)].spec.main_thread) {
+            if (on_caller >= 0 && on_caller != int(gi))
+              s_.fail("nodes '" + first + "' and '" + g_.nodes[size_t(n)].name +
+                      "' both need the main thread: put them in one thread group");
+            on_caller = int(gi), first = g_.nodes[size_t(n)].name;
+          }
       std::vector<std::thread> threads;
-      if (s_.start_monitor(std::move(probes)))
-        for (size_t gi = 0; gi < groups_.size(); ++gi) threads.emplace_back([this, gi] { loop(int(gi)); });
+      if (!s_.failed() && s_.start_monitor(std::move(probes))) {
+        for (size_t gi = 0; gi < groups_.size(); ++gi)
+          if (int(gi) != on_caller) threads.emplace_back([this, gi] { loop(int(gi)); });
+        if (on_caller >= 0) loop(on_caller);
+      }
       for (auto& t : threads) t.join();
     }
     for (auto& c : channels_) c->clear();  // packets hold plugin deleters: drop before close

@@ -50,6 +50,31 @@ nodes:
   EXPECT_EQ(r.thread_names, (std::vector<std::string>{"image", "control"}));
 }
 
+// A GUI node's group runs on the thread that called run (the CLI's main thread); the rest do not.
+TEST_F(Realtime, ANodeThatNeedsTheMainThreadRunsOnTheCaller) {
+  testing::MainThreadSink::threads().clear();
+  auto r = run_yaml(R"(executor: realtime
+threads: { image: {}, control: {} }
+nodes:
+  src: { type: test.counter, params: { count: 50 }, thread: image }
+  window: { type: test.main_thread, inputs: { in: { from: src.out, policy: fifo } }, thread: control }
+  sink: { type: test.collect, inputs: { in: src.out }, thread: image }
+)");
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(testing::MainThreadSink::threads(), (std::set<std::thread::id>{std::this_thread::get_id()}));
+  EXPECT_EQ(Collect::get("sink").size(), 50u);
+  // Two of them on two threads cannot both have it: refused, naming both.
+  auto bad = run_yaml(R"(executor: realtime
+threads: { image: {}, control: {} }
+nodes:
+  src: { type: test.counter, params: { count: 5 }, thread: image }
+  a: { type: test.main_thread, inputs: { in: src.out }, thread: image }
+  b: { type: test.main_thread, inputs: { in: { from: src.out, policy: fifo } }, thread: control }
+)");
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.error.find("nodes 'a' and 'b' both need the main thread"), std::string::npos) << bad.error;
+}
+
 TEST_F(Realtime, LatestDropsStalePacketsButKeepsTheNewest) {
   auto r = run_yaml(R"(executor: realtime
 threads: { image: {}, control: {} }

@@ -173,8 +173,10 @@ class Display : public Node, public OverlayPorts {
   static constexpr Param<std::string> kTitle{"title", "skygraph", "window title"};
   static constexpr Param<double> kScale{"scale", 1.0, "window size / picture size", range(0.25, 4)};
   static NodeSpec spec() {
-    return skygraph::spec("io.display", Kind::sink, "A window with the overlay, fps and latency; q or Esc ends the run",
-                          kFrame, kTarget, kPrediction, kCommand, kTitle, kScale);
+    NodeSpec s = skygraph::spec("io.display", Kind::sink, "A window with the overlay, fps and latency; q or Esc ends the run",
+                                kFrame, kTarget, kPrediction, kCommand, kTitle, kScale);
+    s.main_thread = true;  // OpenCV's Qt windows: Qt's timers work only on the main thread
+    return s;
   }
   void process(Context& ctx) override;
   void close() override;

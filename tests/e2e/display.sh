@@ -4,12 +4,14 @@
 #     import) has the overlay's green head circle / body box pixels inside the window;
 #   - q in the window (xdotool) ends the run as Ctrl-C does: exit 130, "interrupted", every
 #     output flushed (stats.json written, targets.csv rows whole);
+#   - the standard realtime graph with --display keeps running (the window's node on the main
+#     thread) and Esc ends it, exit 130;
 #   - with no display at all: a clear refusal, exit 2, before anything ran (no targets.csv).
 # Usage: display.sh SKYGRAPH SOURCE_DIR OUTDIR (the screenshot goes to OUTDIR/display.png).
 # Exit 77 (skipped) only when Xvfb, xdotool or ImageMagick is not installed.
 set -uo pipefail
 sky=$1; src=$2; shots=$3
-for b in Xvfb xdotool import /usr/bin/convert; do
+for b in Xvfb xdotool import /usr/bin/convert /usr/bin/compare; do
   command -v "$b" >/dev/null || { echo "SKIPPED: $b is not installed (.ci/dev installs xvfb xdotool imagemagick)"; exit 77; }
 done
 tmp=$(mktemp -d /tmp/skygraph_display.XXXXXX)
@@ -77,4 +79,29 @@ rpid=
 grep -q "interrupted after" "$tmp/run.log" || fail "after q: no 'interrupted' line"
 [ -s "$tmp/run/stats.json" ] || fail "after q: no stats.json"
 awk -F, 'NR > 1 && NF != 11 { bad = 1 } END { exit bad }' "$tmp/run/targets.csv" || fail "after q: targets.csv has a cut row"
-echo "PASS: --display showed the overlay ($green green, $white white pixels; $shots/display.png), q ended the run (exit 130), no display refused (exit 2)"
+# The standard graph (realtime: the window's node runs on the main thread, the rest on theirs): it
+# shows, and q ends the flight as Ctrl-C does (the drone lands, exit 130).
+"$sky" run "$src/graphs/ardrone_tracking.yaml" --display --out "$tmp/rt" >"$tmp/rt.log" 2>&1 &
+rpid=$!
+win=
+for _ in $(seq 300); do
+  win=$(xdotool search --name '^skygraph$' 2>/dev/null | head -1)
+  [ -n "$win" ] && [ -s "$tmp/rt/targets.csv" ] && [ "$(wc -l <"$tmp/rt/targets.csv")" -gt 30 ] && break
+  kill -0 "$rpid" 2>/dev/null || { cat "$tmp/rt.log"; fail "the realtime run ended before its window showed"; }
+  sleep 0.1
+done
+[ -n "$win" ] || { cat "$tmp/rt.log"; fail "realtime: no window within 30 s"; }
+# The window keeps changing (the frame counter, the walker): two screenshots a second apart differ.
+import -window root "$tmp/rt1.png" && sleep 1 && import -window root "$tmp/rt2.png" || fail "import could not take the screenshots"
+changed=$(/usr/bin/compare -metric AE "$tmp/rt1.png" "$tmp/rt2.png" null: 2>&1 | cut -d' ' -f1)
+[ "${changed%.*}" -gt 500 ] || { cat "$tmp/rt.log"; fail "realtime: the window did not change in 1 s ($changed pixels): stalled"; }
+xdotool windowfocus --sync "$win" 2>/dev/null || true
+xdotool key Escape
+for _ in $(seq 200); do kill -0 "$rpid" 2>/dev/null || break; sleep 0.1; done
+if kill -0 "$rpid" 2>/dev/null; then cat "$tmp/rt.log"; fail "realtime: Esc did not end the run within 20 s"; fi
+wait "$rpid"
+rc=$?
+rpid=
+[ $rc = 130 ] || { cat "$tmp/rt.log"; fail "realtime, after Esc: exit $rc, wanted 130"; }
+
+echo "PASS: --display showed the overlay ($green green, $white white pixels; $shots/display.png), q ended the run (exit 130), the realtime graph ran with it ($changed pixels changed in 1 s) and Esc ended it, no display refused (exit 2)"

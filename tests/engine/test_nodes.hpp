@@ -7,6 +7,7 @@
 #include <atomic>
 #include <map>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -100,6 +101,23 @@ class Faulty : public Node {
   }
 };
 
+// A sink that must run on the main thread (as a GUI window does); records the threads it ran on.
+class MainThreadSink : public Node {
+ public:
+  static constexpr OptionalInput<Scalar> kIn{"in"};
+  static NodeSpec spec() {
+    NodeSpec s = skygraph::spec("test.main_thread", Kind::sink, "records its threads; needs the main thread", kIn);
+    s.main_thread = true;
+    return s;
+  }
+  void process(Context&) override {
+    std::lock_guard lk(mu());
+    threads().insert(std::this_thread::get_id());
+  }
+  static std::mutex& mu() { static std::mutex m; return m; }
+  static std::set<std::thread::id>& threads() { static std::set<std::thread::id> t; return t; }
+};
+
 // Into an engine::Registry (a template so plugin builds need no engine headers).
 template <class Registry>
 void register_test_nodes(Registry& r) {
@@ -107,6 +125,7 @@ void register_test_nodes(Registry& r) {
   r.template add<Add>("<test nodes>");
   r.template add<Collect>("<test nodes>");
   r.template add<Faulty>("<test nodes>");
+  r.template add<MainThreadSink>("<test nodes>");
 }
 
 }  // namespace skygraph::testing

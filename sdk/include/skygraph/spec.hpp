@@ -201,6 +201,9 @@ struct NodeSpec {
   std::vector<PortSpec> inputs, outputs;
   std::vector<ParamSpec> params;
   std::vector<ContractSpec> contracts;  // the family contracts it claims
+  // Its calls must happen on the process's main thread (a GUI window: io.display). The realtime
+  // executor runs its thread group on the calling thread; two such nodes must share a group.
+  bool main_thread = false;
 
   // Why this spec does not keep a contract it claims ("no input 'recenter' (Target) of the
   // tracker contract"), or "" when it keeps them all.
@@ -224,7 +227,7 @@ void add(NodeSpec& s, const ContractDecl& d);
 
 template <class... Decls>
 NodeSpec spec(std::string type, Kind kind, std::string doc, const Decls&... decls) {
-  NodeSpec s{std::move(type), kind, std::move(doc), {}, {}, {}, {}};
+  NodeSpec s{std::move(type), kind, std::move(doc), {}, {}, {}, {}, false};
   (detail::add(s, decls), ...);
   return s;
 }
