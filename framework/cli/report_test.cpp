@@ -118,6 +118,10 @@ TEST(Report, AComparisonNamesTheFailureAndRanksOnlyCompleteRows) {
           "frame,person_id,is_target,visible,head_x,head_y,head_r,body_cx,body_cy,body_w,body_h,body_angle_deg,direction_deg,moving\n"
           "0,1,1,1,1,1,1,1,1,1,1,0,0,0\n0,2,0,1,1,1,1,1,1,1,1,0,0,0\n");
     write(d / "runs" / g / "walk" / "drone_truth.csv", "frame,time_s,x_m,y_m,z_m,yaw_deg\n0,0,0,0,3.9,0\n1,0,0,0,4.1,0\n2,0,0,0,4.0,0\n");
+    // A closed loop: a flight log and the episode's verdict (alpha kept the walker, gamma did not).
+    write(d / "runs" / g / "walk" / "flight.csv", "frame,time_s,state,action,roll,pitch,gaz,yaw,flying,altitude_m\n0,0,follow,none,0,0,0,0,1,4\n");
+    write(d / "runs" / g / "walk" / "metrics.json",
+          std::string("{\"frames\": 100, \"episode_success\": ") + (g == std::string("alpha") ? "true" : "false") + "}\n");
   }
   write(d / "runs/beta/walk/log.txt", "starting\nerror: node 'camera' failed in open: cannot open video 'x.avi'\n");
   const std::string html = slurp(skygraph::cli::write_report(d));
@@ -128,6 +132,10 @@ TEST(Report, AComparisonNamesTheFailureAndRanksOnlyCompleteRows) {
   // Tracking: alpha 80.0 beats gamma 60.0 and is bold; beta (failed) is never bold.
   EXPECT_NE(html.find("<td data-v=\"80.000000\" class=\"best\">80.0</td>"), std::string::npos);
   EXPECT_EQ(html.find("<td data-v=\"60.000000\" class=\"best\">"), std::string::npos);
+  EXPECT_NE(html.find("Closed-loop episodes"), std::string::npos);
+  EXPECT_NE(html.find("<td data-v=\"100.000000\" class=\"best\">100 % (1/1)</td>"), std::string::npos);  // alpha
+  EXPECT_NE(html.find("<td data-v=\"0.000000\">0 % (0/1)</td>"), std::string::npos);                       // gamma
+  EXPECT_NE(html.find("80 % (40/50)"), std::string::npos);  // the study's, beside
   const json data = page_data(html);
   const json* bars = plot(data, "per_sequence");
   ASSERT_NE(bars, nullptr);
