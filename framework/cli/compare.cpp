@@ -134,22 +134,6 @@ int spawn_run(const std::vector<std::string>& args, const fs::path& log) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
-// diagnosis.csv's lost_at, counted per stage (frames), and the frames it has.
-std::map<std::string, double> read_diagnosis(const fs::path& file, double& frames, std::vector<std::string>& stages) {
-  std::map<std::string, double> lost;
-  frames = 0;
-  if (!fs::exists(file)) return lost;
-  const CsvFile t = read_csv(file);
-  // The stage columns, in chain order, between frame and lost_at: eval.truth's list, not a copy.
-  if (t.header.size() > 2) stages.assign(t.header.begin() + 1, t.header.end() - 1);
-  const int col = t.require("lost_at");
-  for (const auto& r : t.rows) {
-    ++frames;
-    if (!r.fields[size_t(col)].empty()) lost[r.fields[size_t(col)]] += 1;
-  }
-  return lost;
-}
-
 Cell read_cell(const fs::path& dir, int exit) {
   Cell c;
   c.exit = exit;
@@ -171,12 +155,6 @@ Cell read_cell(const fs::path& dir, int exit) {
     c.exit = 1;
   }
   return c;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
 }
 
 // One row of the table: a graph at one combination of the swept parameters.

@@ -46,6 +46,27 @@ using json = nlohmann::json;
 
 bool report_has_plots() { return SKYGRAPH_REPORT_PLOTS; }
 
+std::map<std::string, double> read_diagnosis(const fs::path& file, double& frames, std::vector<std::string>& stages) {
+  std::map<std::string, double> lost;
+  frames = 0;
+  if (!fs::exists(file)) return lost;
+  const CsvFile t = read_csv(file);
+  // The stage columns, in chain order, between frame and lost_at: eval.truth's list, not a copy.
+  if (t.header.size() > 2) stages.assign(t.header.begin() + 1, t.header.end() - 1);
+  const int col = t.require("lost_at");
+  for (const auto& r : t.rows) {
+    ++frames;
+    if (!r.fields[size_t(col)].empty()) lost[r.fields[size_t(col)]] += 1;
+  }
+  return lost;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
+}
+
 namespace {
 
 constexpr size_t kMaxPoints = 1500;     // per plotted series: min and max of each bucket past this
@@ -629,15 +650,9 @@ void read_folder(Seq& s, const fs::path& d, std::vector<std::string>& stages) {
     const json m = read_json(d / "metrics.json");
     if (m.contains("episode_success")) s.episode = m["episode_success"].get<bool>() ? 1 : 0;
   }
-  if (fs::exists(d / "diagnosis.csv")) {
-    const CsvFile t = read_csv(d / "diagnosis.csv");
-    const int l = t.require("lost_at");
-    if (stages.empty() && t.header.size() > 2) stages.assign(t.header.begin() + 1, t.header.end() - 1);
-    for (const auto& r : t.rows) {
-      ++s.diag_frames;
-      if (!r.fields[size_t(l)].empty()) s.lost[r.fields[size_t(l)]] += 1;
-    }
-  }
+  std::vector<std::string> st;
+  s.lost = read_diagnosis(d / "diagnosis.csv", s.diag_frames, st);
+  if (stages.empty()) stages = st;
 }
 
 void compare_page(const fs::path& dir, Page& pg) {
@@ -788,11 +803,7 @@ void compare_page(const fs::path& dir, Page& pg) {
           if (s.exit == 0) a.push_back(s.ms50), b.push_back(s.ms95);
           else ++nf;
         }
-      auto med = [](std::vector<double> v) {
-        if (v.empty()) return double(NAN);
-        std::sort(v.begin(), v.end());
-        return v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
-      };
+      auto med = [](const std::vector<double>& v) { return v.empty() ? double(NAN) : median(v); };
       tab.rows.push_back({{row, NAN, false}, num_cell(med(a), 2), num_cell(med(b), 2), num_cell(nf, 0)});
     }
     std::vector<bool> elig(complete.begin(), complete.end() - 1);

@@ -9,7 +9,9 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <string>
+#include <vector>
 
 namespace skygraph::cli {
 
@@ -20,5 +22,12 @@ std::filesystem::path write_report(const std::filesystem::path& dir, const std::
 int report(const std::string& dir, const std::string& out);
 // Whether this binary has the plotting library inlined (else the page has tables only, and says so).
 bool report_has_plots();
+
+// What a run folder's diagnosis.csv says (compare's table and the page read it the same way): its
+// frames, the stage columns in chain order, and per stage the frames first lost there. No file:
+// nothing, 0 frames.
+std::map<std::string, double> read_diagnosis(const std::filesystem::path& file, double& frames,
+                                             std::vector<std::string>& stages);
+double median(std::vector<double> v);  // 0 when empty
 
 }  // namespace skygraph::cli
