@@ -1,6 +1,7 @@
 # One folder per family; each is one plugin library with its tests beside it.
 add_subdirectory(util)
 add_subdirectory(ardrone)
+add_subdirectory(mavlink)
 add_subdirectory(sim)
 add_subdirectory(io)
 add_subdirectory(vision)

@@ -227,22 +227,27 @@ int calibrate(const CalibrateArgs& c) {
 }
 
 int sim_serve(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
-              const std::string& host, const std::array<int, 3>& ports, const std::string& profile, bool hovering, bool wait) {
+              const std::string& host, const std::array<int, 3>& ports, const std::string& profile, bool hovering, bool wait,
+              const MavlinkServe& mavlink) {
   const fs::path abs = scenario_file(scenario);
   if (abs.empty()) return 2;
   std::string text = "graph: sim_serve\nnodes:\n";
-  text += "  drone: { type: sim.ardrone, params: { scenario: " + yaml_quoted(abs.string()) + ", host: " + yaml_quoted(host) +
-          ", seed: " + std::to_string(seed) + ", at_port: " + std::to_string(ports[0]) +
-          ", navdata_port: " + std::to_string(ports[1]) + ", video_port: " + std::to_string(ports[2]) +
+  const std::string ports_yaml = mavlink.on ? ", autopilot: " + mavlink.autopilot + ", port: " + std::to_string(mavlink.port) +
+                                                  ", video_port: " + std::to_string(mavlink.video_port) + (wait ? "" : ", wait_for_client: false")
+                                            : ", at_port: " + std::to_string(ports[0]) + ", navdata_port: " + std::to_string(ports[1]) +
+                                                  ", video_port: " + std::to_string(ports[2]) + (wait ? ", wait_for_client: true" : "");
+  text += "  drone: { type: " + std::string(mavlink.on ? "sim.mavlink" : "sim.ardrone") + ", params: { scenario: " +
+          yaml_quoted(abs.string()) + ", host: " + yaml_quoted(host) + ", seed: " + std::to_string(seed) + ports_yaml +
           (profile.empty() ? std::string() : ", profile: " + yaml_quoted(fs::exists(profile) ? fs::absolute(profile).string() : profile)) +
           (frames > 0 ? ", frames: " + std::to_string(frames) : std::string()) +
-          (hovering ? ", start_landed: false" : "") + (wait ? ", wait_for_client: true" : "") + " } }\n";
+          (hovering ? ", start_landed: false" : "") + " } }\n";
   text += "  truth: { type: io.truth_csv, inputs: { truth: drone.truth } }\n";
   RunArgs a;
   a.graph = scenario;
   a.out = out.empty() ? (fs::path("out") / ("serve_" + abs.stem().string())).string() : out;
   // The node counts --frames itself: ticks spent waiting for a client are not simulated frames.
-  std::cerr << "simulated AR.Drone 2.0, scenario " << abs.stem().string() << "; Ctrl-C stops\n";
+  std::cerr << (mavlink.on ? "simulated MAVLink multicopter (" + mavlink.autopilot + ")" : std::string("simulated AR.Drone 2.0"))
+            << ", scenario " << abs.stem().string() << "; Ctrl-C stops\n";
   try {
     return run_doc(load_graph_text(text, "<sim serve " + scenario + ">"), a);
   } catch (const GraphError& e) {

@@ -40,9 +40,16 @@ int sim_render(const std::string& scenario, const std::string& out, std::int64_t
 // time, until the scenario ends or Ctrl-C; the truth goes to OUT/truth.csv. The drone starts on
 // the floor, or `hovering` at the scenario's altitude; with `wait`, the scenario's clock starts
 // when a client first connects.
+// With a MavlinkServe that is on: the simulated MAVLink multicopter (sim.mavlink) instead, on
+// UDP `port`, its camera as RTP/H.264 to the client's address at `video_port`.
+struct MavlinkServe {
+  bool on = false;
+  std::string autopilot = "px4";
+  int port = 14580, video_port = 5600;
+};
 int sim_serve(const std::string& scenario, const std::string& out, std::int64_t frames, std::uint64_t seed,
               const std::string& host, const std::array<int, 3>& ports = {5556, 5554, 5555},
-              const std::string& profile = "", bool hovering = false, bool wait = true);
+              const std::string& profile = "", bool hovering = false, bool wait = true, const MavlinkServe& mavlink = {});
 // skygraph calibrate: ardrone.link -> control.calibrate -> ardrone.command in the realtime
 // executor; the profile goes to `out`.
 struct CalibrateArgs {

@@ -81,7 +81,8 @@ int main(int argc, char** argv) {
   std::array<int, 3> serve_ports{5556, 5554, 5555};  // the drone's own: AT, navdata, video
   serve->add_option("--at-port", serve_ports[0], "AT commands, UDP (default 5556)")->check(CLI::Range(1, 65535));
   serve->add_option("--navdata-port", serve_ports[1], "Navdata, UDP (default 5554)")->check(CLI::Range(1, 65535));
-  serve->add_option("--video-port", serve_ports[2], "Video, TCP (default 5555)")->check(CLI::Range(1, 65535));
+  auto* serve_video = serve->add_option("--video-port", serve_ports[2], "Video, TCP (default 5555; with --mavlink: RTP over UDP, default 5600)")
+                          ->check(CLI::Range(1, 65535));
   bool serve_hovering = false;
   serve->add_flag("--hovering", serve_hovering,
                   "Start hovering at the scenario's altitude, as graphs/ardrone_tracking.yaml's own simulator does "
@@ -89,6 +90,12 @@ int main(int argc, char** argv) {
   bool serve_no_wait = false;
   serve->add_flag("--no-wait", serve_no_wait,
                   "Start the scenario's clock at once (default: when a client first connects, so walkers wait for it)");
+  c::MavlinkServe serve_mavlink;
+  serve->add_flag("--mavlink", serve_mavlink.on,
+                  "A MAVLink v2 multicopter instead (PX4 or ArduPilot rules; UDP 14580, camera RTP/H.264 to the client's port 5600)");
+  auto* serve_autopilot = serve->add_option("--autopilot", serve_mavlink.autopilot, "With --mavlink: px4 (default) or ardupilot")
+                              ->check(CLI::IsMember({"px4", "ardupilot"}));
+  serve->add_option("--mavlink-port", serve_mavlink.port, "With --mavlink: its MAVLink port, UDP (default 14580)")->check(CLI::Range(1, 65535));
 
   std::vector<std::string> cap_images;
   std::string cap_out = "cap.yaml";
@@ -171,7 +178,15 @@ int main(int argc, char** argv) {
     if (*learn) return c::learn_cap(cap_images, cap_out);
     if (*calib) return c::calibrate(cal);
     if (*render) return c::sim_render(scenario, sim_out, sim_frames, sim_seed, codec);
-    if (*serve) return c::sim_serve(scenario, sim_out, sim_frames, sim_seed, serve_host, serve_ports, serve_profile, serve_hovering, !serve_no_wait);
+    if (*serve) {
+      if (serve_autopilot->count() && !serve_mavlink.on) {
+        std::cerr << "error: --autopilot needs --mavlink (the AR.Drone has no autopilot to choose)\n";
+        return 2;
+      }
+      if (serve_mavlink.on && serve_video->count()) serve_mavlink.video_port = serve_ports[2];
+      return c::sim_serve(scenario, sim_out, sim_frames, sim_seed, serve_host, serve_ports, serve_profile, serve_hovering, !serve_no_wait,
+                          serve_mavlink);
+    }
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

@@ -448,6 +448,10 @@ cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2d e,
 }
 
 void FollowController::fly(Command& c, const Now& n, double right, double back, double up, double cw) {
+  // What a velocity-controlled autopilot flies (MAVLink); the sticks below are the AR.Drone's form.
+  c.has_velocity = true;
+  const double fastest_v = param(kMaxSpeed), v_now = std::hypot(right, back), cut = v_now > fastest_v ? fastest_v / v_now : 1.0;
+  c.vx_mps = float(-back * cut), c.vy_mps = float(right * cut), c.vz_mps = float(std::clamp(up, -param(kClimbRate), param(kClimbRate))), c.yaw_rate_dps = float(cw);
   if (!param(kSpeedLoop)) {  // the study's open loop through eq. 37's curve
     const double vmax = param(kTopSpeed), dz = param(kDeadZone);
     c.roll = float(stick(right, param(kLateral) / 100, vmax, dz));
@@ -585,8 +589,11 @@ void FollowController::process(Context& ctx) {
   };
   c.roll = limit(c.roll, last_.roll), c.pitch = limit(c.pitch, last_.pitch);
   c.gaz = limit(c.gaz, last_.gaz), c.yaw = limit(c.yaw, last_.yaw);
+  for (float* v : {&c.vx_mps, &c.vy_mps, &c.vz_mps, &c.yaw_rate_dps})
+    if (!std::isfinite(*v)) *v = 0;
   if (c.action != Command::Action::none) {
     c.roll = c.pitch = c.gaz = c.yaw = 0;  // takeoff/land/hover carry no sticks
+    c.has_velocity = false, c.vx_mps = c.vy_mps = c.vz_mps = c.yaw_rate_dps = 0;
     for (auto& l : loops_) l.relax();
   }
   if (param(kSpeedLoop) && param(kMaxTilt) > 0) raise_tilt(c, n);

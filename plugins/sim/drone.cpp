@@ -35,6 +35,13 @@ double beyond_dead_zone(double c, double dz) {
 //                   long lags, 0.3 m/s climb, 15 pictures/s with jitter and drops, 100 ms latency.
 //  twitchy          the high end: 0.45 m/s per deg, no dead zone, short lags, 1 m/s climb,
 //                   navdata at 200 Hz (full mode).
+//  multicopter      a PX4/ArduPilot quad of the 1.5 kg class (sim.mavlink's default; its autopilot's
+//                   velocity loop flies these sticks): tilt up to 30 deg (ArduCopter ANGLE_MAX 30 deg;
+//                   PX4's MPC_TILTMAX_AIR 45 deg is more than a follower needs), 0.35 m/s per degree
+//                   (about 10 m/s at 30 deg: MPC_XY_VEL_MAX 12 m/s), climb 1.5 m/s (PILOT_SPEED_UP
+//                   2.5, MPC_Z_VEL_MAX_UP 3: the gentle end), yaw 60 deg/s (MPC_YAWRAUTO_MAX 45,
+//                   ATC_RATE_Y_MAX 60... as commanded), GPS position hold (little wind coupling),
+//                   camera at 30 Hz, telemetry 30 Hz, 20 ms link latency (Wi-Fi to the companion).
 DroneProfile named_profile(const std::string& name) {
   DroneProfile p;
   p.name = name;
@@ -64,13 +71,20 @@ DroneProfile named_profile(const std::string& name) {
     p.picture_hz = 30, p.picture_jitter = 0.1, p.navdata_hz = 200;
     return p;
   }
+  if (name == "multicopter") {
+    p.speed_per_deg = 0.35, p.dead_zone = 0, p.euler_angle_max_deg = 30, p.tau = 0.8, p.tau_tilt = 0.08;
+    p.tau_z = 0.3, p.tau_yaw = 0.15, p.max_vz = 1.5, p.max_yaw_rate = 60, p.hover_gain = 1.0, p.wind_coupling = 0.15;
+    p.picture_hz = 30, p.picture_jitter = 0.05, p.navdata_hz = 30, p.latency_s = 0.02, p.velocity_noise = 0.05;
+    p.flight_minutes = 20;
+    return p;
+  }
   std::string known;
   for (const auto& n : profile_names()) known += (known.empty() ? "" : ", ") + n;
   throw Error("unknown drone profile '" + name + "' (known: " + known + "; or a profile YAML file)");
 }
 
 const std::vector<std::string>& profile_names() {
-  static const std::vector<std::string> n{"study", "ardrone2_indoor", "ardrone2_outdoor", "sluggish", "twitchy"};
+  static const std::vector<std::string> n{"study", "ardrone2_indoor", "ardrone2_outdoor", "sluggish", "twitchy", "multicopter"};
   return n;
 }
 

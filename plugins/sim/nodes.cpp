@@ -127,6 +127,45 @@ void SimArdrone::process(Context& ctx) {
   ctx.emit(kTruth, world_->truth());
 }
 
+void SimMavlink::open(const RunInfo& run) {
+  world_ = std::make_shared<World>(scenario_with_profile(run, param(kScenario), param(kProfile)), std::uint64_t(param(kSeed)));
+  pictures_.emplace(world_->scenario().profile, world_->scenario().seed);
+  world_->set_pilot(Pilot::external);
+  frames_ = param(kFrames) > 0 ? param(kFrames) : world_->scenario().frames;
+  MavlinkVehicleOptions o;
+  o.host = param(kHost), o.port = param(kPort), o.video_port = param(kVideoPort), o.autopilot = param(kAutopilot);
+  o.start_landed = param(kStartLanded);
+  vehicle_ = std::make_unique<MavlinkVehicle>(world_, o);
+  std::cerr << "sim.mavlink: " << o.autopilot << " vehicle listening on " << o.host << ":" << o.port
+            << "/udp (MAVLink v2); camera RTP/H.264 to the client's address, port " << o.video_port << "/udp" << std::endl;
+  t0_ = std::chrono::steady_clock::now();
+  started_ = !param(kWaitForClient);
+}
+
+void SimMavlink::process(Context& ctx) {
+  if (step_ >= frames_) {
+    vehicle_.reset();  // the scenario is over: the vehicle goes silent (a connected link sees it go)
+    return ctx.end_of_stream();
+  }
+  if (!started_) {
+    // The walkers wait until a client has the vehicle (OFFBOARD / GUIDED): PX4 wants a second of
+    // setpoints first, which is the autopilot's rule, not the follower's lag.
+    if (!vehicle_->controlled()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      return;
+    }
+    started_ = true;
+    t0_ = std::chrono::steady_clock::now();
+  }
+  if (param(kRealtime))
+    std::this_thread::sleep_until(t0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                            std::chrono::duration<double>(double(step_) / world_->scenario().fps)));
+  world_->command(vehicle_->command(1.0 / world_->scenario().fps));
+  if (step_++ > 0) world_->step();
+  if (pictures_->at(world_->time_s()) == PictureClock::fresh) vehicle_->frame(world_->render(), world_->time_s());
+  ctx.emit(kTruth, world_->truth());
+}
+
 }  // namespace skygraph::sim
 
-SKYGRAPH_PLUGIN(skygraph::sim::AerialCamera, skygraph::sim::SimDrone, skygraph::sim::SimArdrone)
+SKYGRAPH_PLUGIN(skygraph::sim::AerialCamera, skygraph::sim::SimDrone, skygraph::sim::SimArdrone, skygraph::sim::SimMavlink)

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "ardrone_server.hpp"
+#include "mavlink_vehicle.hpp"
 #include "world.hpp"
 
 namespace skygraph::sim {
@@ -101,6 +102,44 @@ class SimArdrone : public Node {
   int frames_ = 0;
   int step_ = 0;          // simulated frames so far (ticks spent waiting for a client do not count)
   bool started_ = false;  // the scenario's clock runs
+  std::chrono::steady_clock::time_point t0_;
+};
+
+// The simulated MAVLink multicopter (MavlinkVehicle): the scenario's world behind a PX4- or
+// ArduPilot-like autopilot on UDP, its downward camera as RTP/H.264. A client (mavlink.link, or
+// node-mavlink) flies it; this node reports the ground truth for scoring.
+//
+//   vehicle: { type: sim.mavlink, params: { scenario: scenarios/course_turn.yaml, autopilot: ardupilot }, thread: sim }
+class SimMavlink : public Node {
+ public:
+  static constexpr Output<GroundTruth> kTruth = SimArdrone::kTruth;
+  static constexpr Param<std::string> kScenario = SimArdrone::kScenario;
+  static constexpr Param<int> kSeed = SimArdrone::kSeed;
+  static constexpr Param<int> kFrames = SimArdrone::kFrames;
+  static constexpr Param<std::string> kHost{"host", "127.0.0.1", "address to listen on"};
+  static constexpr Param<int> kPort{"port", 14580, "MAVLink (UDP; PX4 SITL's offboard link listens on 14580)", range(1, 65535)};
+  static constexpr Param<int> kVideoPort{"video_port", 5600, "RTP/H.264 to the MAVLink peer's address at this port", range(1, 65535)};
+  static constexpr Param<std::string> kAutopilot{"autopilot", "px4", "whose rules: px4 (OFFBOARD) or ardupilot (GUIDED)", one_of("px4|ardupilot")};
+  static constexpr Param<bool> kRealtime = SimArdrone::kRealtime;
+  static constexpr Param<bool> kStartLanded{"start_landed", true, "on the ground, disarmed, at start (false: armed and hovering at the scenario's altitude)"};
+  static constexpr Param<std::string> kProfile{"profile", "multicopter",
+                                               "drone profile (multicopter: a PX4/ArduPilot quad; any sim profile or profile YAML)"};
+  static constexpr Param<bool> kWaitForClient{"wait_for_client", true, "the scenario's clock starts when a client first has the vehicle (OFFBOARD or GUIDED)"};
+  static NodeSpec spec() {
+    return skygraph::spec("sim.mavlink", Kind::source, "Simulated MAVLink v2 multicopter (PX4 or ArduPilot rules) on loopback", kTruth,
+                          kScenario, kSeed, kFrames, kHost, kPort, kVideoPort, kAutopilot, kRealtime, kStartLanded, kProfile,
+                          kWaitForClient);
+  }
+  void open(const RunInfo& run) override;
+  void process(Context& ctx) override;
+  void close() override { vehicle_.reset(); }
+
+ private:
+  std::shared_ptr<World> world_;
+  std::unique_ptr<MavlinkVehicle> vehicle_;
+  std::optional<PictureClock> pictures_;
+  int frames_ = 0, step_ = 0;
+  bool started_ = false;
   std::chrono::steady_clock::time_point t0_;
 };
 

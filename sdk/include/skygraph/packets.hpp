@@ -85,11 +85,18 @@ struct Prediction {
 // max_tilt_deg > 0 asks the drone for that control:euler_angle_max (5-30 deg: what full roll or
 // pitch means); it is level-triggered like REF (sent with every command, applied when it changes);
 // 0 leaves the drone's own setting.
+//
+// The same wish as velocities, for links to autopilots that fly velocity setpoints (MAVLink),
+// in the drone's body frame when has_velocity is set (a controller that only thinks in sticks
+// leaves it false, and such a link maps the sticks):
+//   vx_mps + forwards, vy_mps + right, vz_mps + up (m/s); yaw_rate_dps + clockwise seen from above
 struct Command {
   enum class Action { none, takeoff, land, hover, emergency };
   Action action = Action::none;
   float roll = 0, pitch = 0, gaz = 0, yaw = 0;
   float max_tilt_deg = 0;
+  bool has_velocity = false;
+  float vx_mps = 0, vy_mps = 0, vz_mps = 0, yaw_rate_dps = 0;
   std::string state;  // controller state for logs (hover, rotate, search, ...)
 };
 

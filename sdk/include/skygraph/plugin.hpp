@@ -16,9 +16,9 @@
 #include "skygraph/node.hpp"
 
 #ifndef SKYGRAPH_ABI_VERSION
-#define SKYGRAPH_ABI_VERSION 7  // 2: Packet carries its origin time; 3: Command carries max_tilt_deg; 4: BodyRegion carries colours;
+#define SKYGRAPH_ABI_VERSION 8  // 2: Packet carries its origin time; 3: Command carries max_tilt_deg; 4: BodyRegion carries colours;
                                 // 5: Circles, BodyRegion and Target carry pixel_aspect; 6: Limits carry a link role;
-                                // 7: GroundTruth carries the camera view
+                                // 7: GroundTruth carries the camera view; 8: Command carries velocities
 #endif
 
 #define SKYGRAPH_STR2_(x) #x
