@@ -15,8 +15,8 @@ add_executable(cli_tests e2e/cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(cli_tests PRIVATE SKYGRAPH_BIN="$<TARGET_FILE:skygraph>"
   SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SKYGRAPH_TEST_PLUGIN_DIR="${test_plugin_dir}")
-add_dependencies(cli_tests skygraph skygraph_util skygraph_sim skygraph_io skygraph_vision skygraph_trackers skygraph_predict skygraph_eval skygraph_control skygraph_ardrone test_faulty test_wrong_abi test_no_entry test_duplicate)
-gtest_discover_tests(cli_tests PROPERTIES TIMEOUT 60 TEST_FILTER "-Chain.ArdroneGraphFlies*:Chain.ScaleFromTheVideoAtEveryAltitude:Chain.TheHeadInTheMiddleIsWaitedForNotPassedOver:Chain.ARepeatingStreamDuringAClimbDoesNotFlicker:Chain.FollowsTheWalkerOnEveryDroneProfile:Cli.CalibrateMeasuresTheServedDrone:Chain.DroneCutMidFlight*:Chain.CtrlCLandsTheDroneAndFlushes")
+add_dependencies(cli_tests skygraph skygraph_util skygraph_sim skygraph_io skygraph_vision skygraph_trackers skygraph_predict skygraph_eval skygraph_control skygraph_ardrone skygraph_mavlink test_faulty test_wrong_abi test_no_entry test_duplicate)
+gtest_discover_tests(cli_tests PROPERTIES TIMEOUT 60 TEST_FILTER "-Chain.ArdroneGraphFlies*:Chain.MavlinkGraphFlies*:Chain.ScaleFromTheVideoAtEveryAltitude:Chain.TheHeadInTheMiddleIsWaitedForNotPassedOver:Chain.ARepeatingStreamDuringAClimbDoesNotFlicker:Chain.FollowsTheWalkerOnEveryDroneProfile:Cli.CalibrateMeasuresTheServedDrone:Chain.DroneCutMidFlight*:Chain.CtrlCLandsTheDroneAndFlushes")
 # Four renders and four runs of the chain: about 10 s here, several times that under ASan.
 add_test(NAME Chain.ScaleFromTheVideoAtEveryAltitude COMMAND cli_tests --gtest_filter=Chain.ScaleFromTheVideoAtEveryAltitude)
 set_tests_properties(Chain.ScaleFromTheVideoAtEveryAltitude PROPERTIES TIMEOUT 400)
@@ -43,6 +43,9 @@ set_tests_properties(Chain.DroneCutMidFlightFailsafesAndTheDataWrittenSoFarIsInt
 add_test(NAME Chain.CtrlCLandsTheDroneAndFlushes COMMAND cli_tests --gtest_filter=Chain.CtrlCLandsTheDroneAndFlushes)
 set_tests_properties(Chain.CtrlCLandsTheDroneAndFlushes PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 
+add_test(NAME Chain.MavlinkGraphFliesTheSimulatedVehicle COMMAND cli_tests --gtest_filter=Chain.MavlinkGraphFlies*)
+set_tests_properties(Chain.MavlinkGraphFliesTheSimulatedVehicle PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+
 add_test(NAME install_and_out_of_tree_plugin
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/out_of_tree.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${SKYGRAPH_SANITIZE}")
 set_tests_properties(install_and_out_of_tree_plugin PROPERTIES TIMEOUT 600)
@@ -50,6 +53,12 @@ set_tests_properties(install_and_out_of_tree_plugin PROPERTIES TIMEOUT 600)
 add_test(NAME node_ardrone_peer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/node_ardrone.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 # The real AR.Drone ports (node-ar-drone cannot be told others): one at a time.
 set_tests_properties(node_ardrone_peer PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+# The independent MAVLink peer (node-mavlink), both sides; rtp_camera plays the vehicle's camera.
+add_executable(rtp_camera e2e/rtp_camera.cpp)
+target_link_libraries(rtp_camera PRIVATE skygraph_mavlink_protocol)
+add_test(NAME node_mavlink_peer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/node_mavlink.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(node_mavlink_peer PROPERTIES TIMEOUT 240)
+add_dependencies(cli_tests rtp_camera)
 add_executable(pave_check e2e/pave_check.cpp)
 target_link_libraries(pave_check PRIVATE skygraph_ardrone_protocol)
 add_dependencies(cli_tests pave_check)

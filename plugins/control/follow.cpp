@@ -325,7 +325,12 @@ Command FollowController::follow(const Now& n) {
     // the speed loop, turn fully only once the target is near the centre (the open loop: always).
     const double off = cv::norm(t.body.center - centre) / (0.5 * std::min(n.image.width, n.image.height));
     if (param(kSpeedLoop)) cw *= std::clamp(1.5 - off * 1.5, 0.0, 1.0);
-    else cw = stick(cw, param(kYaw), param(kTopYaw), param(kDeadZone)) * param(kTopYaw);
+    // Almost over the person: turn only as much as they walk (standing: hold the heading).
+    if (param(kCalmRadius) > 0 && cv::norm(offset_m(n, t.body.center)) < param(kCalmRadius)) {
+      const cv::Point2d walk = param(kGroundTrack) ? ground_.velocity_body(yaw_rad(n)) : image_velocity(n, t.body.center, vel);
+      cw *= std::clamp(cv::norm(walk) / param(kCalmSpeed), 0.0, 1.0);
+    }
+    if (!param(kSpeedLoop)) cw = cw == 0 ? 0 : stick(cw, param(kYaw), param(kTopYaw), param(kDeadZone)) * param(kTopYaw);
   }
   const cv::Point2f at = mode_ == Mode::hover ? centre : t.body.center;
   const cv::Point2d ground = param(kGroundTrack) ? ground_.velocity_body(yaw_rad(n)) : image_velocity(n, at, vel);

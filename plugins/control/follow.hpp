@@ -158,6 +158,10 @@ class FollowController : public Node {
   // sync sim_follow, 11 courses x 5 profiles x 3 seeds: 140 of 165 episodes at 0, 145 at 0.8
   // (sluggish 17 -> 21, no profile fewer), 142 at 1.0 (ardrone2_outdoor's gusts 31 -> 27).
   static constexpr Param<double> kLagResponse{"lag_response", 0.8, "speed loop: close a position error no faster than this many times the drone's measured speed lag (its loops' lag(); a faster position loop on a lagging drone rings: 0 = response alone)", range(0, 10)};
+  // Follow-me modes are known to yaw about when the drone is almost over the person (MAVLINK.md §3):
+  // there, a walking direction barely above its noise turns the drone for nothing.
+  static constexpr Param<double> kCalmRadius{"calm_radius", 0.5, "within this distance of the person (m), the yaw is limited by how fast they walk (0: never)", range(0, 10)};
+  static constexpr Param<double> kCalmSpeed{"calm_speed", 0.2, "inside calm_radius, full yaw only for a person walking this fast (m/s); standing still: none", range(0.01, 5)};
   static constexpr Param<double> kYawResponse{"yaw_response", 4.0, "close a direction error in about this long (s; a faster turn swings the walker out of a slow drone's view: 1.5 lost more courses)", range(0.05, 20)};
   static constexpr Param<double> kFeedForward{"feed_forward", 0.5, "fraction of the target's ground velocity fed forward (1 feeds the drone's own speed back at full gain and runs away)", range(0, 2)};
   static constexpr Param<bool> kTilt{"tilt_compensation", true, "the bottom camera tilts with the drone: take the reported pitch and roll out of the target's offset (else flying tilts the target away and back: the loop rings)"};
@@ -191,7 +195,7 @@ class FollowController : public Node {
     return skygraph::spec("control.follow", Kind::controller, "The study's follow controller: centre, rotate, chase, rise, land",
                           kTarget, kPrediction, kState, kFrame, kCommand, kThPos, kThAngle, kThN, kSpeedLoop, kProfile,
                           kSpeedGain, kMaxSpeed, kBrake, kAdapt, kKpSpeed, kKiSpeed, kClimbRate, kLateral, kForward, kVertical, kYaw,
-                          kTopSpeed, kTopVz, kTopYaw, kTiltLimit, kMaxTilt, kDeadZone, kResponse, kLagResponse, kYawResponse, kFeedForward, kTilt, kGroundTrack, kAddOwnVelocity,
+                          kTopSpeed, kTopVz, kTopYaw, kTiltLimit, kMaxTilt, kDeadZone, kResponse, kLagResponse, kYawResponse, kCalmRadius, kCalmSpeed, kFeedForward, kTilt, kGroundTrack, kAddOwnVelocity,
                           kAltitude, kHeadroom, kTopAltitude, kRiseStep, kMaxRises, kMaxAltitude, kSearchFrames, kMaxStep, kMinBattery, kFps,
                           kViewWidth, kWidth, kHeight, kTakeoff);
   }

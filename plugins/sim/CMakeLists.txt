@@ -7,7 +7,7 @@ skygraph_add_fuzzer(scenario scenario_fuzz.cpp ${sim_sources} LIBRARIES skygraph
                     SEEDS ${PROJECT_SOURCE_DIR}/graphs/scenarios)
 
 if(SKYGRAPH_BUILD_TESTS)
-  add_executable(sim_tests sim_test.cpp ardrone_server_test.cpp ${sim_sources})
+  add_executable(sim_tests sim_test.cpp ardrone_server_test.cpp mavlink_vehicle_test.cpp ${sim_sources})
   target_link_libraries(sim_tests PRIVATE skygraph::sdk opencv_imgproc opencv_imgcodecs skygraph_ardrone_protocol skygraph_mavlink_protocol GTest::gtest_main)
   target_compile_definitions(sim_tests PRIVATE SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                SKYGRAPH_TEST_OUT="${CMAKE_BINARY_DIR}/test-output")

@@ -246,4 +246,32 @@ void DroneModel::step(double dt) {
   }
 }
 
+Command VelocityLoop::sticks(const DroneModel& d, cv::Point2d want_v, double want_up, double want_yaw, double dt) {
+  Command c;
+  for (double* v : {&want_v.x, &want_v.y, &want_up, &want_yaw})
+    if (!std::isfinite(*v)) *v = 0;
+  if (cv::norm(want_v) < 1e-3 && std::abs(want_up) < 1e-3 && std::abs(want_yaw) < 1e-3) {
+    integral_ = {};
+    return c;
+  }
+  const DronePose& pose = d.pose();
+  const double yaw = pose.yaw_deg * kDeg;
+  const cv::Point2d fwd(std::cos(yaw), std::sin(yaw)), right(std::sin(yaw), -std::cos(yaw));
+  const cv::Point2d err = want_v - d.measured_velocity();
+  integral_ += err * dt;
+  for (double* i : {&integral_.x, &integral_.y}) *i = std::clamp(*i, -1.0, 1.0);
+  const cv::Point2d v = want_v + err * 1.0 + integral_ * 0.5;
+  const double top = std::abs(d.steady_speed(0, 1)), top_z = std::abs(d.steady_speed(1, 1)), top_yaw = std::abs(d.steady_speed(2, 1));
+  c.roll = float(std::clamp(v.dot(right) / top, -1.0, 1.0));
+  c.pitch = float(std::clamp(-v.dot(fwd) / top, -1.0, 1.0));
+  c.gaz = float(std::clamp((want_up + 1.5 * (want_up - pose.vz)) / top_z, -1.0, 1.0));
+  c.yaw = float(std::clamp(want_yaw / top_yaw, -1.0, 1.0));
+  return c;
+}
+
+cv::Point2d VelocityLoop::to_world(const DroneModel& d, double forward, double right) {
+  const double yaw = d.pose().yaw_deg * kDeg;
+  return cv::Point2d(std::cos(yaw), std::sin(yaw)) * forward + cv::Point2d(std::sin(yaw), -std::cos(yaw)) * right;
+}
+
 }  // namespace skygraph::sim

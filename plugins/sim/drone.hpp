@@ -63,4 +63,20 @@ class DroneModel {
   double battery_ = 100;
 };
 
+// A multicopter autopilot's velocity loop (PX4's, ArduPilot's) over the simulated drone's
+// sticks: P + I on the drone's own velocity estimate, the wanted velocity as feed-forward;
+// nothing wanted is the autopilot's position hold (zero sticks: the model's hover).
+//
+//   VelocityLoop loop;  world.command(loop.sticks(drone, want_world_mps, up_mps, cw_dps, 1.0 / 30));
+class VelocityLoop {
+ public:
+  Command sticks(const DroneModel& d, cv::Point2d want_world, double want_up, double want_cw_dps, double dt);
+  // A body-frame wish (+ forwards, + right) in world metres per second, by the drone's heading.
+  static cv::Point2d to_world(const DroneModel& d, double forward, double right);
+  void reset() { integral_ = {}; }
+
+ private:
+  cv::Point2d integral_;
+};
+
 }  // namespace skygraph::sim

@@ -153,7 +153,7 @@ void MavlinkVehicle::handle(const mv::Message& m, const sockaddr_in&) {
     if (!px4()) have_sp_ = true, last_sp_ = Clock::now(), sp_v_ = {}, sp_up_ = 0, sp_yaw_rate_ = 0;
     return;
   }
-  const double yaw = pose_.yaw_deg * kDeg;  // heading only, as both autopilots rotate
+  const double yaw = pose_.yaw_deg * kDeg;  // heading only, as both autopilots rotate body frames
   const cv::Point2d fwd(std::cos(yaw), std::sin(yaw)), right(std::sin(yaw), -std::cos(yaw));
   if (since(last_sp_) > 0.5) stream_since_ = Clock::now();  // a new stream begins
   last_sp_ = Clock::now(), have_sp_ = true;
@@ -280,22 +280,9 @@ Command MavlinkVehicle::command(double dt) {
     if (!pose.flying && want_up > 0.2) c.action = Command::Action::takeoff, landed_ = mv::landed::kTakeoff;
   }
   if (fly && c.action == Command::Action::none) {
-    // The autopilot's velocity loop (P + I on its own velocity estimate) over the drone's sticks.
-    const double yaw = pose.yaw_deg * kDeg;
-    const cv::Point2d fwd(std::cos(yaw), std::sin(yaw)), right(std::sin(yaw), -std::cos(yaw));
-    const cv::Point2d got = d.measured_velocity(), err = want_v - got;
-    integral_ += err * dt;
-    for (double* i : {&integral_.x, &integral_.y}) *i = std::clamp(*i, -1.0, 1.0);
-    const cv::Point2d v = want_v + err * 1.0 + integral_ * 0.5;
-    const double top = std::abs(d.steady_speed(0, 1)), top_z = std::abs(d.steady_speed(1, 1)), top_yaw = std::abs(d.steady_speed(2, 1));
-    c.roll = float(std::clamp(v.dot(right) / top, -1.0, 1.0));
-    c.pitch = float(std::clamp(-v.dot(fwd) / top, -1.0, 1.0));
-    c.gaz = float(std::clamp((want_up + 1.5 * (want_up - pose.vz)) / top_z, -1.0, 1.0));
-    c.yaw = float(std::clamp(want_yaw / top_yaw, -1.0, 1.0));
-    // Zero wanted: the autopilot holds its position (the model's hover does it on zero sticks).
-    if (cv::norm(want_v) < 1e-3 && std::abs(want_up) < 1e-3 && std::abs(want_yaw) < 1e-3) c = Command{}, integral_ = {};
+    c = loop_.sticks(d, want_v, want_up, want_yaw, dt);  // the autopilot's velocity loop
   } else if (c.action == Command::Action::none && pose.flying) {
-    c.action = Command::Action::hover, integral_ = {};  // any other mode in the air: hold
+    c.action = Command::Action::hover, loop_.reset();  // any other mode in the air: hold
   }
   return c;
 }

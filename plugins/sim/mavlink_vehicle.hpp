@@ -98,7 +98,7 @@ class MavlinkVehicle {
   std::chrono::steady_clock::time_point last_sp_{}, stream_since_{};
   std::chrono::steady_clock::time_point on_ground_since_ = std::chrono::steady_clock::now();
   std::map<std::uint32_t, double> interval_s_;  // telemetry message -> period (s)
-  cv::Point2d integral_;
+  VelocityLoop loop_;
   cv::Point2d home_;
   double home_yaw_deg_ = 0;
   DronePose pose_;  // the drone as of the last command() (the sim thread steps the world)

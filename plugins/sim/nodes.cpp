@@ -70,8 +70,17 @@ void SimDrone::open(const RunInfo&) {
 }
 
 void SimDrone::process(Context& ctx) {
-  const Command& c = ctx.get(kCommand);
+  Command c = ctx.get(kCommand);
   std::lock_guard lk(slot_->mu);
+  if (param(kAutopilot) == "velocity" && slot_->world) {
+    // What a MAVLink vehicle does with the setpoint: takeoff / land / hold as actions, velocities
+    // through its velocity loop (a command without velocities: hold).
+    const World& w = *slot_->world;
+    if (c.action == Command::Action::none && c.has_velocity)
+      c = loop_.sticks(w.drone(), VelocityLoop::to_world(w.drone(), c.vx_mps, c.vy_mps), c.vz_mps, c.yaw_rate_dps, 1.0 / w.scenario().fps);
+    else if (c.action == Command::Action::none)
+      c = Command{}, loop_.reset();
+  }
   if (slot_->world) slot_->world->command(c);
   else slot_->early = c;
 }
@@ -151,7 +160,12 @@ void SimMavlink::process(Context& ctx) {
     // The walkers wait until a client has the vehicle (OFFBOARD / GUIDED): PX4 wants a second of
     // setpoints first, which is the autopilot's rule, not the follower's lag.
     if (!vehicle_->controlled()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      // The camera shows the waiting world meanwhile: a client may want pictures before it flies.
+      if (vehicle_->has_peer()) {
+        if (waiting_.empty()) waiting_ = world_->render();
+        vehicle_->frame(waiting_, 0.0);
+      }
+      std::this_thread::sleep_for(std::chrono::duration<double>(1.0 / world_->scenario().fps));
       return;
     }
     started_ = true;

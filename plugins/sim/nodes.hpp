@@ -55,9 +55,15 @@ class SimDrone : public Node {
  public:
   static constexpr Input<Command> kCommand{"command", "roll/pitch/gaz/yaw in [-1, 1], or an action"};
   static constexpr Param<std::string> kWorld{"world", "main", "name of the sim.aerial_camera world", uses_link("simulated world")};
+  // velocity: the drone is a MAVLink multicopter's (sim.mavlink's) — its autopilot's velocity loop
+  // flies the command's velocities, as a mavlink.link would send them (with profile multicopter).
+  static constexpr Param<std::string> kAutopilot{"autopilot", "none",
+                                                 "none: the command's sticks fly the drone (AR.Drone); velocity: an autopilot's velocity "
+                                                 "loop flies its velocities (MAVLink)",
+                                                 one_of("none|velocity")};
   static NodeSpec spec() {
     return skygraph::spec("sim.drone", Kind::sink, "Flies the simulated drone with a controller's commands", kCommand,
-                          kWorld);
+                          kWorld, kAutopilot);
   }
   void open(const RunInfo&) override;
   void process(Context& ctx) override;
@@ -65,6 +71,7 @@ class SimDrone : public Node {
 
  private:
   std::shared_ptr<WorldSlot> slot_;
+  VelocityLoop loop_;
 };
 
 // The simulated AR.Drone on the real protocol: the scenario's world behind AT / navdata /
@@ -138,6 +145,7 @@ class SimMavlink : public Node {
   std::shared_ptr<World> world_;
   std::unique_ptr<MavlinkVehicle> vehicle_;
   std::optional<PictureClock> pictures_;
+  cv::Mat waiting_;  // the picture shown while the walkers wait
   int frames_ = 0, step_ = 0;
   bool started_ = false;
   std::chrono::steady_clock::time_point t0_;

@@ -821,6 +821,41 @@ TEST(Chain, ArdroneGraphFliesTheSimulatedDroneOverTheProtocol) {
   EXPECT_NE(r.out.find("ardrone.link"), std::string::npos);
 }
 
+// The MAVLink standard graph: its own simulated PX4-like vehicle (start on the ground: the link
+// streams, switches to OFFBOARD, arms and climbs), the camera over RTP/H.264, the chain, the
+// follow controller's velocities as setpoints; then ArduPilot's rules (GUIDED, NAV_TAKEOFF).
+TEST(Chain, MavlinkGraphFliesTheSimulatedVehicle) {
+  for (const std::string ap : {"px4", "ardupilot"}) {
+    auto d = temp("mavlink_" + ap);
+    const int base = 31000 + int(::getpid() % 8000) * 3;
+    const std::string ports = " --set vehicle.port=" + std::to_string(base) + " --set drone.port=" + std::to_string(base) +
+                              " --set drone.local_port=" + std::to_string(base + 1) + " --set vehicle.video_port=" +
+                              std::to_string(base + 2) + " --set drone.video_port=" + std::to_string(base + 2);
+    auto r = skygraph("run " + (kSource / "graphs" / "mavlink_tracking.yaml").string() + ports + " --set vehicle.autopilot=" + ap +
+                      " --set vehicle.start_landed=true --set vehicle.frames=300 --stats --out " + d.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find(ap == "px4" ? "vehicle 1/1, PX4, disarmed" : "vehicle 1/1, ArduPilot, disarmed"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(ap == "px4" ? "OFFBOARD: the setpoints fly it" : "GUIDED: the setpoints fly it"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("flying at "), std::string::npos) << "took off to takeoff_altitude: " << r.out;
+    EXPECT_NE(r.out.find("stopped its heartbeat and its camera: ending"), std::string::npos) << r.out;
+    // It flew: the vehicle's true altitude passed 1.4 m, and the pictures came through the link.
+    std::istringstream truth(read(d / "drone_truth.csv"));
+    std::string row;
+    double top = 0;
+    std::getline(truth, row);
+    while (std::getline(truth, row)) {  // frame,time_s,x_m,y_m,z_m,...
+      std::vector<std::string> v;
+      std::stringstream ss(row);
+      for (std::string c; std::getline(ss, c, ',');) v.push_back(c);
+      if (v.size() > 4) top = std::max(top, std::stod(v[4]));
+    }
+    EXPECT_GT(top, 1.4) << ap;
+    EXPECT_GT(lines(read(d / "targets.csv")), 100);
+    EXPECT_GT(lines(read(d / "flight.csv")), 100);
+    EXPECT_NE(read(d / "stats.json").find("\"latency_p95_ms\""), std::string::npos);
+  }
+}
+
 // A background process (the simulated drone in another process, like a real one): its output
 // goes to `log`; the test can stop, continue and interrupt it.
 struct Background {
