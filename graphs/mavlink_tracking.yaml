@@ -26,7 +26,10 @@ nodes:
   direction: { params: { adaptive: false } }
   kalman:   { params: { gate_jump: 0 } }
   heads:    { params: { lost_planes: turn } }
-  follow:   { type: control.follow, inputs: { target: chain.target, prediction: chain.prediction, state: drone.state, frame: drone.frame }, thread: image }
+  # Almost over the person (within 0.5 m), turn only as fast as they walk: follow-me modes are known to
+  # yaw about there (MAVLINK.md §3). Sync, multicopter, 11 courses x 10 seeds: 108 of 110 episodes kept
+  # (109 without), 6 % less turning.
+  follow:   { type: control.follow, params: { calm_radius: 0.5 }, inputs: { target: chain.target, prediction: chain.prediction, state: drone.state, frame: drone.frame }, thread: image }
   targets:  { type: io.targets_csv, inputs: { frame: drone.frame, target: chain.target }, thread: image }
   tracks:   { type: io.mot_csv, inputs: { frame: drone.frame, target: chain.target }, thread: image }
   overlay:  { type: io.overlay_video, inputs: { frame: drone.frame, target: chain.target, prediction: chain.prediction }, thread: image }

@@ -160,7 +160,9 @@ class FollowController : public Node {
   static constexpr Param<double> kLagResponse{"lag_response", 0.8, "speed loop: close a position error no faster than this many times the drone's measured speed lag (its loops' lag(); a faster position loop on a lagging drone rings: 0 = response alone)", range(0, 10)};
   // Follow-me modes are known to yaw about when the drone is almost over the person (MAVLINK.md §3):
   // there, a walking direction barely above its noise turns the drone for nothing.
-  static constexpr Param<double> kCalmRadius{"calm_radius", 0.5, "within this distance of the person (m), the yaw is limited by how fast they walk (0: never)", range(0, 10)};
+  // Off by default: on the AR.Drone profiles' courses it cost 4 of 145 sync episodes (3 seeds) for
+  // 11 % less turning; graphs/mavlink_tracking.yaml sets 0.5 (multicopter: 108 vs 109 of 110).
+  static constexpr Param<double> kCalmRadius{"calm_radius", 0.0, "within this distance of the person (m), the yaw is limited by how fast they walk (0: never; mavlink_tracking.yaml: 0.5)", range(0, 10)};
   static constexpr Param<double> kCalmSpeed{"calm_speed", 0.2, "inside calm_radius, full yaw only for a person walking this fast (m/s); standing still: none", range(0.01, 5)};
   static constexpr Param<double> kYawResponse{"yaw_response", 4.0, "close a direction error in about this long (s; a faster turn swings the walker out of a slow drone's view: 1.5 lost more courses)", range(0.05, 20)};
   static constexpr Param<double> kFeedForward{"feed_forward", 0.5, "fraction of the target's ground velocity fed forward (1 feeds the drone's own speed back at full gain and runs away)", range(0, 2)};

@@ -49,7 +49,7 @@ class MavlinkLink : public Node {
   static constexpr Param<std::string> kLink{"link", "main", "name shared with mavlink.command", provides_link("MAVLink link")};
   static constexpr Param<double> kSetpointHz{"setpoint_hz", 20, "setpoint stream rate (PX4 wants > 2 Hz; 10-50 usual)", range(5, 100)};
   static constexpr Param<double> kTakeoffAltitude{"takeoff_altitude", 1.5, "where takeoff ends, m above home (the controller then climbs)", range(0.5, 20)};
-  static constexpr Param<std::string> kCamera{"camera", "down", "the camera's mounting: down (fixed to the body: the view tilts with it) or gimbal (held level)", one_of("down|gimbal")};
+  static constexpr Param<std::string> kCamera{"camera", "down", "the camera's mounting: down (fixed to the body: the view tilts with it, the state says how) or gimbal (held level: the state's roll and pitch are the camera's, 0)", one_of("down|gimbal")};
   static constexpr Param<double> kFrameTimeout{"frame_timeout", 5.0, "no picture for this long ends the run with an error (s)", range(0.1, 600)};
   static constexpr Param<double> kHoverAfter{"hover_after", 0.5, "no new picture, or no message from the vehicle, this long: zero velocity (s)", range(0.05, 60)};
   static constexpr Param<double> kLandAfter{"land_after", 2.0, "heartbeat lost this long: stop the setpoints, the autopilot's failsafe takes over (s)", range(0.1, 600)};
