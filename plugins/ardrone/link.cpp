@@ -1,5 +1,7 @@
 #include "link.hpp"
 
+#include <skygraph/link_ends.hpp>
+
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
@@ -336,21 +338,13 @@ class LinkCore {
   cv::Mat frame_;
 };
 
-namespace {
-std::mutex g_mu;
-std::map<std::string, std::weak_ptr<LinkCore>>& links() {
-  static std::map<std::string, std::weak_ptr<LinkCore>> m;
-  return m;
-}
-}  // namespace
 
 void ArdroneLink::open(const RunInfo&) {
   LinkOptions o{param(kHost), param(kAtPort), param(kNavdataPort), param(kVideoPort), param(kChannel),
                 param(kHoverAfter), param(kLandAfter), param(kMinBattery), param(kRepeats) == "drop"};
   core_ = std::make_shared<LinkCore>(o);
   t0_ = Clock::now();
-  std::lock_guard lk(g_mu);
-  links()[param(kLink)] = core_;
+  LinkCores<LinkCore>::put(param(kLink), core_);
 }
 
 void ArdroneLink::process(Context& ctx) {
@@ -382,21 +376,11 @@ void ArdroneLink::close() {
 }
 
 void ArdroneCommand::process(Context& ctx) {
-  std::shared_ptr<LinkCore> core;
-  {
-    std::lock_guard lk(g_mu);
-    core = links()[param(kLink)].lock();
-  }
-  if (core) return core->set_command(ctx.get(kCommand));
-  // The loader saw the link in the graph, so it is not open yet or closed already: say so.
-  if (dropped_++ == 0)
-    std::cerr << "ardrone.command: link '" << param(kLink) << "' is not open: command not sent (counted until close)\n";
+  if (auto core = LinkCores<LinkCore>::find(param(kLink))) return core->set_command(ctx.get(kCommand));
+  unsent_.count("ardrone.command", param(kLink));  // the loader saw the link: not open yet, or closed already
 }
 
-void ArdroneCommand::close() {
-  if (dropped_ > 0) std::cerr << "ardrone.command: " << dropped_ << " command(s) not sent: link '" << param(kLink) << "' was not open\n";
-  dropped_ = 0;
-}
+void ArdroneCommand::close() { unsent_.report("ardrone.command", param(kLink)); }
 
 }  // namespace skygraph::ardrone
 

@@ -13,6 +13,7 @@
 // emergency is sent as an edge; battery below min_battery -> land.
 #pragma once
 
+#include <skygraph/link_ends.hpp>
 #include <skygraph/skygraph.hpp>
 
 #include <chrono>
@@ -66,7 +67,7 @@ class ArdroneCommand : public Node {
   void close() override;
 
  private:
-  std::int64_t dropped_ = 0;  // commands that found no open link (before it opened, after it closed)
+  UnsentCommands unsent_;
 };
 
 }  // namespace skygraph::ardrone

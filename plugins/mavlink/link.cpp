@@ -1,5 +1,7 @@
 #include "link.hpp"
 
+#include <skygraph/link_ends.hpp>
+
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -473,13 +475,6 @@ class LinkCore {
   cv::Mat frame_;
 };
 
-namespace {
-std::mutex g_mu;
-std::map<std::string, std::weak_ptr<LinkCore>>& links() {
-  static std::map<std::string, std::weak_ptr<LinkCore>> m;
-  return m;
-}
-}  // namespace
 
 void MavlinkLink::open(const RunInfo&) {
   LinkOptions o{param(kHost),        param(kPort),       param(kLocalPort),  param(kVideoPort),      param(kAutopilot),
@@ -487,8 +482,7 @@ void MavlinkLink::open(const RunInfo&) {
                 param(kLandAfter),   param(kMinBattery), param(kLandWait),   param(kStickSpeed),     param(kCamera) == "gimbal"};
   core_ = std::make_shared<LinkCore>(o);
   t0_ = Clock::now();
-  std::lock_guard lk(g_mu);
-  links()[param(kLink)] = core_;
+  LinkCores<LinkCore>::put(param(kLink), core_);
 }
 
 void MavlinkLink::process(Context& ctx) {
@@ -515,20 +509,11 @@ void MavlinkLink::close() {
 }
 
 void MavlinkCommand::process(Context& ctx) {
-  std::shared_ptr<LinkCore> core;
-  {
-    std::lock_guard lk(g_mu);
-    core = links()[param(kLink)].lock();
-  }
-  if (core) return core->set_command(ctx.get(kCommand));
-  if (dropped_++ == 0)
-    std::cerr << "mavlink.command: link '" << param(kLink) << "' is not open: command not sent (counted until close)\n";
+  if (auto core = LinkCores<LinkCore>::find(param(kLink))) return core->set_command(ctx.get(kCommand));
+  unsent_.count("mavlink.command", param(kLink));  // the loader saw the link: not open yet, or closed already
 }
 
-void MavlinkCommand::close() {
-  if (dropped_ > 0) std::cerr << "mavlink.command: " << dropped_ << " command(s) not sent: link '" << param(kLink) << "' was not open\n";
-  dropped_ = 0;
-}
+void MavlinkCommand::close() { unsent_.report("mavlink.command", param(kLink)); }
 
 }  // namespace skygraph::mavlink
 

@@ -26,6 +26,7 @@
 // the air (mode switch only).
 #pragma once
 
+#include <skygraph/link_ends.hpp>
 #include <skygraph/skygraph.hpp>
 
 #include <chrono>
@@ -83,7 +84,7 @@ class MavlinkCommand : public Node {
   void close() override;
 
  private:
-  std::int64_t dropped_ = 0;
+  UnsentCommands unsent_;
 };
 
 }  // namespace skygraph::mavlink
