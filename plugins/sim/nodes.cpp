@@ -12,6 +12,10 @@ Scenario scenario_with_profile(const RunInfo& run, const std::string& file, cons
   if (!profile.empty()) s.profile = load_profile(names_profile_file(profile) ? run.input_file(profile).string() : profile);
   return s;
 }
+// A served world keeps the wall clock: step n happens n / fps after the clock started.
+void pace(std::chrono::steady_clock::time_point t0, int step, double fps) {
+  std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(step / fps)));
+}
 }  // namespace
 
 void AerialCamera::open(const RunInfo& run) {
@@ -124,9 +128,7 @@ void SimArdrone::process(Context& ctx) {
     started_ = true;
     t0_ = std::chrono::steady_clock::now();
   }
-  if (param(kRealtime))
-    std::this_thread::sleep_until(t0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                            std::chrono::duration<double>(double(step_) / world_->scenario().fps)));
+  if (param(kRealtime)) pace(t0_, step_, world_->scenario().fps);
   world_->command(server_->command());
   if (step_++ > 0) world_->step();
   // The bottom stream at the profile's picture rate: a repeat is the encoder's skip frame.
@@ -171,9 +173,7 @@ void SimMavlink::process(Context& ctx) {
     started_ = true;
     t0_ = std::chrono::steady_clock::now();
   }
-  if (param(kRealtime))
-    std::this_thread::sleep_until(t0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                            std::chrono::duration<double>(double(step_) / world_->scenario().fps)));
+  if (param(kRealtime)) pace(t0_, step_, world_->scenario().fps);
   world_->command(vehicle_->command(1.0 / world_->scenario().fps));
   if (step_++ > 0) world_->step();
   if (pictures_->at(world_->time_s()) == PictureClock::fresh) vehicle_->frame(world_->render(), world_->time_s());
