@@ -270,7 +270,8 @@ class LinkCore {
     if (auto a = m.as<CommandAck>()) return on_ack(*a);
     if (auto a = m.as<Attitude>()) {
       if (!std::isfinite(a->roll) || !std::isfinite(a->pitch) || !std::isfinite(a->yaw)) return;
-      if (!have_yaw_) yaw0_ = a->yaw, have_yaw_ = true;
+      if (!have_yaw_) yaw0_ = a->yaw;
+      have_yaw_ = have_attitude_ = true;
       yaw_ = a->yaw;
       state_.roll_deg = o_.gimbal ? 0 : a->roll / kDeg, state_.pitch_deg = o_.gimbal ? 0 : a->pitch / kDeg;
       state_.yaw_deg = std::remainder((a->yaw - yaw0_) / kDeg, 360.0);
@@ -283,6 +284,11 @@ class LinkCore {
       return;
     }
     if (auto g = m.as<GlobalPositionInt>()) {
+      if (!have_attitude_ && g->hdg != 65535) {  // a vehicle that sends no ATTITUDE: its heading from here
+        yaw_ = g->hdg / 100.0 * kDeg;
+        if (!have_yaw_) yaw0_ = yaw_, have_yaw_ = true;
+        state_.yaw_deg = std::remainder((yaw_ - yaw0_) / kDeg, 360.0);
+      }
       if (have_local_) return;
       velocity(g->vx / 100.0, g->vy / 100.0, g->vz / 100.0);
       state_.altitude_m = g->relative_alt / 1000.0;
@@ -457,7 +463,7 @@ class LinkCore {
     Clock::time_point sent;
   };
   std::deque<Pending> queue_;
-  bool have_hb_ = false, have_local_ = false, have_landed_ = false, have_yaw_ = false;
+  bool have_hb_ = false, have_local_ = false, have_landed_ = false, have_yaw_ = false, have_attitude_ = false;
   std::uint8_t autopilot_ = 0, target_sys_ = 1, target_comp_ = 1, landed_ = 0;
   std::uint32_t custom_mode_ = 0;
   bool armed_ = false, want_fly_ = false, commanded_ = false, fresh_ = false, seen_state_ = false;

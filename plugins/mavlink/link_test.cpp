@@ -54,6 +54,9 @@ class FakeVehicle {
   void silent(bool s) { silent_ = s; }
   void camera(bool on) { camera_ = on; }
   void battery(int pct) { battery_ = pct; }
+  // Telemetry as GLOBAL_POSITION_INT only (no LOCAL_POSITION_NED, no ATTITUDE): flying north at
+  // 1 m/s with the nose east.
+  void global_only() { global_only_ = true; }
   void disarmed_in_air() { std::lock_guard lk(mu_); armed_ = false, landed_ = landed::kInAir, alt_ = 3; }
   double now() const { return since(t0_); }
   bool armed() { std::lock_guard lk(mu_); return armed_; }
@@ -143,9 +146,15 @@ class FakeVehicle {
       ExtendedSysState e;
       e.landed_state = landed_;
       send(e);
-      LocalPositionNed l;
-      l.z = float(-alt_);
-      send(l);
+      if (global_only_) {
+        GlobalPositionInt g;
+        g.relative_alt = std::int32_t(alt_ * 1000), g.vx = 100, g.hdg = 9000;
+        send(g);
+      } else {
+        LocalPositionNed l;
+        l.z = float(-alt_);
+        send(l);
+      }
       SysStatus s;
       s.battery_remaining = std::int8_t(battery_.load());
       send(s);
@@ -161,7 +170,7 @@ class FakeVehicle {
   int base_;
   std::uint8_t autopilot_;
   int fd_ = -1, video_ = -1;
-  std::atomic<bool> stop_{false}, silent_{false}, camera_{true};
+  std::atomic<bool> stop_{false}, silent_{false}, camera_{true}, global_only_{false};
   std::atomic<int> battery_{80};
   Clock::time_point t0_ = Clock::now();
   std::vector<std::thread> threads_;
@@ -276,6 +285,21 @@ TEST(MavlinkLink, ArdupilotGuidedArmTakeoffThenSetpoints) {
   const auto s = v.last_setpoint();
   ASSERT_TRUE(s);
   EXPECT_FLOAT_EQ(s->vx, 0.5f);
+}
+
+TEST(MavlinkLink, AVehicleWithOnlyGlobalPositionGivesAltitudeAndBodySpeedsByItsHeading) {
+  const int base = base_port();
+  FakeVehicle v(base, autopilot::kArdupilot, true);
+  v.global_only();
+  Harness<MavlinkLink> link(params(base));
+  for (int i = 0; i < 15; ++i) link.tick();
+  const auto states = link.outputs(MavlinkLink::kState);
+  ASSERT_FALSE(states.empty());
+  const DroneState& s = states.back();
+  EXPECT_NEAR(s.altitude_m, 3.0, 0.01) << "relative_alt";
+  EXPECT_NEAR(s.vx_mps, 0.0, 0.01) << "north, with the nose east, is to the left";
+  EXPECT_NEAR(s.vy_mps, -1.0, 0.01);
+  EXPECT_TRUE(s.flying);
 }
 
 TEST(MavlinkLinkFailsafe, HeartbeatLostZeroesThenStopsTheSetpointsOnTime) {
