@@ -22,9 +22,7 @@ for a in "${autopilots[@]}"; do
     timeout 300 "$sky" run "$here/graphs/mavlink_tracking.yaml" --quiet --out "$d" --set vehicle.autopilot=$a \
       --set vehicle.seed=$r --set vehicle.scenario="$here/graphs/scenarios/$course.yaml" ${EXTRA:-} >"$d.log" 2>&1
     rc=$?
-    view=$(awk -F, 'FNR == 1 { next } FILENAME ~ /drone_truth/ { if (!up && $5 >= 0.5) up = $1 + 0; if (up == "") up = 0; next }
-                    $3 == 1 && $1 >= up { n++; v += $4 } END { printf "%.3f", n ? v / n : 0 }' \
-           "$d/drone_truth.csv" "$d/truth.csv" 2>/dev/null || echo 0)
+    view=$(awk -F, -f "$here/tests/bench/in_view.awk" "$d/drone_truth.csv" "$d/truth.csv" 2>/dev/null || echo 0)
     p95=$(grep -o '"name": *"fly"[^}]*' "$d/stats.json" 2>/dev/null | grep -o '"latency_p95_ms": *[0-9.]*' | grep -o '[0-9.]*$')
     ok=$(awk -v v="$view" -v rc=$rc 'BEGIN { print (rc == 0 && v >= 0.95) ? "kept" : (rc == 0 ? "lost" : "error " rc) }')
     printf "%-10s %-16s %4d %8s %8.2f %s\n" "$a" "$course" "$r" "$view" "${p95:-0}" "$ok" | tee -a "$out/runs.txt"

@@ -35,9 +35,7 @@ for p in "${profiles[@]}"; do
     rc=$?
     wait $spid
     # In view: target rows with visible=1 over the frames from take-off (drone up 0.5 m) on.
-    view=$(awk -F, 'FNR == 1 { next } FILENAME ~ /drone_truth/ { if (!up && $5 >= 0.5) up = $1 + 0; if (up == "") up = 0; next }
-                    $3 == 1 && $1 >= up { n++; v += $4 } END { printf "%.3f", n ? v / n : 0 }' \
-           "$d/serve/drone_truth.csv" "$d/serve/truth.csv" 2>/dev/null || echo 0)
+    view=$(awk -F, -f "$here/tests/bench/in_view.awk" "$d/serve/drone_truth.csv" "$d/serve/truth.csv" 2>/dev/null || echo 0)
     p95=$(grep -o '"name": *"fly"[^}]*' "$d/graph/stats.json" 2>/dev/null | grep -o '"latency_p95_ms": *[0-9.]*' | grep -o '[0-9.]*$')
     ok=$(awk -v v="$view" -v rc=$rc 'BEGIN { print (rc == 0 && v >= 0.95) ? "kept" : (rc == 0 ? "lost" : "error " rc) }')
     printf "%-18s %-28s %4d %8s %8s %s\n" "$p" "$c" "$r" "$view" "${p95:--}" "$ok" | tee -a "$out/runs.txt"
