@@ -348,7 +348,7 @@ Command FollowController::chase(const Now& n) {
   if (param(kGroundTrack) && ground_.tracking(n.t)) {
     // Where he walks on the ground, whatever the drone did meanwhile.
     const double yaw = yaw_rad(n);
-    translate(c, n, ground_.offset_at(n.t, yaw), ground_.velocity_body(yaw), 0, false);
+    translate(c, n, ground_.offset_at(n.t, yaw), ground_.velocity_body(yaw), 0, false, param(kChaseFeedForward));
   } else if (p && finite(p->position)) {
     const cv::Point2f vel = finite(p->velocity) ? p->velocity : cv::Point2f(0, 0);
     translate(c, n, offset_m(n, p->position), image_velocity(n, p->position, vel), 0, false);
@@ -444,8 +444,9 @@ cv::Point2d FollowController::image_velocity(const Now& n, cv::Point2f px, cv::P
   return speed > fastest ? ground * (fastest / speed) : ground;
 }
 
-cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2d e, cv::Point2d ground, double cw, bool brake) {
-  const cv::Point2d ff = ground * param(kFeedForward);
+cv::Point2d FollowController::translate(Command& c, const Now& n, cv::Point2d e, cv::Point2d ground, double cw, bool brake,
+                                        double feed_forward) {
+  const cv::Point2d ff = ground * (std::isfinite(feed_forward) ? feed_forward : param(kFeedForward));
   const cv::Point2d close = param(kSpeedLoop) && brake ? approach(e) : e / response_s_;
   const cv::Point2d v = close + ff;
   fly(c, n, v.x, v.y, climb_to(work_alt_, n), cw);
@@ -586,8 +587,10 @@ void FollowController::process(Context& ctx) {
   if (param(kSpeedLoop)) response_s_ = std::max(response_s_, param(kLagResponse) * std::max(loops_[0].lag(), loops_[1].lag()));
   mode_ = next_mode(n);
   Command c = act(mode_, n);
-  // Sticks move by at most max_step per tick, always inside [-1, 1], never NaN.
-  const float step = float(param(kMaxStep));
+  // Sticks move by at most max_step per 1/30 s of frame time (a 15 Hz stream slews as fast per
+  // second as a 30 Hz one; per tick it took twice as long to reach full stick), always inside
+  // [-1, 1], never NaN.
+  const float step = float(param(kMaxStep) * std::max(n.dt, 1e-3) * 30);
   auto limit = [&](float want, float was) {
     if (!std::isfinite(want)) want = 0;
     return std::clamp(std::clamp(want, was - step, was + step), -1.f, 1.f);

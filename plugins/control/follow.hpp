@@ -166,6 +166,10 @@ class FollowController : public Node {
   static constexpr Param<double> kCalmSpeed{"calm_speed", 0.2, "inside calm_radius, full yaw only for a person walking this fast (m/s); standing still: none", range(0.01, 5)};
   static constexpr Param<double> kYawResponse{"yaw_response", 4.0, "close a direction error in about this long (s; a faster turn swings the walker out of a slow drone's view: 1.5 lost more courses)", range(0.05, 20)};
   static constexpr Param<double> kFeedForward{"feed_forward", 0.5, "fraction of the target's ground velocity fed forward (1 feeds the drone's own speed back at full gain and runs away)", range(0, 2)};
+  // A lost walker's track no longer moves with the drone (no new sightings): nothing feeds back,
+  // and anything short of his whole speed falls further behind him. Sync sim_follow, 11 courses x
+  // 5 profiles x 3 seeds: 148 of 165 episodes at 0.5 (feed_forward's share), 149 at 1.
+  static constexpr Param<double> kChaseFeedForward{"chase_feed_forward", 1.0, "fraction of a lost target's ground velocity (his track) fed forward while chasing him", range(0, 2)};
   static constexpr Param<bool> kTilt{"tilt_compensation", true, "the bottom camera tilts with the drone: take the reported pitch and roll out of the target's offset (else flying tilts the target away and back: the loop rings)"};
   static constexpr Param<bool> kGroundTrack{"ground_track", true, "the target's velocity (feed-forward) and a lost target's place come from its track on the ground (odometry + offset), not from the image's Kalman velocity (which moves with the drone)"};
   static constexpr Param<bool> kAddOwnVelocity{"add_own_velocity", true, "feed-forward the target's ground velocity (image velocity + the drone's own)"};
@@ -186,7 +190,7 @@ class FollowController : public Node {
   static constexpr Param<int> kMaxRises{"max_rises", 10, "the study allowed 10", range(0, 100)};
   static constexpr Param<double> kMaxAltitude{"max_altitude", 8.0, "never search above this (m)", range(0.5, 50)};
   static constexpr Param<int> kSearchFrames{"search_frames", 30, "frames to look at each search height", range(1, 100000)};
-  static constexpr Param<double> kMaxStep{"max_step", 0.15, "largest stick change per tick", range(0.001, 2)};
+  static constexpr Param<double> kMaxStep{"max_step", 0.15, "largest stick change per 1/30 s of frame time (per tick at 30 Hz)", range(0.001, 2)};
   static constexpr Param<double> kMinBattery{"min_battery", 15, "land below this battery (%)", range(0, 100)};
   static constexpr Param<double> kFps{"fps", 0, "ticks per second when frames carry no usable timestamps (0: from the timestamps, else 30)", range(0, 1000)};
   static constexpr Param<double> kViewWidth{"view_width", kBottomCamera.width_per_m(), "ground width seen per metre of altitude (kBottomCamera: 2.91 m at 3 m)", range(0.05, 10)};
@@ -197,7 +201,7 @@ class FollowController : public Node {
     return skygraph::spec("control.follow", Kind::controller, "The study's follow controller: centre, rotate, chase, rise, land",
                           kTarget, kPrediction, kState, kFrame, kCommand, kThPos, kThAngle, kThN, kSpeedLoop, kProfile,
                           kSpeedGain, kMaxSpeed, kBrake, kAdapt, kKpSpeed, kKiSpeed, kClimbRate, kLateral, kForward, kVertical, kYaw,
-                          kTopSpeed, kTopVz, kTopYaw, kTiltLimit, kMaxTilt, kDeadZone, kResponse, kLagResponse, kYawResponse, kCalmRadius, kCalmSpeed, kFeedForward, kTilt, kGroundTrack, kAddOwnVelocity,
+                          kTopSpeed, kTopVz, kTopYaw, kTiltLimit, kMaxTilt, kDeadZone, kResponse, kLagResponse, kYawResponse, kCalmRadius, kCalmSpeed, kFeedForward, kChaseFeedForward, kTilt, kGroundTrack, kAddOwnVelocity,
                           kAltitude, kHeadroom, kTopAltitude, kRiseStep, kMaxRises, kMaxAltitude, kSearchFrames, kMaxStep, kMinBattery, kFps,
                           kViewWidth, kWidth, kHeight, kTakeoff);
   }
@@ -236,7 +240,9 @@ class FollowController : public Node {
   // Returns the wanted horizontal velocity (m/s right, back).
   // brake: limit the approach (following); a chase after a lost target goes at full speed.
   // at: where the drone should be (m right, m back of it); ground: the target's velocity there.
-  cv::Point2d translate(Command& c, const Now& n, cv::Point2d at, cv::Point2d ground, double cw = 0, bool brake = true);
+  // feed_forward: the share of `ground` fed forward (NAN: the feed_forward param).
+  cv::Point2d translate(Command& c, const Now& n, cv::Point2d at, cv::Point2d ground, double cw = 0, bool brake = true,
+                        double feed_forward = NAN);
   cv::Point2d offset_m(const Now& n, cv::Point2f px) const;  // an image point, from the drone (tilt taken out)
   cv::Point2d image_velocity(const Now& n, cv::Point2f px, cv::Point2f vel_px) const;  // ground_track: false
   double yaw_rad(const Now& n) const;

@@ -210,6 +210,27 @@ TEST(Follow, AChaseGoesWhereTheLostWalkerWalks) {
   EXPECT_LT(c.roll, -0.05);
 }
 
+// Chasing a lost walker, the drone wants his whole speed on top of closing the gap: his track no
+// longer moves with the drone, so nothing feeds back; half of it (feed_forward's share while he is
+// seen) leaves it falling behind him.
+TEST(Follow, AChaseKeepsTheLostWalkersWholePace) {
+  auto chase_speed = [](const std::string& params) {
+    Harness<F> h(params);
+    DroneState s = flying();
+    s.vx_mps = s.vy_mps = 0;
+    // Seen for 0.5 s walking right at 1 m/s (220 px/s at 3 m), then lost; the drone flies 1 m/s.
+    Command c;
+    for (int i = 0; i < 15; ++i) c = step(h, at(320 + 7.33f * float(i), 240, 0), s);
+    s.vy_mps = 1.0;
+    for (int m = 1; m < 4; ++m) c = step(h, at(0, 0, 0, m), s);
+    EXPECT_EQ(c.state, "chase");
+    return c.vy_mps;  // the wanted speed to the right
+  };
+  const double whole = chase_speed("{ th_angle: 180, max_speed: 20 }"), half = chase_speed("{ th_angle: 180, max_speed: 20, chase_feed_forward: 0.5 }");
+  EXPECT_NEAR(whole - half, 0.5, 0.1) << "the other half of his 1 m/s";
+  EXPECT_GT(whole, 1.0) << "faster than he walks: he is ahead of it";
+}
+
 TEST(Follow, LandsOnLowBattery) {
   Harness<F> h;
   DroneState s = flying();
@@ -225,8 +246,35 @@ TEST(Follow, StickCurveInvertsTheMeasuredMinimumSpeeds) {
   EXPECT_EQ(F::stick(std::nan(""), 0.735, 5, 0.02), 0);
 }
 
+// The sticks slew per second of frame time, not per tick: a 15 Hz bottom stream reaches full stick
+// as soon as a 30 Hz one (per tick it took twice as long: the sluggish profile's 15 pictures/s lost
+// the walker in the first second).
+TEST(Follow, SticksSlewAsFastPerSecondAtAnyPictureRate) {
+  // A target 1.4 m off wants about half stick (approached at the brake's pace): how soon it is there.
+  auto stick_after = [](double hz, float* first_step) -> double {
+    Harness<F> h("{ max_step: 0.1 }");
+    const cv::Mat image(480, 640, CV_8UC1, cv::Scalar(0));
+    for (int i = 0; i < 100; ++i) {
+      const double t = i / hz;
+      h.push(F::kTarget, at(630, 240, 90)).push(F::kState, flying()).push(F::kFrame, Frame{image, i, t});
+      h.tick();
+      const float roll = h.last(F::kCommand)->roll;
+      if (i == 1) *first_step = roll;
+      if (i == 2) *first_step = roll - *first_step;  // one tick's change (the first tick has no interval yet)
+      if (roll >= 0.4f) return t;
+    }
+    return INFINITY;
+  };
+  float step15 = 0, step30 = 0;
+  const double t15 = stick_after(15, &step15), t30 = stick_after(30, &step30);
+  EXPECT_NEAR(t15, t30, 1 / 15.0 + 1e-9) << "15 Hz: " << t15 << " s, 30 Hz: " << t30 << " s";
+  EXPECT_LT(t30, 0.2);
+  EXPECT_NEAR(step15, 0.2, 1e-4) << "a 15 Hz tick moves the stick twice as far";
+  EXPECT_NEAR(step30, 0.1, 1e-4);
+}
+
 // Property: whatever comes in (NaN, inf, huge, negative), the sticks are finite, inside
-// [-1, 1], and move by at most max_step per tick.
+// [-1, 1], and move by at most max_step per tick (at the 30 Hz ticks of a stream without frames).
 TEST(Follow, AnyInputGivesBoundedRateLimitedSticks) {
   Harness<F> h("{ max_step: 0.1 }");
   std::mt19937 rng(123);
