@@ -29,8 +29,9 @@ nodes:
   kalman:   { params: { gate_jump: 0 } }
   # Realtime, a frame's cost is the command's latency: while the target is not seen, the whole frame
   # in one colour plane a frame, in turn (sluggish profile, 10 runs: fly p95 median 21.2 -> 8.6 ms;
-  # offline it costs acquisition: tune mean 83.4 -> 79.8, so elsewhere the default stays all).
-  heads:    { params: { lost_planes: turn } }
+  # offline it costs acquisition: tune mean 83.4 -> 79.8, so elsewhere the default stays all), and a
+  # lost head of a locked scale sought on the picture shrunk to a 10 px head (sluggish fly p95 10.9 -> 8.9 ms).
+  heads:    { params: { lost_planes: turn, lost_level_radius: 10 } }
   follow:   { type: control.follow, inputs: { target: chain.target, prediction: chain.prediction, state: drone.state, frame: drone.frame }, thread: image }
   targets:  { type: io.targets_csv, inputs: { frame: drone.frame, target: chain.target }, thread: image }
   tracks:   { type: io.mot_csv, inputs: { frame: drone.frame, target: chain.target }, thread: image }

@@ -25,7 +25,7 @@ nodes:
   chain:    { type: chains/study.yaml, inputs: { frame: drone.frame, state: drone.state }, thread: image }
   direction: { params: { adaptive: false } }
   kalman:   { params: { gate_jump: 0 } }
-  heads:    { params: { lost_planes: turn } }
+  heads:    { params: { lost_planes: turn, lost_level_radius: 10 } }
   # Almost over the person (within 0.5 m), turn only as fast as they walk: follow-me modes are known to
   # yaw about there (MAVLINK.md §3). Sync, multicopter, 11 courses x 10 seeds: 108 of 110 episodes kept
   # (109 without), 6 % less turning.

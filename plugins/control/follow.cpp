@@ -240,6 +240,7 @@ void FollowController::open(const RunInfo& run) {
   if (!param(kProfile).empty()) p = read_profile(run.input_file(param(kProfile)).string(), p);
   for (size_t i = 0; i < 4; ++i) loops_[i] = SpeedLoop(p[i]);
   tilt_ = param(kTiltLimit), short_s_ = 0, tilt_raised_ = false;
+  ground_.max_gap_s = param(kTrackHorizon);
 }
 
 // ---- transitions: all of them ------------------------------------------------------------
@@ -378,9 +379,12 @@ cv::Point2d FollowController::toward_last_place(const Now& n) {
   // max_gap_s after the last sighting), reached without overshoot. A walker that outran the chase
   // is then near the middle of a view that widens as the search rises; without a track, hold.
   if (!param(kGroundTrack) || !param(kSpeedLoop) || !ground_.known()) return {0, 0};
-  const cv::Point2d e = ground_.offset_at(n.t, yaw_rad(n));
-  if (!std::isfinite(e.x) || !std::isfinite(e.y) || cv::norm(e) < 0.15) return {0, 0};
-  return approach(e);
+  const double yaw = yaw_rad(n);
+  const cv::Point2d e = ground_.offset_at(n.t, yaw);
+  // While the expected place still walks on (track_horizon), keep his pace on top of the approach.
+  const cv::Point2d walk = ground_.tracking(n.t) ? ground_.velocity_body(yaw) * param(kChaseFeedForward) : cv::Point2d(0, 0);
+  if (!std::isfinite(e.x) || !std::isfinite(e.y) || (cv::norm(e) < 0.15 && cv::norm(walk) < 0.1)) return {0, 0};
+  return approach(e) + walk;
 }
 
 cv::Point2d FollowController::approach(cv::Point2d e) const {

@@ -168,8 +168,13 @@ class FollowController : public Node {
   static constexpr Param<double> kFeedForward{"feed_forward", 0.5, "fraction of the target's ground velocity fed forward (1 feeds the drone's own speed back at full gain and runs away)", range(0, 2)};
   // A lost walker's track no longer moves with the drone (no new sightings): nothing feeds back,
   // and anything short of his whole speed falls further behind him. Sync sim_follow, 11 courses x
-  // 5 profiles x 3 seeds: 148 of 165 episodes at 0.5 (feed_forward's share), 149 at 1.
+  // 5 profiles x 3 seeds: 148 of 165 episodes at 0.5 (feed_forward's share), 149 at 1; 150 with the
+  // search keeping his pace too while his expected place still walks on (track_horizon).
   static constexpr Param<double> kChaseFeedForward{"chase_feed_forward", 1.0, "fraction of a lost target's ground velocity (his track) fed forward while chasing him", range(0, 2)};
+  // Walking on is a guess: he may stop. Sync sim_follow (11 courses x 5 profiles x 3 seeds): 5 s with
+  // max_tilt 25 followed ardrone2_indoor's 2.2 m/s fast walker (0 -> 3 of 3) and lost the walker who
+  // sprints out of view and stops (course_leaves_view): 146 of 165 against 150 at 2 s.
+  static constexpr Param<double> kTrackHorizon{"track_horizon", 2.0, "a lost target is expected to walk on along his ground track this long (s) after his last sighting", range(0, 60)};
   static constexpr Param<bool> kTilt{"tilt_compensation", true, "the bottom camera tilts with the drone: take the reported pitch and roll out of the target's offset (else flying tilts the target away and back: the loop rings)"};
   static constexpr Param<bool> kGroundTrack{"ground_track", true, "the target's velocity (feed-forward) and a lost target's place come from its track on the ground (odometry + offset), not from the image's Kalman velocity (which moves with the drone)"};
   static constexpr Param<bool> kAddOwnVelocity{"add_own_velocity", true, "feed-forward the target's ground velocity (image velocity + the drone's own)"};
@@ -201,7 +206,7 @@ class FollowController : public Node {
     return skygraph::spec("control.follow", Kind::controller, "The study's follow controller: centre, rotate, chase, rise, land",
                           kTarget, kPrediction, kState, kFrame, kCommand, kThPos, kThAngle, kThN, kSpeedLoop, kProfile,
                           kSpeedGain, kMaxSpeed, kBrake, kAdapt, kKpSpeed, kKiSpeed, kClimbRate, kLateral, kForward, kVertical, kYaw,
-                          kTopSpeed, kTopVz, kTopYaw, kTiltLimit, kMaxTilt, kDeadZone, kResponse, kLagResponse, kYawResponse, kCalmRadius, kCalmSpeed, kFeedForward, kChaseFeedForward, kTilt, kGroundTrack, kAddOwnVelocity,
+                          kTopSpeed, kTopVz, kTopYaw, kTiltLimit, kMaxTilt, kDeadZone, kResponse, kLagResponse, kYawResponse, kCalmRadius, kCalmSpeed, kFeedForward, kChaseFeedForward, kTrackHorizon, kTilt, kGroundTrack, kAddOwnVelocity,
                           kAltitude, kHeadroom, kTopAltitude, kRiseStep, kMaxRises, kMaxAltitude, kSearchFrames, kMaxStep, kMinBattery, kFps,
                           kViewWidth, kWidth, kHeight, kTakeoff);
   }

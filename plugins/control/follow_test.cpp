@@ -128,6 +128,8 @@ TEST(Follow, TheSearchFliesToWhereTheWalkerWasGoing) {
   EXPECT_EQ(track.back().action, Command::Action::hover) << "over the place: the firmware holds";
   // He was last seen 0.5 m right and expected to walk on for 2 s (max_gap_s): 2.5 m.
   EXPECT_NEAR(x, 2.5, 0.3);
+  const auto [further, x4] = search("{ th_n: 5, search_frames: 400, track_horizon: 4 }");
+  EXPECT_NEAR(x4, 4.5, 0.3) << "walking on for track_horizon 4 s";
   const auto [image, x0] = search("{ th_n: 5, search_frames: 400, ground_track: false }");
   EXPECT_EQ(image[10].action, Command::Action::hover) << "no ground track: the study's hover";
 }

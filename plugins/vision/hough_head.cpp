@@ -151,6 +151,7 @@ struct HoughSettings {
   double canny, votes, perfectness;
   int rmin, rmax;
   int level_min;  // a range within an octave is searched with its smallest radius at least this
+  int level_cap;  // ... and at most this (0: any; else the picture is shrunk)
 };
 // Circles in grey (plane 0) and Lab's a and b (1, 2: stretched, a colour step is smaller in
 // numbers than a brightness step the eye sees as alike), each plane stretched back to square
@@ -170,7 +171,9 @@ void find_circles(LabRegion& image, const cv::Rect& roi, const std::array<bool, 
   // with the radius and the pixels, so a 50 px head then costs what a 6 px one does, and a
   // range within an octave (the scale locked) is one search at full size, as before, or
   // enlarged until its smallest radius is level_min.
-  const int level_min = h.rmax <= 2 * h.rmin + 1 ? std::max(h.rmin, h.level_min) : h.rmin;
+  const bool octave = h.rmax <= 2 * h.rmin + 1;
+  int level_min = octave ? std::max(h.rmin, h.level_min) : h.rmin;
+  if (octave && h.level_cap > 0) level_min = std::min(level_min, std::max(3, h.level_cap));
   for (size_t i = 0; i < planes.size(); ++i) {
     if (!use[i]) continue;
     for (int lo = h.rmin; lo <= h.rmax; lo *= 2) {
@@ -368,8 +371,9 @@ void HoughHeadDetector::process(Context& ctx) {
   const double aspect = pixel_aspect(target, f.image.size());
   std::vector<cv::Vec3f> found;
   std::vector<size_t> plane_of;
+  const bool whole = roi == cv::Rect(0, 0, f.image.cols, f.image.rows);
   const HoughSettings hs{param(kMethod) == "gradient_alt", param(kCanny), param(kVotes), param(kPerfectness), rmin, rmax,
-                        param(kMinLevelRadius)};
+                         param(kMinLevelRadius), locked_r_ > 0 && whole && !tracking ? param(kLostLevelRadius) : 0};
   LabRegion lab(f.image, roi);
   find_circles(lab, roi, use, aspect, hs, found, plane_of);
   lab.expect(double(found.size()) * std::pow(2 * 1.7 * rmax, 2));  // a disc and its ring each

@@ -67,6 +67,14 @@ class HoughHeadDetector : public Node {
                                                   "every plane every frame, or turn: one plane a frame in turn (a third "
                                                   "of the cost; a head only one plane sees is found up to two frames later)",
                                                   one_of("all|turn")};
+  // The same frame's other half: a locked head of 16-28 px sought over the whole picture at full
+  // size. Shrunk until the head is 10 px, a lost head costs a third again; near the prediction
+  // (the target seen) nothing changes. The standard realtime graph sets 10.
+  static constexpr Param<int> kLostLevelRadius{"lost_level_radius", 0,
+                                               "scale locked, the target not seen (the whole picture searched): circles "
+                                               "larger than this (px) are sought on the picture shrunk until they are "
+                                               "this large (0: never shrunk)",
+                                               range(0, 64)};
   static constexpr Param<int> kMax{"max", 8, "at most this many candidates", range(1, 100)};
   // A 7 px head (320x240 from 4 m) has too few edge pixels for the votes once the picture is
   // blurred; enlarged, the same head is found. Only with the scale known (a range within an
@@ -89,7 +97,7 @@ class HoughHeadDetector : public Node {
   static NodeSpec spec() {
     return skygraph::spec("vision.hough_head", Kind::detector, "Hough-circle heads scored against a head colour model",
                           kFrame, kState, kAround, kTarget, kHeads, kHeadRadius, kMargin, kAltitude, kAutoMin, kAutoMax,
-                          kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kMethod, kPerfectness, kEdges, kLostPlanes, kMax, kMinLevelRadius, kAspect,
+                          kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kMethod, kPerfectness, kEdges, kLostPlanes, kMax, kMinLevelRadius, kLostLevelRadius, kAspect,
                           kAspectFrames);
   }
   void open(const RunInfo& run) override;

@@ -191,6 +191,27 @@ TEST(HoughHead, AutoLocksTheScaleOnTheConfirmedHead) {
   for (const auto& x : c->items) EXPECT_NEAR(x.radius, 22, 22 * 0.26);
 }
 
+// lost_level_radius: the target lost (the whole picture searched, the scale still locked), its
+// 22 px head is sought on the picture shrunk to a 10 px head: found where it walked to, at its size.
+TEST(HoughHead, ALostLockedHeadIsFoundOnTheShrunkPicture) {
+  for (const std::string level : {"0", "10"}) {
+    Harness<HoughHeadDetector> hd("{ lost_level_radius: " + level + " }");
+    const cv::Mat here = person({300, 240}, 0), there = person({470, 330}, 0);
+    Target seen;
+    seen.present = true;
+    seen.head = Circle{{311, 240}, 22, 1};
+    for (int i = 0; i < 3; ++i) hd.push(HoughHeadDetector::kFrame, Frame{here}).push(HoughHeadDetector::kTarget, seen).tick();
+    Target lost;
+    lost.missing = 5;
+    for (int i = 0; i < 3; ++i) hd.push(HoughHeadDetector::kFrame, Frame{there}).push(HoughHeadDetector::kTarget, lost).tick();
+    const Circles* c = hd.last(HoughHeadDetector::kHeads);
+    ASSERT_TRUE(c && !c->items.empty()) << level;
+    const auto on = std::find_if(c->items.begin(), c->items.end(), [](const Circle& x) { return cv::norm(x.center - cv::Point2f(481, 330)) < 0.25 * 22; });
+    ASSERT_NE(on, c->items.end()) << "lost_level_radius " << level << ": the head where he walked";
+    EXPECT_NEAR(on->radius, 22, 22 * 0.26) << level;
+  }
+}
+
 // A person drawn into a picture whose pixels are `aspect` as high as wide (the AR.Drone 2's
 // 4:3 camera stretched into 640x360 at 0.75): the same ground shapes, squashed vertically.
 cv::Mat stretched_person(cv::Point2f body, double heading_deg, double aspect, cv::Size size = {640, 360}) {
