@@ -69,7 +69,8 @@ class HoughHeadDetector : public Node {
                                                   one_of("all|turn")};
   // The same frame's other half: a locked head of 16-28 px sought over the whole picture at full
   // size. Shrunk until the head is 10 px, a lost head costs a third again; near the prediction
-  // (the target seen) nothing changes. The standard realtime graph sets 10.
+  // (the target seen) nothing changes. The standard realtime graphs set 10; offline it costs
+  // (tune split, tracking mean 83.4 -> 81.9 %: a shrunk lost head is found less surely).
   static constexpr Param<int> kLostLevelRadius{"lost_level_radius", 0,
                                                "scale locked, the target not seen (the whole picture searched): circles "
                                                "larger than this (px) are sought on the picture shrunk until they are "
