@@ -375,8 +375,8 @@ Command FollowController::search(const Now& n) {
 }
 
 cv::Point2d FollowController::toward_last_place(const Now& n) {
-  // A search looks where he was going: the ground track's last expected place (it stops moving
-  // max_gap_s after the last sighting), reached without overshoot. A walker that outran the chase
+  // A search looks where he was going: the ground track's expected place (it stops moving
+  // track_horizon after the last sighting), reached without overshoot. A walker that outran the chase
   // is then near the middle of a view that widens as the search rises; without a track, hold.
   if (!param(kGroundTrack) || !param(kSpeedLoop) || !ground_.known()) return {0, 0};
   const double yaw = yaw_rad(n);
