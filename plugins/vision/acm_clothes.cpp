@@ -215,9 +215,14 @@ void AcmClothes::process(Context& ctx) {
   bool centred = param(kPick) == "center" && !new_aspect;  // only the head nearest the centre is retried
   const cv::Point2f middle(f.image.cols / 2.f, f.image.rows / 2.f);
   const double zone = param(kCentreZone);
+  // The head in the middle may be missed by the detector on a frame (a child's small head, a
+  // checked shirt round it): before anyone is acquired, such a frame waits too, rather than take
+  // the first head further out (tune outdoors_3m_several_r6 at 640x360: a walker at the edge on frame 1).
+  const auto central_at = [&](const Circle& h) { return cv::norm(h.center - middle) <= zone * std::min(f.image.cols, f.image.rows); };
+  if (centred && !acquired_ && zone > 0 && !order.empty() && !central_at(order.front()) && ++centre_misses_ <= param(kCentreRetries)) return;
   for (const Circle& h : order) {
     if (&h != &order.front()) centred = false;
-    const bool central = centred && cv::norm(h.center - middle) <= zone * std::min(f.image.cols, f.image.rows);
+    const bool central = centred && central_at(h);
     // Strict for its first centre_retries misses (a sleeve's end beside the head is a circle
     // too, and the head may be found a frame later), looser for as many more.
     const bool loose = central && centre_misses_ >= param(kCentreRetries);

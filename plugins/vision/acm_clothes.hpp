@@ -85,7 +85,8 @@ class AcmClothes : public Node {
                                              "middle is the one the drone started over: it is retried when its ring test "
                                              "fails too, centre_retries frames, then as many more with a looser ring (3/4 of "
                                              "min_clothes, the main hue's share counted among the trusted hues) before a "
-                                             "head further out is taken (0: as any head)",
+                                             "head further out is taken; before the first acquisition a frame with no head "
+                                             "there counts as such a miss too (0: as any head)",
                                              range(0, 1)};
   static constexpr Param<bool> kInnerRing{"inner_ring", true,
                                           "when the ring a hand beyond the head finds no clothes, try one just outside the "

@@ -7,7 +7,9 @@
 #include "meanshift.hpp"
 #include "particular_person.hpp"
 #include "pf_redetect.hpp"
+#include "working_size.hpp"
 
 SKYGRAPH_PLUGIN(skygraph::vision::HoughHeadDetector, skygraph::vision::AcmClothes, skygraph::vision::MeanShiftTracker,
                 skygraph::vision::Existence, skygraph::vision::ParticularPerson, skygraph::vision::PfRedetect,
-                skygraph::vision::Direction, skygraph::vision::CapModelNode)
+                skygraph::vision::Direction, skygraph::vision::CapModelNode, skygraph::vision::WorkingSize,
+                skygraph::vision::ToPicture)

@@ -405,6 +405,32 @@ TEST(AcmClothes, AcquiresTheClothesModelUnderTheHead) {
   EXPECT_EQ(none.last(AcmClothes::kBody), nullptr);
 }
 
+// The drone starts over its target. When the detector misses that head on the first frames (a
+// child's small head, a checked shirt round it), the first head further out with clothes under it
+// is not taken at once: centre_retries frames are waited for the middle one.
+TEST(AcmClothes, BeforeTheFirstAcquisitionAFrameWithoutTheMiddleHeadWaits) {
+  cv::Mat img = person({320, 240}, 0);
+  draw_person(img, {90, 90}, 0);
+  const Circles edge{{Circle{{101, 90}, 22, 1}}, 1}, both{{Circle{{101, 90}, 22, 1}, Circle{{331, 240}, 22, 1}}, 1};
+  Harness<AcmClothes> acm("{ altitude: 3.0 }");  // centre_retries 5
+  for (int i = 0; i < 5; ++i) {
+    acm.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, edge).tick();
+    EXPECT_EQ(acm.last(AcmClothes::kBody), nullptr) << "frame " << i;
+  }
+  acm.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, both).tick();
+  ASSERT_NE(acm.last(AcmClothes::kBody), nullptr);
+  EXPECT_LT(cv::norm(acm.last(AcmClothes::kBody)->box.center - cv::Point2f(320, 240)), 8);
+  // With no one in the middle, the wait is over after centre_retries frames: the edge walker is taken.
+  Harness<AcmClothes> alone("{ altitude: 3.0 }");
+  for (int i = 0; i <= 5; ++i) alone.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, edge).tick();
+  ASSERT_NE(alone.last(AcmClothes::kBody), nullptr);
+  EXPECT_LT(cv::norm(alone.last(AcmClothes::kBody)->box.center - cv::Point2f(90, 90)), 8);
+  // centre_zone 0: no head is the middle one, the first with clothes is taken at once.
+  Harness<AcmClothes> any("{ altitude: 3.0, centre_zone: 0 }");
+  any.push(AcmClothes::kFrame, Frame{img}).push(AcmClothes::kHeads, edge).tick();
+  EXPECT_NE(any.last(AcmClothes::kBody), nullptr);
+}
+
 // The clothes (and head) model acm_clothes takes from one frame with one head candidate, at 3 m.
 struct Acquired {
   std::optional<BodyRegion> body, head;
