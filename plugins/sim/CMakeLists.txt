@@ -16,4 +16,7 @@ if(SKYGRAPH_BUILD_TESTS)
   add_executable(sim_bench sim_bench.cpp ${sim_sources})
   target_link_libraries(sim_bench PRIVATE skygraph::sdk opencv_imgproc opencv_imgcodecs skygraph_ardrone_protocol skygraph_mavlink_protocol benchmark::benchmark)
   target_compile_definitions(sim_bench PRIVATE SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+  add_executable(drone_reach drone_reach.cpp ${sim_sources})
+  target_link_libraries(drone_reach PRIVATE skygraph::sdk opencv_imgproc opencv_imgcodecs skygraph_ardrone_protocol skygraph_mavlink_protocol)
 endif()

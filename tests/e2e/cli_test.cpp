@@ -250,7 +250,9 @@ TEST(Cli, TheChainIsOneSubgraphUsersReachInto) {
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("label=\"chain (" + (kSource / "graphs" / "chains" / "study.yaml").lexically_normal().string() + ")\""),
             std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\"kalman\" -> \"targets\""), std::string::npos) << r.out;  // chain.target is kalman's
+  // chain.target is the one kalman's answer in the camera's pixels again
+  EXPECT_NE(r.out.find("\"kalman\" -> \"picture\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"picture\" -> \"targets\""), std::string::npos) << r.out;
   r = skygraph("validate " + sim + " --set person.merge=1.5");
   EXPECT_EQ(r.code, 0) << r.out;
   r = skygraph("validate " + sim + " --set chain.person.merge=1.5");
@@ -464,7 +466,9 @@ TEST(Chain, ScaleFromTheVideoAtEveryAltitude) {
 
 // The AR.Drone 2 records its 4:3 bottom camera stretched into 640x360: heads are ellipses and
 // a turning body changes its image size. The chain measures that on the person's head and tracks
-// in the ground's geometry; a 16:9 camera with square pixels is measured square.
+// in the ground's geometry; a 16:9 camera with square pixels is measured square. The 1280x720
+// one is worked on shrunk to 640x360 (vision.working_size) and scored in its own pixels: the
+// chain's answers come back through vision.to_picture.
 TEST(Chain, AStretchedStreamIsMeasuredAndTrackedOnTheGround) {
   auto d = temp("stretched");
   for (const char* camera : {"{ width: 640, height: 360 }", "{ width: 1280, height: 720, square_pixels: true }"}) {
