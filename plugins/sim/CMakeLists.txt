@@ -17,6 +17,7 @@ if(SKYGRAPH_BUILD_TESTS)
   target_link_libraries(sim_bench PRIVATE skygraph::sdk opencv_imgproc opencv_imgcodecs skygraph_ardrone_protocol skygraph_mavlink_protocol benchmark::benchmark)
   target_compile_definitions(sim_bench PRIVATE SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-  add_executable(drone_reach drone_reach.cpp ${sim_sources})
-  target_link_libraries(drone_reach PRIVATE skygraph::sdk opencv_imgproc opencv_imgcodecs skygraph_ardrone_protocol skygraph_mavlink_protocol)
+  # Only the flight model: the world, its renderer and the servers are not needed.
+  add_executable(drone_reach drone_reach.cpp drone.cpp scenario.cpp randomize.cpp)
+  target_link_libraries(drone_reach PRIVATE skygraph::sdk opencv_imgproc opencv_imgcodecs)
 endif()

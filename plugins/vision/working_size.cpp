@@ -7,7 +7,8 @@ namespace skygraph::vision {
 void WorkingSize::process(Context& ctx) {
   const Frame& f = ctx.get(kFrame);
   const int width = param(kWidth);
-  if (width == 0 || f.image.empty() || f.image.cols == width || (f.image.cols < width && !param(kEnlarge))) return ctx.emit(kOut, ctx.packet(kFrame));
+  const bool keep = width == 0 || f.image.empty() || f.image.cols == width || (f.image.cols < width && !param(kEnlarge));
+  if (keep) return ctx.emit(kOut, ctx.packet(kFrame));
   const double s = double(width) / f.image.cols;
   Frame out{cv::Mat(), f.index, f.time_s};
   cv::resize(f.image, out.image, cv::Size(width, std::max(1, cvRound(f.image.rows * s))), 0, 0,
