@@ -177,13 +177,30 @@ void GroundTrack::observe(double t, cv::Point2d offset_body, double yaw) {
   if (!std::isfinite(offset_body.x) || !std::isfinite(offset_body.y) || !std::isfinite(yaw) || !std::isfinite(t)) return;
   const cv::Point2d p = odo_ + to_ground(offset_body, yaw);
   // Far from where the track expected him (another person taken, a redetection): a new track.
-  if (!seen_.empty() && (t < seen_.back().first || cv::norm(p - (odo_ + to_ground(offset_at(t, yaw), yaw))) > 1.0)) seen_.clear();
+  // A walker who outran the drone may be seen again further along his line than the horizon
+  // expected him (it stops max_gap_s on): then the sightings across the gap give his speed at
+  // once (a new track knows none for window_s: the chase slowed and lost him again). Only then:
+  // within the horizon a same-clothes walker crossing is as near, and his blend turned chases.
+  bool across = false;
+  if (!seen_.empty()) {
+    const auto& [t0, p0] = seen_.back();
+    const cv::Point2d v = velocity();
+    const cv::Point2d stop = p0 + v * std::min(t - t0, max_gap_s), line = v * std::max(t - t0 - max_gap_s, 0.0);
+    const double along = line.dot(line) > 0 ? std::clamp((p - stop).dot(line) / line.dot(line), 0.0, 1.0) : 0.0;
+    across = cv::norm(p - stop) > 1.0 && cv::norm(p - (stop + line * along)) <= 1.0;
+    if (t < t0 || (cv::norm(p - stop) > 1.0 && !across)) seen_.clear();
+  }
+  if (across) seen_.erase(seen_.begin(), seen_.end() - 1);  // the last sighting before the gap anchors the new ones
+  anchored_ = across || (anchored_ && !seen_.empty());
   seen_.emplace_back(t, p);
-  while (seen_.size() > 2 && t - seen_.front().first > window_s) seen_.pop_front();
+  // Anchored, the window keeps the anchor until the new sightings span it on their own.
+  if (anchored_ && seen_.size() > 2 && t - seen_[1].first >= window_s) anchored_ = false;
+  while (!anchored_ && seen_.size() > 2 && t - seen_.front().first > window_s) seen_.pop_front();
 }
 
 cv::Point2d GroundTrack::velocity() const {
-  if (seen_.size() < 3 || seen_.back().first - seen_.front().first < 0.2) return {0, 0};
+  const double span = seen_.empty() ? 0 : seen_.back().first - seen_.front().first;
+  if (span < 0.2 || (seen_.size() < 3 && !anchored_)) return {0, 0};  // two sightings: across a gap only
   // Least-squares slope of x(t) and y(t).
   double mt = 0;
   cv::Point2d mp(0, 0);

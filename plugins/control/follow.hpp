@@ -64,7 +64,8 @@ class SpeedLoop {
 
 // The target on the ground, in a frame that stays with the ground: the drone's odometry (navdata's
 // speeds integrated along its heading) plus the target's offset from the drone. Its velocity is a
-// line fitted to the last `window_s` of sightings. Unlike the image's velocity it does not change
+// line fitted to the last `window_s` of sightings (seen again further along his line after a gap
+// longer than `max_gap_s`, one that spans the gap: a walker who outran the drone). Unlike the image's velocity it does not change
 // when the drone speeds up, slows down or turns (the image's does, a lag later: fed forward, that
 // lag rings a slow drone), and a lost target is predicted where he walks on the ground.
 //
@@ -84,13 +85,14 @@ class GroundTrack {
   cv::Point2d velocity_body(double yaw_rad) const { return to_body(velocity(), yaw_rad); }
   // Where the target is expected at t, from the drone (body frame, m).
   cv::Point2d offset_at(double t, double yaw_rad) const;
-  void reset() { seen_.clear(); }
+  void reset() { seen_.clear(), anchored_ = false; }
 
  private:
   static cv::Point2d to_body(cv::Point2d g, double yaw_rad);
   static cv::Point2d to_ground(cv::Point2d b, double yaw_rad);
   cv::Point2d odo_{0, 0};
   std::deque<std::pair<double, cv::Point2d>> seen_;  // (time, ground position)
+  bool anchored_ = false;  // seen_ starts with the last sighting before a gap he walked across
 };
 
 // The study's flying-robot control (design step 9) as a state machine: one Mode at a time,

@@ -199,6 +199,43 @@ TEST(GroundTrack, StandsStillWhileTheDroneFliesAndTurnsAndWalksWhenHeWalks) {
   }
 }
 
+// A walker who outran the drone (lost 3 s, beyond the 2 s the track expects him to walk on) and is
+// seen again further along his line is the same track: his speed is known from the first new
+// sighting (a new track knows none until its sightings span 0.2 s, and a chase on it stops). Seen
+// anywhere else after the gap, or off his line within it, he starts a new track.
+TEST(GroundTrack, AWalkerSeenAgainFurtherAlongHisLineKeepsHisSpeedAcrossTheGap) {
+  const cv::Point2d walk(1.5, 0.5);  // m/s on the ground; the drone hovers at the origin, heading 0
+  auto lost_then_seen = [&](cv::Point2d where_seen, double gap) {
+    GroundTrack g;
+    double t = 0;
+    for (; t < 0.6; t += 1.0 / 30) g.observe(t, cv::Point2d(1, 0) + walk * t, 0);
+    t += gap;
+    g.observe(t, where_seen, 0);
+    return g;
+  };
+  const double gap = 3.0;
+  const GroundTrack on = lost_then_seen(cv::Point2d(1, 0) + walk * (0.6 + gap), gap);
+  EXPECT_NEAR(on.velocity().x, walk.x, 0.1);
+  EXPECT_NEAR(on.velocity().y, walk.y, 0.1);
+  // He stopped where the horizon expected him: that was always the same track.
+  const GroundTrack stopped = lost_then_seen(cv::Point2d(1, 0) + walk * (0.6 + 2.0), gap);
+  EXPECT_NEAR(stopped.velocity().x, 0, 1e-9) << "one sighting since the gap, not along his walk: no speed yet";
+  // Two metres off his line: someone else, a new track.
+  const GroundTrack off = lost_then_seen(cv::Point2d(1, 0) + walk * (0.6 + gap) + cv::Point2d(-0.6, 1.8), gap);
+  EXPECT_EQ(off.velocity(), cv::Point2d(0, 0));
+  // Within the horizon nothing changes: 1 m from where he is expected is the limit, as before.
+  const GroundTrack soon = lost_then_seen(cv::Point2d(1, 0) + walk * (0.6 + 1.0) + cv::Point2d(0, 1.5), 1.0);
+  EXPECT_EQ(soon.velocity(), cv::Point2d(0, 0));
+  // The speed across the gap holds while new sightings come, until they span the window alone.
+  GroundTrack g = lost_then_seen(cv::Point2d(1, 0) + walk * (0.6 + gap), gap);
+  double t = 0.6 + gap;
+  for (int i = 1; i <= 30; ++i) {
+    t += 1.0 / 30;
+    g.observe(t, cv::Point2d(1, 0) + walk * t, 0);
+    ASSERT_NEAR(g.velocity().x, walk.x, 0.1) << "sighting " << i << " after the gap";
+  }
+}
+
 // Lost after walking left across the picture: the chase goes left, where he walks, even when the
 // image's Kalman prediction (dragged by the drone's own motion) says right.
 TEST(Follow, AChaseGoesWhereTheLostWalkerWalks) {
