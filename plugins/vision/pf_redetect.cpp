@@ -68,6 +68,27 @@ void PfRedetect::process(Context& ctx) {
   const double sigma = std::max(12.0, model.sigma_bgr);
   const cv::Scalar m = model.mean_bgr;
   const bool joint = param(kJoint) && joint_model(model.colours);
+  // One place's likelihood alone (3x3 mean colour), for what is not a particle: the clothes round a head.
+  auto likelihood_at = [&](cv::Point2f at) {
+    const int x = cvRound(at.x), y = cvRound(at.y);
+    if (x < 1 || y < 1 || x >= f.image.cols - 1 || y >= f.image.rows - 1) return 0.0;
+    cv::Vec3d acc(0, 0, 0);
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const cv::Vec3b q = f.image.at<cv::Vec3b>(y + dy, x + dx);
+        acc += cv::Vec3d(q[0], q[1], q[2]);
+      }
+    acc /= 9.0;
+    double e2 = 0;
+    for (int c = 0; c < 3; ++c) e2 += (acc[c] - m[c]) * (acc[c] - m[c]);
+    double w = std::exp(-e2 / (2 * sigma * sigma));
+    if (joint) {
+      cv::Mat3b one(1, 1, cv::Vec3b(cv::saturate_cast<uchar>(acc[0]), cv::saturate_cast<uchar>(acc[1]), cv::saturate_cast<uchar>(acc[2])));
+      cv::cvtColor(one, one, cv::COLOR_BGR2HSV);
+      w *= std::clamp(double(joint_at(model.colours, one(0, 0))) / 128.0, 0.0, 1.0);
+    }
+    return std::isfinite(w) ? w : 0.0;
+  };
   cv::Mat3b seen(int(p_.size()), 1, cv::Vec3b(0, 0, 0));  // each particle's mean colour, for the joint model
   for (size_t i = 0; i < p_.size(); ++i) {
     auto& q = p_[i];
@@ -150,6 +171,27 @@ void PfRedetect::process(Context& ctx) {
         if (++dressed == 1) head = &h, at = h.center;
       }
       if (dressed != 1 || rivals > 1) head = nullptr;
+    }
+    if (!head && heads && param(kDressedHeads)) {
+      // The cloud sits on something of the shirt's colour with no head near it (clutter, the
+      // floor), while the detector may have the target's head elsewhere: a head is looked at
+      // itself. The clothes round it (rings from 1.5 head radii to half a body) as likely as a
+      // cloud that confirms: it is the target, when it is the only such head (two are two
+      // people in his clothes) and every other head round which some of them show is none.
+      int dressed = 0, rivals = 0;
+      const Circle* only = nullptr;
+      const double want = 0.5 * (1 + param(kKeep));
+      for (const auto& h : heads->items) {
+        std::vector<double> w;
+        for (const double d : {1.6 * h.radius, 0.5 * (1.6 * h.radius + 0.5 * size), 0.5 * size})
+          for (int k = 0; k < 16; ++k)
+            w.push_back(likelihood_at(h.center + cv::Point2f(float(d * std::cos(k * CV_PI / 8)), float(d * std::sin(k * CV_PI / 8)))));
+        std::sort(w.rbegin(), w.rend());
+        const double shirt = (w[0] + w[1] + w[2] + w[3] + w[4] + w[5] + w[6] + w[7]) / 8;  // a third of the rings: one side of him
+        if (shirt >= 0.5 * want) ++rivals;
+        if (shirt >= want && ++dressed == 1) only = &h;
+      }
+      if (dressed == 1 && rivals == 1) head = only, at = only->center;
     }
     if (head) {
       t.present = true;

@@ -50,10 +50,14 @@ class PfRedetect : public Node {
                                             "a cloud spread wider than a body (the clothes colour is everywhere): confirm at "
                                             "the one head candidate with clothes-like particles within reach (not when another "
                                             "head has any)"};
+  static constexpr Param<bool> kDressedHeads{"dressed_heads", true,
+                                             "the cloud confirms at no head: confirm at the one head candidate wearing the "
+                                             "clothes (their likelihood round it as high as a confirming cloud's; not when "
+                                             "another head shows any)"};
   static NodeSpec spec() {
     return skygraph::spec("vision.pf_redetect", Kind::redetector, "Particle-filter clothes + Hough head redetection",
                           kFrame, kTarget, kBody, kHeads, kLast, kOut, kParticles, kSpread, kKeep, kMinLikelihood,
-                          kHeadDistance, kInject, kJoint, kAtHeads, kAtHeadMass, kSpreadHeads);
+                          kHeadDistance, kInject, kJoint, kAtHeads, kAtHeadMass, kSpreadHeads, kDressedHeads);
   }
   void open(const RunInfo& run) override { rng_ = cv::RNG(run.seed ? run.seed : 0x5eed); }
   void process(Context& ctx) override;

@@ -1093,7 +1093,7 @@ TEST(PfRedetect, ACloudSplitOverClutterIsConfirmedAtTheHeadHoldingItsShare) {
   const cv::Scalar shirt = scene.model.mean_bgr;
   cv::ellipse(scene.img, cv::RotatedRect({180, 200}, {110, 53}, 90), shirt, cv::FILLED);
   cv::ellipse(scene.img, cv::RotatedRect({200, 380}, {110, 53}, 0), shirt, cv::FILLED);
-  const auto off = redetect(scene, "{ at_head_mass: 0, spread_heads: false }", 7, 15);
+  const auto off = redetect(scene, "{ at_head_mass: 0, spread_heads: false, dressed_heads: false }", 7, 15);
   EXPECT_EQ(off.first, -1) << "the whole cloud confirmed at " << off.second << ": the scene no longer splits it";
   const auto on = redetect(scene, "{ at_head_mass: 0.2 }", 7, 15);
   ASSERT_GE(on.first, 0) << "not confirmed at the head";
@@ -1112,7 +1112,7 @@ TEST(PfRedetect, ACloudSpreadOverAShirtColouredGroundIsConfirmedAtTheHead) {
       cv::rectangle(scene.img, cv::Rect(x, y, 60, 60), scene.model.mean_bgr, cv::FILLED);
   const cv::Rect body(340, 230, 160, 140);
   person(body).copyTo(scene.img(body));  // the person and the floor right round him as they were
-  const auto off = redetect(scene, "{ spread_heads: false }", 7, 15);
+  const auto off = redetect(scene, "{ spread_heads: false, dressed_heads: false }", 7, 15);
   EXPECT_EQ(off.first, -1) << "confirmed at " << off.second << " without the head: the cloud no longer spreads";
   const auto on = redetect(scene, "", 7, 15);
   ASSERT_GE(on.first, 0) << "not confirmed at the head";
@@ -1127,6 +1127,29 @@ TEST(PfRedetect, ACloudSpreadOverAShirtColouredGroundIsConfirmedAtTheHead) {
   person(body).copyTo(two.img(body + cv::Point(-180, 0)));
   two.heads.items.push_back(Circle{two.heads.items[0].center - cv::Point2f(180, 0), 22, 1});
   EXPECT_EQ(redetect(two, "", 7, 15), redetect(two, "{ spread_heads: false }", 7, 15));
+}
+
+// Lost beside a patch of the shirt's colour with no head on it, the person standing further off
+// (sim_follow course_sudden_turn, the sluggish drone: Hough had the walker's head for 40 frames
+// while the cloud sat on the patch, and the drone flew on): the cloud confirms nowhere, the one head
+// wearing the clothes is the target. Not when a second head wears them too.
+TEST(PfRedetect, ACloudHeldByClutterIsConfirmedAtTheOneHeadWearingTheClothes) {
+  LostScene scene = lost_scene({470, 330}, {160, 150}, 3);  // lost up by the patch
+  cv::ellipse(scene.img, cv::RotatedRect({160, 150}, {110, 53}, 90), scene.model.mean_bgr, cv::FILLED);
+  const auto off = redetect(scene, "{ dressed_heads: false }", 7, 15);
+  EXPECT_EQ(off.first, -1) << "the cloud confirmed at " << off.second << ": the scene no longer holds it on the patch";
+  const auto on = redetect(scene, "", 7, 15);
+  ASSERT_GE(on.first, 0) << "not confirmed at the head";
+  EXPECT_LT(on.first, 3);
+  EXPECT_LT(cv::norm(on.second - (cv::Point2f(470, 330) + ahead(0, 11))), 3) << on.second;
+  LostScene bare = scene;
+  bare.heads.items[0].center = {580, 70};  // a head candidate on the bare floor, no shirt round it
+  EXPECT_EQ(redetect(bare, "", 7, 15).first, -1);
+  LostScene two = scene;
+  const cv::Rect body(400, 260, 150, 140);
+  scene.img(body).copyTo(two.img(body + cv::Point(-250, 0)));
+  two.heads.items.push_back(Circle{two.heads.items[0].center - cv::Point2f(250, 0), 22, 1});
+  EXPECT_EQ(redetect(two, "", 7, 15).first, -1) << "two heads in his clothes: which one is he?";
 }
 
 // A brown shirt half in shade, half in sun, on grey tiles (tune/outdoors_4m_one_r1: the model's
@@ -1178,10 +1201,11 @@ TEST(PfRedetect, AShirtLearnedHalfInShadeIsFoundOnAFloorOfItsMeanColour) {
   const ShadedShirt s = shaded_shirt({450, 330});
   ASSERT_GT(s.model.sigma_bgr, 35) << "the scene must give the wide BGR model of the data";
   ASSERT_FALSE(s.model.colours.empty());
-  const auto found = redetect_shirt(s, {400, 300}, "{ at_heads: 0, spread_heads: false }", 30);
+  // The cloud's own likelihood is what is tested: the heads do not confirm it (dressed_heads: false).
+  const auto found = redetect_shirt(s, {400, 300}, "{ at_heads: 0, spread_heads: false, dressed_heads: false }", 30);
   ASSERT_GE(found.first, 0) << "not redetected with the joint colours";
   EXPECT_LT(cv::norm(found.second - cv::Point2f(450, 330)), 25) << found.second;
-  EXPECT_EQ(redetect_shirt(s, {400, 300}, "{ at_heads: 0, joint: false, spread_heads: false }", 30).first, -1)
+  EXPECT_EQ(redetect_shirt(s, {400, 300}, "{ at_heads: 0, joint: false, spread_heads: false, dressed_heads: false }", 30).first, -1)
       << "the study's BGR likelihood alone should not gather here";
 }
 
