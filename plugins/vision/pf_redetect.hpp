@@ -50,6 +50,10 @@ class PfRedetect : public Node {
                                             "a cloud spread wider than a body (the clothes colour is everywhere): confirm at "
                                             "the one head candidate with clothes-like particles within reach (not when another "
                                             "head has any)"};
+  // A head candidate was on the target in 678 tune frames where the chain had no one (the cloud on
+  // clutter); on: 558, tune six-cell mean 85.7 -> 85.8 %, unseen 75.2 -> 77.2 %, sync sim_follow
+  // 150 -> 155 of 165 episodes (the sluggish drone's sudden turn: the head seen for 40 frames, the cloud
+  // on the floor). Its rival rule at a quarter of the clothes' likelihood in place of half: the same.
   static constexpr Param<bool> kDressedHeads{"dressed_heads", true,
                                              "the cloud confirms at no head: confirm at the one head candidate wearing the "
                                              "clothes (their likelihood round it as high as a confirming cloud's; not when "
