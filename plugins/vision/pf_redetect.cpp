@@ -68,22 +68,32 @@ void PfRedetect::process(Context& ctx) {
   const double sigma = std::max(12.0, model.sigma_bgr);
   const cv::Scalar m = model.mean_bgr;
   const bool joint = param(kJoint) && joint_model(model.colours);
-  // One place's likelihood alone (3x3 mean colour), for what is not a particle: the clothes round a head.
-  auto likelihood_at = [&](cv::Point2f at) {
+  // A place's 3x3 mean colour (one pixel of noise should not decide); false off the picture's inner part.
+  auto mean_at = [&](cv::Point2f at, cv::Vec3d& acc) {
     const int x = cvRound(at.x), y = cvRound(at.y);
-    if (x < 1 || y < 1 || x >= f.image.cols - 1 || y >= f.image.rows - 1) return 0.0;
-    cv::Vec3d acc(0, 0, 0);
+    if (x < 1 || y < 1 || x >= f.image.cols - 1 || y >= f.image.rows - 1) return false;
+    acc = cv::Vec3d(0, 0, 0);
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         const cv::Vec3b q = f.image.at<cv::Vec3b>(y + dy, x + dx);
         acc += cv::Vec3d(q[0], q[1], q[2]);
       }
     acc /= 9.0;
+    return true;
+  };
+  auto bgr_likelihood = [&](const cv::Vec3d& acc) {
     double e2 = 0;
     for (int c = 0; c < 3; ++c) e2 += (acc[c] - m[c]) * (acc[c] - m[c]);
-    double w = std::exp(-e2 / (2 * sigma * sigma));
+    return std::exp(-e2 / (2 * sigma * sigma));
+  };
+  auto bytes = [](const cv::Vec3d& a) { return cv::Vec3b(cv::saturate_cast<uchar>(a[0]), cv::saturate_cast<uchar>(a[1]), cv::saturate_cast<uchar>(a[2])); };
+  // One place's likelihood alone, for what is not a particle: the clothes round a head.
+  auto likelihood_at = [&](cv::Point2f at) {
+    cv::Vec3d acc;
+    if (!mean_at(at, acc)) return 0.0;
+    double w = bgr_likelihood(acc);
     if (joint) {
-      cv::Mat3b one(1, 1, cv::Vec3b(cv::saturate_cast<uchar>(acc[0]), cv::saturate_cast<uchar>(acc[1]), cv::saturate_cast<uchar>(acc[2])));
+      cv::Mat3b one(1, 1, bytes(acc));
       cv::cvtColor(one, one, cv::COLOR_BGR2HSV);
       w *= std::clamp(double(joint_at(model.colours, one(0, 0))) / 128.0, 0.0, 1.0);
     }
@@ -92,22 +102,13 @@ void PfRedetect::process(Context& ctx) {
   cv::Mat3b seen(int(p_.size()), 1, cv::Vec3b(0, 0, 0));  // each particle's mean colour, for the joint model
   for (size_t i = 0; i < p_.size(); ++i) {
     auto& q = p_[i];
-    const int x = cvRound(q.x), y = cvRound(q.y);
-    if (x < 1 || y < 1 || x >= f.image.cols - 1 || y >= f.image.rows - 1) {
+    cv::Vec3d acc;
+    if (!mean_at({q.x, q.y}, acc)) {
       q.w = 0;
       continue;
     }
-    double e2 = 0;  // 3x3 mean colour: one pixel of noise should not decide
-    cv::Vec3d acc(0, 0, 0);
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        const cv::Vec3b p = f.image.at<cv::Vec3b>(y + dy, x + dx);
-        acc += cv::Vec3d(p[0], p[1], p[2]);
-      }
-    acc /= 9.0;
-    for (int c = 0; c < 3; ++c) e2 += (acc[c] - m[c]) * (acc[c] - m[c]);
-    q.w = float(std::exp(-e2 / (2 * sigma * sigma)));
-    seen(int(i), 0) = cv::Vec3b(cv::saturate_cast<uchar>(acc[0]), cv::saturate_cast<uchar>(acc[1]), cv::saturate_cast<uchar>(acc[2]));
+    q.w = float(bgr_likelihood(acc));
+    seen(int(i), 0) = bytes(acc);
   }
   if (joint && !p_.empty()) cv::cvtColor(seen, seen, cv::COLOR_BGR2HSV);  // all particles in one conversion
   float best = 0;
