@@ -176,7 +176,7 @@ void PfRedetect::process(Context& ctx) {
     if (!head && heads && param(kDressedHeads)) {
       // The cloud sits on something of the shirt's colour with no head near it (clutter, the
       // floor), while the detector may have the target's head elsewhere: a head is looked at
-      // itself. The clothes round it (rings from 1.5 head radii to half a body) as likely as a
+      // itself. The clothes round it (three rings from 1.6 head radii to half a body) as likely as a
       // cloud that confirms: it is the target, when it is the only such head (two are two
       // people in his clothes) and every other head round which some of them show is none.
       int dressed = 0, rivals = 0;
@@ -188,7 +188,7 @@ void PfRedetect::process(Context& ctx) {
           for (int k = 0; k < 16; ++k)
             w.push_back(likelihood_at(h.center + cv::Point2f(float(d * std::cos(k * CV_PI / 8)), float(d * std::sin(k * CV_PI / 8)))));
         std::sort(w.rbegin(), w.rend());
-        const double shirt = (w[0] + w[1] + w[2] + w[3] + w[4] + w[5] + w[6] + w[7]) / 8;  // a third of the rings: one side of him
+        const double shirt = (w[0] + w[1] + w[2] + w[3] + w[4] + w[5] + w[6] + w[7]) / 8;  // the best sixth: one side of him
         if (shirt >= 0.5 * want) ++rivals;
         if (shirt >= want && ++dressed == 1) only = &h;
       }
