@@ -65,9 +65,10 @@ class SpeedLoop {
 // The target on the ground, in a frame that stays with the ground: the drone's odometry (navdata's
 // speeds integrated along its heading) plus the target's offset from the drone. Its velocity is a
 // line fitted to the last `window_s` of sightings (seen again further along his line after a gap
-// longer than `max_gap_s`, one that spans the gap: a walker who outran the drone). Unlike the image's velocity it does not change
-// when the drone speeds up, slows down or turns (the image's does, a lag later: fed forward, that
-// lag rings a slow drone), and a lost target is predicted where he walks on the ground.
+// longer than `max_gap_s`, one that spans the gap: a walker who outran the drone). Unlike the
+// image's velocity it does not change when the drone speeds up, slows down or turns (the image's
+// does, a lag later: fed forward, that lag rings a slow drone), and a lost target is predicted
+// where he walks on the ground.
 //
 //   GroundTrack g;  g.move({vy, -vx}, yaw_rad, dt);  g.observe(t, offset_m, yaw_rad);
 //   if (g.tracking(t)) { cv::Point2d v = g.velocity_body(yaw_rad); cv::Point2d e = g.offset_at(t, yaw_rad); }

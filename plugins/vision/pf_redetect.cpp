@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <numeric>
 
 #include "colour.hpp"
 
@@ -87,18 +89,6 @@ void PfRedetect::process(Context& ctx) {
     return std::exp(-e2 / (2 * sigma * sigma));
   };
   auto bytes = [](const cv::Vec3d& a) { return cv::Vec3b(cv::saturate_cast<uchar>(a[0]), cv::saturate_cast<uchar>(a[1]), cv::saturate_cast<uchar>(a[2])); };
-  // One place's likelihood alone, for what is not a particle: the clothes round a head.
-  auto likelihood_at = [&](cv::Point2f at) {
-    cv::Vec3d acc;
-    if (!mean_at(at, acc)) return 0.0;
-    double w = bgr_likelihood(acc);
-    if (joint) {
-      cv::Mat3b one(1, 1, bytes(acc));
-      cv::cvtColor(one, one, cv::COLOR_BGR2HSV);
-      w *= std::clamp(double(joint_at(model.colours, one(0, 0))) / 128.0, 0.0, 1.0);
-    }
-    return std::isfinite(w) ? w : 0.0;
-  };
   cv::Mat3b seen(int(p_.size()), 1, cv::Vec3b(0, 0, 0));  // each particle's mean colour, for the joint model
   for (size_t i = 0; i < p_.size(); ++i) {
     auto& q = p_[i];
@@ -179,18 +169,34 @@ void PfRedetect::process(Context& ctx) {
       // itself. The clothes round it (three rings from 1.6 head radii to half a body) as likely as a
       // cloud that confirms: it is the target, when it is the only such head (two are two
       // people in his clothes) and every other head round which some of them show is none.
+      // Every head's 48 ring samples weighed at once, their colours in one conversion (as the particles).
+      constexpr int kRing = 48;
+      const int samples = int(heads->items.size()) * kRing;
+      std::vector<double> w(size_t(samples), 0.0);
+      cv::Mat3b colour(std::max(samples, 1), 1, cv::Vec3b(0, 0, 0));
+      for (int i = 0; i < samples; ++i) {
+        const Circle& h = heads->items[size_t(i / kRing)];
+        const double rings[3] = {1.6 * h.radius, 0.5 * (1.6 * h.radius + 0.5 * size), 0.5 * size};
+        const double d = rings[i % kRing / 16], a = (i % 16) * CV_PI / 8;
+        cv::Vec3d acc;
+        if (!mean_at(h.center + cv::Point2f(float(d * std::cos(a)), float(d * std::sin(a))), acc)) continue;
+        w[size_t(i)] = bgr_likelihood(acc);
+        colour(i, 0) = bytes(acc);
+      }
+      if (joint && samples > 0) cv::cvtColor(colour, colour, cv::COLOR_BGR2HSV);
+      for (int i = 0; i < samples; ++i) {
+        if (joint) w[size_t(i)] *= std::clamp(double(joint_at(model.colours, colour(i, 0))) / 128.0, 0.0, 1.0);
+        if (!std::isfinite(w[size_t(i)])) w[size_t(i)] = 0;
+      }
       int dressed = 0, rivals = 0;
       const Circle* only = nullptr;
       const double want = 0.5 * (1 + param(kKeep));
-      for (const auto& h : heads->items) {
-        std::vector<double> w;
-        for (const double d : {1.6 * h.radius, 0.5 * (1.6 * h.radius + 0.5 * size), 0.5 * size})
-          for (int k = 0; k < 16; ++k)
-            w.push_back(likelihood_at(h.center + cv::Point2f(float(d * std::cos(k * CV_PI / 8)), float(d * std::sin(k * CV_PI / 8)))));
-        std::sort(w.rbegin(), w.rend());
-        const double shirt = (w[0] + w[1] + w[2] + w[3] + w[4] + w[5] + w[6] + w[7]) / 8;  // the best sixth: one side of him
+      for (size_t j = 0; j < heads->items.size(); ++j) {
+        const auto first = w.begin() + long(j * kRing), best8 = first + 8;
+        std::partial_sort(first, best8, first + kRing, std::greater<>());
+        const double shirt = std::accumulate(first, best8, 0.0) / 8;  // the best sixth: one side of him
         if (shirt >= 0.5 * want) ++rivals;
-        if (shirt >= want && ++dressed == 1) only = &h;
+        if (shirt >= want && ++dressed == 1) only = &heads->items[j];
       }
       if (dressed == 1 && rivals == 1) head = only, at = only->center;
     }

@@ -57,7 +57,7 @@ class PfRedetect : public Node {
   static constexpr Param<bool> kDressedHeads{"dressed_heads", true,
                                              "the cloud confirms at no head: confirm at the one head candidate wearing the "
                                              "clothes (their likelihood round it as high as a confirming cloud's; not when "
-                                             "another head shows any)"};
+                                             "another head shows half as much)"};
   static NodeSpec spec() {
     return skygraph::spec("vision.pf_redetect", Kind::redetector, "Particle-filter clothes + Hough head redetection",
                           kFrame, kTarget, kBody, kHeads, kLast, kOut, kParticles, kSpread, kKeep, kMinLikelihood,
