@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <optional>
 
 #include <skygraph/harness.hpp>
 
@@ -160,13 +161,22 @@ TEST(SimArdrone, APortInUseIsAClearError) {
   const int base = 40000 + int(::getpid() % 20000);
   auto world = std::make_shared<World>(load_scenario(kSource / "graphs/scenarios/simple_3m_one.yaml"));
   ArdroneServerOptions o;
-  o.at_port = base, o.navdata_port = base + 1, o.video_port = base + 2;
-  ArdroneServer first(world, o);
+  // The first drone takes three ports nobody else holds: a port derived from the pid can be
+  // anyone's ephemeral port (CI saw 45855 taken), and that would test nothing.
+  std::optional<ArdroneServer> first;
+  for (int attempt = 0; !first; ++attempt) {
+    o.at_port = base + 3 * attempt, o.navdata_port = o.at_port + 1, o.video_port = o.at_port + 2;
+    try {
+      first.emplace(world, o);
+    } catch (const std::exception&) {
+      if (attempt == 20) throw;
+    }
+  }
   try {
     ArdroneServer second(world, o);
     FAIL() << "bound twice";
   } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot bind AT port 127.0.0.1:" + std::to_string(base)), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cannot bind AT port 127.0.0.1:" + std::to_string(o.at_port)), std::string::npos) << e.what();
   }
 }
 
