@@ -12,7 +12,7 @@ add_library(test_no_entry MODULE plugins/no_entry_plugin.cpp)
 set_target_properties(test_no_entry PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${test_plugin_dir})
 
 add_executable(cli_tests e2e/cli_test.cpp)
-target_link_libraries(cli_tests PRIVATE GTest::gtest_main)
+target_link_libraries(cli_tests PRIVATE skygraph::sdk GTest::gtest_main)
 target_compile_definitions(cli_tests PRIVATE SKYGRAPH_BIN="$<TARGET_FILE:skygraph>"
   SKYGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SKYGRAPH_TEST_PLUGIN_DIR="${test_plugin_dir}")
 add_dependencies(cli_tests skygraph skygraph_util skygraph_sim skygraph_io skygraph_vision skygraph_trackers skygraph_predict skygraph_eval skygraph_control skygraph_ardrone skygraph_mavlink test_faulty test_wrong_abi test_no_entry test_duplicate)

@@ -166,10 +166,7 @@ class FakeDrone {
   std::vector<std::thread> threads_;
 };
 
-int base_port() {
-  static int next = 0;
-  return 41000 + int(::getpid() % 2000) * 8 + 4 * (next++ % 2);
-}
+int base_port() { return free_ports(3); }
 std::string ports(int base) {
   return "at_port: " + std::to_string(base) + "\nnavdata_port: " + std::to_string(base + 1) +
          "\nvideo_port: " + std::to_string(base + 2) + "\n";

@@ -183,10 +183,7 @@ class FakeVehicle {
   std::vector<Got> got_;
 };
 
-int base_port() {
-  static int next = 0;
-  return 43000 + int(::getpid() % 2000) * 8 + 4 * (next++ % 2);
-}
+int base_port() { return free_ports(2); }
 std::string params(int base, const std::string& extra = "") {
   return "port: " + std::to_string(base) + "\nlocal_port: 0\nvideo_port: " + std::to_string(base + 1) + "\nlink: t" +
          std::to_string(base) + "\n" + extra;

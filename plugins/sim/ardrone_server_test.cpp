@@ -8,7 +8,6 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <optional>
 
 #include <skygraph/harness.hpp>
 
@@ -56,7 +55,7 @@ struct Client {
 };
 
 TEST(SimArdrone, BootstrapAckTakeoffVideoLandAndEmergency) {
-  const int base = 20000 + int(::getpid() % 20000);
+  const int base = free_ports(3);
   auto world = std::make_shared<World>(load_scenario(kSource / "graphs/scenarios/simple_3m_one.yaml"));
   world->set_pilot(Pilot::external);
   ArdroneServerOptions o;
@@ -158,32 +157,23 @@ TEST(SimArdrone, BootstrapAckTakeoffVideoLandAndEmergency) {
 }
 
 TEST(SimArdrone, APortInUseIsAClearError) {
-  const int base = 40000 + int(::getpid() % 20000);
+  const int base = free_ports(3);
   auto world = std::make_shared<World>(load_scenario(kSource / "graphs/scenarios/simple_3m_one.yaml"));
   ArdroneServerOptions o;
-  // The first drone takes three ports nobody else holds: a port derived from the pid can be
-  // anyone's ephemeral port (CI saw 45855 taken), and that would test nothing.
-  std::optional<ArdroneServer> first;
-  for (int attempt = 0; !first; ++attempt) {
-    o.at_port = base + 3 * attempt, o.navdata_port = o.at_port + 1, o.video_port = o.at_port + 2;
-    try {
-      first.emplace(world, o);
-    } catch (const std::exception&) {
-      if (attempt == 20) throw;
-    }
-  }
+  o.at_port = base, o.navdata_port = base + 1, o.video_port = base + 2;
+  ArdroneServer first(world, o);
   try {
     ArdroneServer second(world, o);
     FAIL() << "bound twice";
   } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot bind AT port 127.0.0.1:" + std::to_string(o.at_port)), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cannot bind AT port 127.0.0.1:" + std::to_string(base)), std::string::npos) << e.what();
   }
 }
 
 // `skygraph sim serve` (wait_for_client): the walkers wait for the client, so how long a client
 // takes to start does not decide the episode; the first simulated frame is frame 0 at the start.
 TEST(SimArdrone, AServedWorldWaitsForItsFirstClient) {
-  const int base = 41000 + int(::getpid() % 20000);
+  const int base = free_ports(3);
   const std::string params = "{ scenario: " + (kSource / "graphs/scenarios/course_sheet_10m.yaml").string() +
                              ", realtime: false, wait_for_client: true, at_port: " + std::to_string(base) +
                              ", navdata_port: " + std::to_string(base + 1) + ", video_port: " + std::to_string(base + 2) + " }";

@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <thread>
 
+#include <skygraph/harness.hpp>
+
 #include "mavlink.hpp"
 #include "mavlink_vehicle.hpp"
 #include "net.hpp"
@@ -20,10 +22,7 @@ namespace {
 namespace mv = skygraph::mavlink;
 const std::filesystem::path kSource = SKYGRAPH_SOURCE_DIR;
 
-int next_port() {
-  static int n = 0;
-  return 46000 + int(::getpid() % 2000) * 4 + n++ % 4;
-}
+int next_port() { return free_ports(2); }  // the vehicle and its video
 
 // A client socket plus the world stepped in (sim) real time.
 struct Rig {
@@ -41,7 +40,7 @@ struct Rig {
     world = std::make_shared<World>(s);
     world->set_pilot(Pilot::external);
     MavlinkVehicleOptions o;
-    o.port = port, o.video_port = port + 1000, o.autopilot = autopilot, o.start_landed = landed;
+    o.port = port, o.video_port = port + 1, o.autopilot = autopilot, o.start_landed = landed;
     vehicle = std::make_unique<MavlinkVehicle>(world, o);
     to = *ardrone::ipv4("127.0.0.1", port);
     sockaddr_in me = *ardrone::ipv4("127.0.0.1", 0);

@@ -3,6 +3,10 @@
 
 #include <skygraph/harness.hpp>
 
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <fstream>
 
 #include "nodes.hpp"
@@ -114,6 +118,37 @@ TEST(Harness, InvalidParamsNameTheKey) {
 TEST(Harness, RefusesAPacketOfTheWrongType) {
   Harness<DarkBlob> h;
   EXPECT_THROW(h.HarnessCore::push(DarkBlob::kFrame, Packet::make(Scalar{1})), Error);
+}
+
+// A node that serves on loopback is tested on ports nobody holds: a port held by someone else is
+// skipped, and a test never gets the same ports twice.
+TEST(Harness, FreePortsAreFreeAndNeverHandedOutTwice) {
+  const int a = free_ports(3);
+  EXPECT_LT(a + 2, 32768) << "in the ephemeral range, where an outgoing socket may take one";
+  const int held = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET, addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  int b = 0;
+  for (int i = 0; i < 64; ++i) {  // hold the first port of the next slot: it must be passed over
+    const int next = free_ports(1);
+    addr.sin_port = htons(std::uint16_t(next + 16));
+    if (::bind(held, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0) {
+      b = free_ports(3);
+      break;
+    }
+  }
+  ::close(held);
+  ASSERT_NE(b, 0) << "could not hold a port to test with";
+  EXPECT_NE(b, ntohs(addr.sin_port)) << "handed out a port someone holds";
+  EXPECT_NE(a, b);
+  for (int p = b; p < b + 3; ++p) {
+    const int u = ::socket(AF_INET, SOCK_DGRAM, 0), t = ::socket(AF_INET, SOCK_STREAM, 0);
+    addr.sin_port = htons(std::uint16_t(p));
+    EXPECT_EQ(::bind(u, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0) << p;
+    EXPECT_EQ(::bind(t, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0) << p;
+    ::close(u), ::close(t);
+  }
+  EXPECT_THROW(free_ports(0), Error);
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include "skygraph/detail/yaml_params.hpp"
 
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -28,6 +30,32 @@ std::filesystem::path scratch_dir(std::string_view name) {
   std::filesystem::create_directories(d);
   if (std::find(dirs.made.begin(), dirs.made.end(), d) == dirs.made.end()) dirs.made.push_back(d);
   return d;
+}
+
+namespace {
+bool bindable(int type, int port) {
+  const int fd = ::socket(AF_INET, type, 0);
+  if (fd < 0) return false;
+  sockaddr_in a{};
+  a.sin_family = AF_INET, a.sin_port = htons(std::uint16_t(port)), a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  const bool ok = ::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0;
+  ::close(fd);
+  return ok;
+}
+}  // namespace
+
+int free_ports(int count) {
+  if (count < 1 || count > 16) throw Error("free_ports: count " + std::to_string(count) + " is not 1-16");
+  constexpr int kLow = 10000, kSlots = (32768 - kLow) / 16;  // slots of 16 ports below the ephemeral range
+  static int taken = 0;                                     // slots this process already handed out
+  const int first = int(::getpid() % kSlots);
+  for (; taken < kSlots; ++taken) {
+    const int base = kLow + 16 * ((first + taken) % kSlots);
+    bool all = true;
+    for (int p = base; all && p < base + count; ++p) all = bindable(SOCK_DGRAM, p) && bindable(SOCK_STREAM, p);
+    if (all) return ++taken, base;
+  }
+  throw Error("free_ports: no " + std::to_string(count) + " free loopback ports below 32768");
 }
 
 HarnessCore::HarnessCore(NodeSpec spec, std::unique_ptr<Node> node, std::string_view params_yaml, RunInfo run)

@@ -18,6 +18,8 @@
 #include <sstream>
 #include <thread>
 
+#include <skygraph/harness.hpp>
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -786,7 +788,7 @@ TEST(Chain, FollowsTheWalkerOnEveryDroneProfile) {
 
 TEST(Chain, ArdroneGraphFliesTheSimulatedDroneOverTheProtocol) {
   auto d = temp("ardrone");
-  const int base = 30000 + int(::getpid() % 10000) * 3;
+  const int base = skygraph::free_ports(3);
   std::string ports;
   for (const char* n : {"simdrone", "drone"})
     ports += " --set " + std::string(n) + ".at_port=" + std::to_string(base) + " --set " + n + ".navdata_port=" +
@@ -831,7 +833,7 @@ TEST(Chain, ArdroneGraphFliesTheSimulatedDroneOverTheProtocol) {
 TEST(Chain, MavlinkGraphFliesTheSimulatedVehicle) {
   for (const std::string ap : {"px4", "ardupilot"}) {
     auto d = temp("mavlink_" + ap);
-    const int base = 31000 + int(::getpid() % 8000) * 3;
+    const int base = skygraph::free_ports(3);
     const std::string ports = " --set vehicle.port=" + std::to_string(base) + " --set drone.port=" + std::to_string(base) +
                               " --set drone.local_port=" + std::to_string(base + 1) + " --set vehicle.video_port=" +
                               std::to_string(base + 2) + " --set drone.video_port=" + std::to_string(base + 2);
@@ -897,7 +899,7 @@ struct Background {
 // landed drone, and with --takeoff measures the drone's own stick-to-speed gain on the protocol.
 TEST(Cli, CalibrateMeasuresTheServedDrone) {
   auto d = temp("calibrate");
-  const int base = 30000 + int(::getpid() % 20000);
+  const int base = skygraph::free_ports(3);
   const std::string p0 = std::to_string(base), p1 = std::to_string(base + 1), p2 = std::to_string(base + 2);
   Background drone({kBin, "sim", "serve", (kSource / "graphs" / "scenarios" / "simple_3m_one.yaml").string(), "--profile",
                     "ardrone2_indoor", "--frames", "3000", "--at-port", p0, "--navdata-port", p1, "--video-port", p2, "--out",
@@ -959,7 +961,7 @@ void expect_complete_csv(const fs::path& f, int min_rows) {
 // The standard graph against a drone in another process (`skygraph sim serve`), on test ports.
 struct ExternalDrone {
   fs::path dir;
-  int base = 33000 + int(::getpid() % 10000) * 3;
+  int base = skygraph::free_ports(3);
   fs::path graph;
   std::unique_ptr<Background> sim;
   explicit ExternalDrone(const std::string& name) : dir(temp(name)), graph(dir / "external.yaml") {

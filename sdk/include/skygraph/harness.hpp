@@ -10,6 +10,8 @@
 //
 // A node that reads or writes files gets a folder of its own:
 //   auto dir = sg::scratch_dir("recorder");  // empty, removed when the test process ends
+// and one that serves on loopback gets ports of its own:
+//   const int base = sg::free_ports(3);       // base, base+1, base+2: free for UDP and TCP
 #pragma once
 
 #include <filesystem>
@@ -26,6 +28,13 @@ namespace skygraph {
 // every one made is removed when the process ends (kept when SKYGRAPH_KEEP_TEST_OUTPUT is set,
 // to look at a failure). Tests run in parallel processes: the names never collide.
 std::filesystem::path scratch_dir(std::string_view name);
+
+// The first of `count` (1-16) consecutive 127.0.0.1 ports that UDP and TCP can both bind now.
+// They lie below the kernel's ephemeral range (32768 up), where any process's outgoing socket
+// may hold a port for a moment, and start at a place drawn from the process id, so parallel
+// test processes look in different places; a process never gets the same ports twice. Throws
+// skygraph::Error when none are free.
+int free_ports(int count);
 
 class HarnessCore {
  public:
