@@ -10,6 +10,23 @@ namespace skygraph::vision {
 
 cv::Rect clip(const cv::Rect& r, const cv::Size& s) { return r & cv::Rect(0, 0, s.width, s.height); }
 
+DiscColour disc_colour(const cv::Mat& bgr, cv::Point2f c, float r) {
+  DiscColour d;
+  const int R = std::max(2, cvRound(0.75f * r));
+  const cv::Rect box = clip(cv::Rect(cvRound(c.x) - R, cvRound(c.y) - R, 2 * R + 1, 2 * R + 1), bgr.size());
+  if (box.area() < 9) return d;
+  cv::Mat disc = cv::Mat::zeros(box.size(), CV_8U), lab;
+  cv::circle(disc, cv::Point(cvRound(c.x) - box.x, cvRound(c.y) - box.y), R, 255, cv::FILLED);
+  if (cv::countNonZero(disc) < 9) return d;
+  cv::cvtColor(bgr(box), lab, cv::COLOR_BGR2Lab);
+  cv::Scalar m, sd;
+  cv::meanStdDev(lab, m, sd, disc);
+  d.lab = {m[0], m[1], m[2]};
+  d.spread = std::sqrt(sd[0] * sd[0] + sd[1] * sd[1] + sd[2] * sd[2]);
+  d.ok = true;
+  return d;
+}
+
 cv::Rect around(cv::Point2f c, float hw, float hh, const cv::Size& s) {
   return clip(cv::Rect(cvRound(c.x - hw), cvRound(c.y - hh), cvRound(2 * hw), cvRound(2 * hh)), s);
 }

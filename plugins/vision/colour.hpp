@@ -106,6 +106,16 @@ double head_radius_px(double radius_m, double altitude_m, int image_width);
 double px_per_m(double altitude_m, int image_width);
 double px_per_m_y(double altitude_m, int image_height);  // kBottomCamera's view is 2.91 x 2.1 m at 3 m: not square
 
+// A head's colour from above: the Lab mean (8-bit Lab) of the disc within 0.75 r (no floor at its
+// rim) and its spread (the channels' standard deviations as one length); ok is false for a disc
+// under 9 pixels inside the picture.
+struct DiscColour {
+  cv::Vec3d lab;
+  double spread = 0;
+  bool ok = false;
+};
+DiscColour disc_colour(const cv::Mat& bgr, cv::Point2f c, float r);
+
 // The camera's own motion in the image, from what the drone reports. A ground point moves
 // against the drone: forward flight pushes it down the image, flight to the right pushes it
 // left; nose-down tilt looks backwards, right roll looks left.

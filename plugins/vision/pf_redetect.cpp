@@ -11,8 +11,30 @@
 
 namespace skygraph::vision {
 
+void PfRedetect::learn_head(const cv::Mat& bgr, const Circle& head) {
+  // Learned once, then refreshed slowly while the tracked head agrees (a frame on the shoulder
+  // or a neighbour's head does not move it).
+  const DiscColour d = disc_colour(bgr, head.center, head.radius);
+  if (!d.ok || d.spread > 40) return;
+  if (!head_known_) {
+    head_lab_ = d.lab, head_spread_ = d.spread, head_known_ = true;
+  } else if (cv::norm(d.lab - head_lab_) < 2 * (head_spread_ + 8)) {
+    head_lab_ = 0.95 * head_lab_ + 0.05 * d.lab, head_spread_ = 0.95 * head_spread_ + 0.05 * d.spread;
+  }
+}
+
+bool PfRedetect::same_head(const cv::Mat& bgr, const Circle& head) const {
+  if (!head_known_ || param(kSameHead) <= 0) return true;
+  const DiscColour d = disc_colour(bgr, head.center, head.radius);
+  if (!d.ok) return true;  // nothing to tell by
+  // Lightness counted half: a shadow or an exposure step darkens a head, it does not recolour it.
+  const cv::Vec3d e = d.lab - head_lab_;
+  return std::hypot(0.5 * e[0], e[1], e[2]) <= param(kSameHead) * (head_spread_ + 8);
+}
+
 void PfRedetect::process(Context& ctx) {
   Target t = ctx.get(kTarget);
+  const Frame& f = ctx.get(kFrame);
   if (t.present) {
     active_ = false;
     // Hough circles are sharper than a brightness tracker: snap to one that is right there.
@@ -23,9 +45,9 @@ void PfRedetect::process(Context& ctx) {
         if (const double d = cv::norm(h.center - t.head.center); d < bd) bd = d, best = &h;
       if (best) t.head = *best;
     }
+    if (t.head.radius > 0 && t.missing == 0 && f.image.type() == CV_8UC3) learn_head(f.image, t.head);
     return ctx.emit(kOut, t);
   }
-  const Frame& f = ctx.get(kFrame);
   if (f.image.type() != CV_8UC3) throw Error("frame must be 8-bit BGR (CV_8UC3), got type " + std::to_string(f.image.type()));
   const BodyRegion& model = ctx.get(kBody);
   const Target* last = ctx.try_get(kLast);
@@ -121,9 +143,14 @@ void PfRedetect::process(Context& ctx) {
     for (const auto& q : kept) vx += q.w * (q.x - c.x) * (q.x - c.x), vy += q.w * (q.y - c.y) * (q.y - c.y);
     const double spread = std::sqrt((vx + vy) / sw);
     const Circle* head = nullptr;
+    // The heads it may confirm at: all, or those like the target's own.
+    std::vector<Circle> like;
+    if (heads)
+      for (const auto& h : heads->items)
+        if (same_head(f.image, h)) like.push_back(h);
     if (heads && spread < size) {
       double hd = param(kHeadDistance) * size;
-      for (const auto& h : heads->items)
+      for (const auto& h : like)
         if (const double d = cv::norm(h.center - c); d < hd) hd = d, head = &h;
     }
     cv::Point2f at = c;
@@ -140,7 +167,7 @@ void PfRedetect::process(Context& ctx) {
       // The cloud split over clutter of the shirt's colour: the head with the largest share of
       // the mass within reach is the target (a likely colour alone is the floor's too).
       double best_mass = param(kAtHeadMass) * sw;
-      for (const auto& h : heads->items)
+      for (const auto& h : like)
         if (const Share m = share(h); m.w > best_mass) best_mass = m.w, head = &h, at = cv::Point2f(float(m.x / m.w), float(m.y / m.w));
     }
     if (!head && heads && spread >= size && kept.size() >= p_.size() / 4 && param(kSpreadHeads)) {
@@ -155,7 +182,7 @@ void PfRedetect::process(Context& ctx) {
       // A rival is judged more loosely than the one taken (two kept particles round it): the
       // cloud drifts between same-clothes people, and the one it left for now is still there.
       int dressed = 0, rivals = 0;
-      for (const auto& h : heads->items) {
+      for (const auto& h : like) {
         const Share m = share(h);
         if (m.n >= 2) ++rivals;
         if (m.n < std::max(5.0, 0.5 * even) || m.w / m.n < 0.5 * (1 + param(kKeep)) * best) continue;
@@ -171,11 +198,11 @@ void PfRedetect::process(Context& ctx) {
       // people in his clothes) and every other head round which some of them show is none.
       // Every head's 48 ring samples weighed at once, their colours in one conversion (as the particles).
       constexpr int kRing = 48;
-      const int samples = int(heads->items.size()) * kRing;
+      const int samples = int(like.size()) * kRing;
       std::vector<double> w(size_t(samples), 0.0);
       cv::Mat3b colour(std::max(samples, 1), 1, cv::Vec3b(0, 0, 0));
       for (int i = 0; i < samples; ++i) {
-        const Circle& h = heads->items[size_t(i / kRing)];
+        const Circle& h = like[size_t(i / kRing)];
         const double rings[3] = {1.6 * h.radius, 0.5 * (1.6 * h.radius + 0.5 * size), 0.5 * size};
         const double d = rings[i % kRing / 16], a = (i % 16) * CV_PI / 8;
         cv::Vec3d acc;
@@ -191,12 +218,12 @@ void PfRedetect::process(Context& ctx) {
       int dressed = 0, rivals = 0;
       const Circle* only = nullptr;
       const double want = 0.5 * (1 + param(kKeep));
-      for (size_t j = 0; j < heads->items.size(); ++j) {
+      for (size_t j = 0; j < like.size(); ++j) {
         const auto first = w.begin() + long(j * kRing), best8 = first + 8;
         std::partial_sort(first, best8, first + kRing, std::greater<>());
         const double shirt = std::accumulate(first, best8, 0.0) / 8;  // the best sixth: one side of him
         if (shirt >= 0.5 * want) ++rivals;
-        if (shirt >= want && ++dressed == 1) only = &heads->items[j];
+        if (shirt >= want && ++dressed == 1) only = &like[j];
       }
       if (dressed == 1 && rivals == 1) head = only, at = only->center;
     }

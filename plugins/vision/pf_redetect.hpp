@@ -58,10 +58,19 @@ class PfRedetect : public Node {
                                              "the cloud confirms at no head: confirm at the one head candidate wearing the "
                                              "clothes (their likelihood round it as high as a confirming cloud's; not when "
                                              "another head shows half as much)"};
+  // People in the same clothes differ in hair, caps, bald heads: the head the target was tracked
+  // with says which of them a cloud on those clothes may confirm at. Off by default: on tune the
+  // six-cell mean went 85.8 -> 85.7 / 85.0 % at 3 / 2 (outdoors_4m_several_r1 78.5 -> 93.6 %, but
+  // outdoors_4m_several_r3 33.3 -> 14.4 %: a head tracker off the head learns a shoulder).
+  static constexpr Param<double> kSameHead{"same_head", 0.0,
+                                           "confirm only at a head whose colour (Lab, lightness counted half) is within "
+                                           "this many of its spreads (+8) of the target's own head, learned while it "
+                                           "was tracked (0: any head)",
+                                           range(0, 100)};
   static NodeSpec spec() {
     return skygraph::spec("vision.pf_redetect", Kind::redetector, "Particle-filter clothes + Hough head redetection",
                           kFrame, kTarget, kBody, kHeads, kLast, kOut, kParticles, kSpread, kKeep, kMinLikelihood,
-                          kHeadDistance, kInject, kJoint, kAtHeads, kAtHeadMass, kSpreadHeads, kDressedHeads);
+                          kHeadDistance, kInject, kJoint, kAtHeads, kAtHeadMass, kSpreadHeads, kDressedHeads, kSameHead);
   }
   void open(const RunInfo& run) override { rng_ = cv::RNG(run.seed ? run.seed : 0x5eed); }
   void process(Context& ctx) override;
@@ -70,9 +79,14 @@ class PfRedetect : public Node {
   const std::vector<Particle>& particles() const { return p_; }
 
  private:
+  void learn_head(const cv::Mat& bgr, const Circle& head);
+  bool same_head(const cv::Mat& bgr, const Circle& head) const;
   cv::RNG rng_;
   std::vector<Particle> p_;
   bool active_ = false;
+  cv::Vec3d head_lab_;  // the tracked target's head colour (8-bit Lab) and spread
+  double head_spread_ = 0;
+  bool head_known_ = false;
 };
 
 }  // namespace skygraph::vision

@@ -1152,6 +1152,39 @@ TEST(PfRedetect, ACloudHeldByClutterIsConfirmedAtTheOneHeadWearingTheClothes) {
   EXPECT_EQ(redetect(two, "", 7, 15).first, -1) << "two heads in his clothes: which one is he?";
 }
 
+// Two people in the same clothes, the other one in a red cap. The target (black hair) was
+// tracked, then lost where the other one walks: the cloud gathers on the other's shirt, and his
+// head is not the one the target was tracked with.
+TEST(PfRedetect, ACloudOnALookAlikeIsNotConfirmedAtAHeadUnlikeTheTargets) {
+  LostScene scene = lost_scene({470, 330}, {170, 150}, 3);
+  const cv::Rect body(400, 260, 150, 140);
+  scene.img(body).copyTo(scene.img(body - cv::Point(300, 180)));
+  const Circle mine = scene.heads.items[0], cap{mine.center - cv::Point2f(300, 180), 22, 1};
+  cv::circle(scene.img, cap.center, 22, cv::Scalar(40, 40, 200), cv::FILLED, cv::LINE_AA);
+  scene.heads.items.push_back(cap);
+  auto run = [&](const std::string& params) -> std::pair<int, cv::Point2f> {
+    RunInfo info;
+    info.seed = 7;
+    Harness<PfRedetect> pf(params, info);
+    Target tracked;
+    tracked.present = true, tracked.head = mine, tracked.body = cv::RotatedRect({470, 330}, {110, 53}, 90);
+    for (int i = 0; i < 5; ++i)  // tracked: its head is learned
+      pf.push(PfRedetect::kFrame, Frame{scene.img, i}).push(PfRedetect::kTarget, tracked).push(PfRedetect::kBody, scene.model)
+          .push(PfRedetect::kHeads, scene.heads).push(PfRedetect::kLast, tracked).tick();
+    for (int i = 0; i < 15; ++i) {
+      pf.push(PfRedetect::kFrame, Frame{scene.img, 5 + i}).push(PfRedetect::kTarget, scene.lost).push(PfRedetect::kBody, scene.model)
+          .push(PfRedetect::kHeads, scene.heads).push(PfRedetect::kLast, scene.lost).tick();
+      if (const Target* out = pf.last(PfRedetect::kOut); out->present) return {i, out->head.center};
+    }
+    return {-1, {}};
+  };
+  const auto any = run("{ same_head: 0 }");
+  ASSERT_GE(any.first, 0) << "the scene no longer gathers the cloud on the other one";
+  EXPECT_LT(cv::norm(any.second - cap.center), 3) << "without the head's colour the cap is taken: " << any.second;
+  const auto same = run("{ same_head: 3 }");
+  if (same.first >= 0) EXPECT_LT(cv::norm(same.second - mine.center), 3) << "confirmed at the cap: " << same.second;
+}
+
 // A brown shirt half in shade, half in sun, on grey tiles (tune/outdoors_4m_one_r1: the model's
 // BGR spread was 46, so every tile looked as much like the shirt as the shirt did and the cloud
 // never gathered; tracked 11 %). The joint colours, learned against those tiles, gather it.
