@@ -45,7 +45,7 @@ void PfRedetect::process(Context& ctx) {
         if (const double d = cv::norm(h.center - t.head.center); d < bd) bd = d, best = &h;
       if (best) t.head = *best;
     }
-    if (t.head.radius > 0 && t.missing == 0 && f.image.type() == CV_8UC3) learn_head(f.image, t.head);
+    if (param(kSameHead) > 0 && t.head.radius > 0 && t.missing == 0 && f.image.type() == CV_8UC3) learn_head(f.image, t.head);
     return ctx.emit(kOut, t);
   }
   if (f.image.type() != CV_8UC3) throw Error("frame must be 8-bit BGR (CV_8UC3), got type " + std::to_string(f.image.type()));
