@@ -201,7 +201,17 @@ cv::Mat World::render() {
     for (const auto& w : people_)
       draw_silhouette(sh, w, A, cv::Point2d(std::cos(az), std::sin(az)) * (im.shadow_length * w.spec().look.scale));
     const double soft = im.shadow_softness_m * camera_.fx / std::max(drone_.pose().z, 0.3);
-    if (soft >= 0.5) cv::GaussianBlur(sh, sh, cv::Size(0, 0), soft);
+    if (soft >= 8) {
+      // A wide blur is smooth at a coarser grid: blurred there and brought back, it costs a
+      // few ms where the full-size kernel (6 sigma: 800 taps at 1280x720) cost 180 ms a frame.
+      const double f = soft / 4;
+      cv::Mat small;
+      cv::resize(sh, small, cv::Size(std::max(1, cvRound(sh.cols / f)), std::max(1, cvRound(sh.rows / f))), 0, 0, cv::INTER_AREA);
+      cv::GaussianBlur(small, small, cv::Size(0, 0), 4);
+      cv::resize(small, sh, sh.size(), 0, 0, cv::INTER_LINEAR);
+    } else if (soft >= 0.5) {
+      cv::GaussianBlur(sh, sh, cv::Size(0, 0), soft);
+    }
     cv::Mat keep;
     sh.convertTo(keep, CV_8U, -im.shadow_strength, 255);  // 255 - strength * shadow
     cv::Mat keep3;
