@@ -101,6 +101,33 @@ TEST(World, DirectionMatchesMotionInTheImage) {
   EXPECT_NEAR(prev.people[0].direction_deg, expected, 0.05);
 }
 
+// A soft shadow at 1280x720 (a penumbra of ~40 px: blurred on a coarser grid and brought back)
+// still darkens the floor on the side away from the sun, none on the sun's side, and fades
+// without steps.
+TEST(World, ASoftShadowFallsAwayFromTheSunAndFadesWithoutSteps) {
+  Scenario s = parse_scenario("seed: 5\nground: simple\naltitude: 3\nnoise: 0\ncamera: { width: 1280, height: 720 }\n"
+                              "people:\n  - { target: true, start: [0, 0], heading: 0, clothes: [40, 60, 200], path: [ { for: 5, speed: 0 } ] }\n",
+                              "shadow.yaml");
+  s.imaging.sun_azimuth_deg = 0, s.imaging.shadow_length = 0.6, s.imaging.shadow_softness_m = 0.1;
+  s.imaging.shadow_strength = 0;
+  cv::Mat lit, shaded;
+  cv::cvtColor(World(s).render(), lit, cv::COLOR_BGR2GRAY);
+  s.imaging.shadow_strength = 0.5;
+  World w(s);
+  cv::cvtColor(w.render(), shaded, cv::COLOR_BGR2GRAY);
+  const cv::Matx23d A = w.view();
+  auto keep = [&](double x) {  // the shadow's share of light kept at world (x, 0)
+    const int u = cvRound(A(0, 0) * x + A(0, 2)), v = cvRound(A(1, 0) * x + A(1, 2));
+    return double(shaded.at<uchar>(v, u)) / std::max(1, int(lit.at<uchar>(v, u)));
+  };
+  EXPECT_LT(keep(0.6), 0.85) << "the shadow's middle, 0.6 m away from the sun";
+  EXPECT_GT(keep(-0.6), 0.97) << "the sun's side";
+  // From just beside the person to well past the shadow, 1 mm of floor at a time: no step.
+  double worst = 0;
+  for (double x = 0.3; x < 1.4; x += 0.001) worst = std::max(worst, std::abs(keep(x + 0.001) - keep(x)));
+  EXPECT_LT(worst, 0.03);
+}
+
 TEST(World, APersonOutsideTheViewIsInvisible) {
   Scenario s = parse_scenario("ground: simple\nnoise: 0\ndrone: { start: [0, 0] }\npeople:\n"
                               "  - { target: true, start: [0, 0], path: [ { for: 10, speed: 1.5 } ] }\n"
