@@ -210,11 +210,26 @@ double HoughHeadDetector::auto_score(const LabRegion& bgr, const Circle& c) cons
   return std::sqrt(uniform * std::max(like, 0.5 * contrast));
 }
 
-void HoughHeadDetector::learn(const LabRegion& bgr, const Target* target) {
+void HoughHeadDetector::learn(const LabRegion& bgr, const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset) {
   // The confirmed target's head, whatever it is made of: learned once, refreshed slowly while
   // the circle on it agrees (a redetection then looks for this head, not for black hair).
   if (param(kModel) != "auto" || !target || !target->present || target->head.radius <= 0 || target->missing > 0) return;
-  const DiscRing d = disc_ring(bgr, target->head.center, target->head.radius);
+  Circle on = target->head;
+  if (param(kLearnOn) == "circle") {
+    // Only where a circle was found on it this frame, and that circle's disc: the final
+    // target's head is sometimes a tracker's guess beside the head (tune
+    // outdoors_4m_several_r5 learned lightness 75 for black hair, 24, and then refused the
+    // target's own head everywhere).
+    double best = 0.5 * target->head.radius;
+    bool seen = false;
+    for (const auto& c : found) {
+      const cv::Point2f centre = cv::Point2f(c[0], c[1]) + offset;
+      const double d = cv::norm(centre - target->head.center);
+      if (d < best) best = d, on = Circle{centre, c[2], 0}, seen = true;
+    }
+    if (!seen) return;
+  }
+  const DiscRing d = disc_ring(bgr, on.center, on.radius);
   if (!d.ok || d.spread > 40) return;
   if (!learned_) {
     head_lab_ = d.disc, head_spread_ = d.spread, learned_ = true;
@@ -373,7 +388,7 @@ void HoughHeadDetector::process(Context& ctx) {
   std::vector<size_t> plane_of;
   const bool whole = roi == cv::Rect(0, 0, f.image.cols, f.image.rows);
   const HoughSettings hs{param(kMethod) == "gradient_alt", param(kCanny), param(kVotes), param(kPerfectness), rmin, rmax,
-                         param(kMinLevelRadius), locked_r_ > 0 && whole && !tracking ? param(kLostLevelRadius) : 0};
+                         whole ? param(kMinLevelRadius) : 0, locked_r_ > 0 && whole && !tracking ? param(kLostLevelRadius) : 0};
   LabRegion lab(f.image, roi);
   find_circles(lab, roi, use, aspect, hs, found, plane_of);
   lab.expect(double(found.size()) * std::pow(2 * 1.7 * rmax, 2));  // a disc and its ring each
@@ -392,7 +407,7 @@ void HoughHeadDetector::process(Context& ctx) {
     for (auto& c : found) c[1] *= float(aspect);
   measure_aspect(lab, target, found, cv::Point2f(float(roi.x), float(roi.y)));
   follow_scale(target, found, cv::Point2f(float(roi.x), float(roi.y)));
-  learn(lab, target);
+  learn(lab, target, found, cv::Point2f(float(roi.x), float(roi.y)));
   const cv::Mat bgr = f.image(roi);
   Circles out;
   out.pixel_aspect = aspect;

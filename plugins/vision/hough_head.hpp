@@ -76,15 +76,23 @@ class HoughHeadDetector : public Node {
                                                "larger than this (px) are sought on the picture shrunk until they are "
                                                "this large (0: never shrunk)",
                                                range(0, 64)};
+  static constexpr Param<std::string> kLearnOn{"learn_on", "circle",
+                                               "model auto: the target's head colour is learned from the circle found on "
+                                               "its head this frame (circle), or at the final target's head wherever it "
+                                               "is (target: also where a tracker only guessed it)",
+                                               one_of("circle|target")};
   static constexpr Param<int> kMax{"max", 8, "at most this many candidates", range(1, 100)};
   // A 7 px head (320x240 from 4 m) has too few edge pixels for the votes once the picture is
   // blurred; enlarged, the same head is found. Only with the scale known (a range within an
   // octave): a wide search enlarged found circles inside heads (tune simple_4m_one_r3 76 -> 21 %).
-  // Off by default: at 10 on the tune split small pictures gained (cluttered_4m_several_r1
-  // 16 -> 56 %) and as much was lost elsewhere (six-cell mean 79.7 % against 79.8 % off).
-  static constexpr Param<int> kMinLevelRadius{"min_level_radius", 0,
-                                              "scale known: circles smaller than this (px) are sought on the picture "
-                                              "enlarged until they are this large (0: never enlarged)",
+  // And only where the whole picture is searched (acquiring at the altitude's scale, or lost):
+  // near a prediction the enlarged search cost more than it found (tune six-cell mean 83.9 ->
+  // 83.7 %). Whole picture only, with learn_on circle: 83.9 -> 86.2 % (cluttered_4m_several_r1
+  // 8.5 -> 79.8 %, _r6 19.3 -> 99.5 %: their 7 px heads acquired at all).
+  static constexpr Param<int> kMinLevelRadius{"min_level_radius", 10,
+                                              "scale known and the whole picture searched (acquiring, or the target lost): "
+                                              "circles smaller than this (px) are sought on the picture enlarged until "
+                                              "they are this large (0: never enlarged)",
                                               range(0, 64)};
   static constexpr Param<std::string> kAspect{"pixel_aspect", "auto",
                                               "pixel height / width: 1 square, 0.75 a 4:3 camera stretched into 16:9 "
@@ -98,7 +106,7 @@ class HoughHeadDetector : public Node {
   static NodeSpec spec() {
     return skygraph::spec("vision.hough_head", Kind::detector, "Hough-circle heads scored against a head colour model",
                           kFrame, kState, kAround, kTarget, kHeads, kHeadRadius, kMargin, kAltitude, kAutoMin, kAutoMax,
-                          kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kMethod, kPerfectness, kEdges, kLostPlanes, kMax, kMinLevelRadius, kLostLevelRadius, kAspect,
+                          kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kLearnOn, kMethod, kPerfectness, kEdges, kLostPlanes, kMax, kMinLevelRadius, kLostLevelRadius, kAspect,
                           kAspectFrames);
   }
   void open(const RunInfo& run) override;
@@ -114,7 +122,7 @@ class HoughHeadDetector : public Node {
   void follow_scale(const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset);
 
   double auto_score(const LabRegion& bgr, const Circle& c) const;
-  void learn(const LabRegion& bgr, const Target* target);
+  void learn(const LabRegion& bgr, const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset);
 
   cv::Mat model_;  // value histogram (black) or hue histogram (cap)
   int channel_ = 2;  // -1: model auto

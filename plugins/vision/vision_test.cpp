@@ -191,6 +191,39 @@ TEST(HoughHead, AutoLocksTheScaleOnTheConfirmedHead) {
   for (const auto& x : c->items) EXPECT_NEAR(x.radius, 22, 22 * 0.26);
 }
 
+// The target's head colour is learned from a circle found on its head, not from wherever the
+// final target's head was put (a tracker's guess beside it: tune outdoors_4m_several_r5 learned
+// lightness 75 for black hair, 24, and refused the target's own head from then on).
+TEST(HoughHead, TheHeadColourIsLearnedOnlyFromACircleOnTheTargetsHead) {
+  cv::Mat img = person({300, 240}, 0);
+  const cv::Point2f head(311, 240), grey(520, 360);
+  cv::circle(img, cv::Point(grey), 22, cv::Scalar(150, 150, 155), cv::FILLED, cv::LINE_AA);  // grey hair elsewhere
+  auto kept = [](const Circles* c, cv::Point2f at) {
+    return c && std::any_of(c->items.begin(), c->items.end(), [&](const Circle& x) { return cv::norm(x.center - at) < 5; });
+  };
+  for (const std::string on : {"circle", "target"}) {
+    // min_score 0.75: above what a round patch unlike a learned head can score (0.71).
+    Harness<HoughHeadDetector> hd("{ min_score: 0.75, learn_on: " + on + " }");
+    Target beside;
+    beside.present = true;
+    beside.head = Circle{{430, 330}, 22, 1};  // bare floor: no circle there
+    for (int i = 0; i < 3; ++i) hd.push(HoughHeadDetector::kFrame, Frame{img}).push(HoughHeadDetector::kTarget, beside).tick();
+    hd.push(HoughHeadDetector::kFrame, Frame{img}).tick();
+    EXPECT_EQ(kept(hd.last(HoughHeadDetector::kHeads), head), on == "circle") << "learn_on " << on;
+  }
+  // On the head it is learned: the grey head is then no longer like the target's.
+  Harness<HoughHeadDetector> hd("{ min_score: 0.75 }");
+  hd.push(HoughHeadDetector::kFrame, Frame{img}).tick();
+  EXPECT_TRUE(kept(hd.last(HoughHeadDetector::kHeads), grey)) << "nothing learned: any round patch unlike its surroundings";
+  Target t;
+  t.present = true;
+  t.head = Circle{head, 22, 1};
+  for (int i = 0; i < 3; ++i) hd.push(HoughHeadDetector::kFrame, Frame{img}).push(HoughHeadDetector::kTarget, t).tick();
+  hd.push(HoughHeadDetector::kFrame, Frame{img}).tick();
+  EXPECT_TRUE(kept(hd.last(HoughHeadDetector::kHeads), head));
+  EXPECT_FALSE(kept(hd.last(HoughHeadDetector::kHeads), grey));
+}
+
 // lost_level_radius: the target lost (the whole picture searched, the scale still locked), its
 // 22 px head is sought on the picture shrunk to a 10 px head: found where it walked to, at its size.
 TEST(HoughHead, ALostLockedHeadIsFoundOnTheShrunkPicture) {

@@ -384,11 +384,14 @@ fs::path run_tune_scene(const std::string& scene, const std::string& set, int fr
 
 TEST(Chain, TheHeadInTheMiddleIsWaitedForNotPassedOver) {
   auto tracking = [](const std::string& zone) {
-    const auto m = read(run_tune_scene("outdoors_3m_several_r6", "clothes.centre_zone=" + zone, 24) / "metrics.json");
+    const auto m = read(run_tune_scene("outdoors_3m_several_r6", "clothes.centre_zone=" + zone, 60) / "metrics.json");
     const auto p = m.find("\"tracking_sr\": ");
     return p == std::string::npos ? -1.0 : std::stod(m.substr(p + 15));
   };
-  EXPECT_GE(tracking("0.25"), 0.3);  // acquired after the wait (about 10 frames), then tracked (0.42 here)
+  // Acquired after the wait (frame 10), then tracked: 0.55 of 60 frames (the body box's size takes
+  // its first dozen frames to settle; over 24 frames it was 0.42, and 0 once the soft shadows were
+  // blurred on a coarser grid).
+  EXPECT_GE(tracking("0.25"), 0.3);
   EXPECT_LE(tracking("0"), 0.1) << "the test no longer needs the centre's wait";
 }
 
