@@ -516,7 +516,11 @@ void FollowController::raise_tilt(const Command& c, const Now& n) {
   along_ = along;
   const double heading_to = along + loops_[0].prior().lag_s * std::max(0.0, accel_);
   const bool short_now = flying_on && full >= 0.95 && std::isfinite(along) && want - heading_to > std::max(0.25, 0.2 * want);
-  short_s_ = short_now ? short_s_ + n.dt : std::max(0.0, short_s_ - n.dt);
+  // Only for a walker faster than (nearly) full stick, as the loops measured it: a drone that
+  // closes a gap at full stick behind a slower one tilts its camera further from him with more
+  // (sluggish behind a 1.1 m/s walker lost him in a turn, FollowHigher).
+  const bool faster = walk_speed_ > 0.85 * full_stick_speed();
+  short_s_ = short_now && faster ? short_s_ + n.dt : std::max(0.0, short_s_ - n.dt);
   if (short_s_ < 1.0 || tilt_ >= param(kMaxTilt)) return;
   short_s_ = 0;
   // The limit the drone really has: its reported tilt over the stick that held it (full stick
@@ -533,21 +537,26 @@ void FollowController::raise_tilt(const Command& c, const Now& n) {
   tilt_ = next, tilt_raised_ = true;
 }
 
-void FollowController::update_working_altitude(const Now& n) {
-  const double base = param(kAltitude);
-  if (!std::isfinite(work_alt_)) work_alt_ = base;
-  if (!param(kSpeedLoop) || param(kHeadroom) <= 0 || !n.state || !n.state->flying) return void(work_alt_ = base);
-  if (ground_.tracking(n.t)) {
-    // His speed: up at once, down over ~10 s (a walker who paused will walk on).
-    const double v = cv::norm(ground_.velocity());
-    if (std::isfinite(v)) walk_speed_ = v > walk_speed_ ? v : walk_speed_ + (v - walk_speed_) * (1 - std::exp(-n.dt / 10));
-  }
+double FollowController::full_stick_speed() const {
   // What full stick flies on the slower horizontal axis, as the loops have measured it.
   double top = INFINITY;
   for (int axis : {0, 1}) {
     const SpeedLoop& l = loops_[size_t(axis)];
     top = std::min(top, l.min_speed() + l.gain() * (1 - l.prior().dead_zone));
   }
+  return top;
+}
+
+void FollowController::update_working_altitude(const Now& n) {
+  const double base = param(kAltitude);
+  if (!std::isfinite(work_alt_)) work_alt_ = base;
+  if (ground_.tracking(n.t)) {
+    // His speed: up at once, down over ~10 s (a walker who paused will walk on).
+    const double v = cv::norm(ground_.velocity());
+    if (std::isfinite(v)) walk_speed_ = v > walk_speed_ ? v : walk_speed_ + (v - walk_speed_) * (1 - std::exp(-n.dt / 10));
+  }
+  if (!param(kSpeedLoop) || param(kHeadroom) <= 0 || !n.state || !n.state->flying) return void(work_alt_ = base);
+  const double top = full_stick_speed();
   const double want = std::clamp(base * walk_speed_ / (param(kHeadroom) * top), base, std::max(base, param(kTopAltitude)));
   // Up as soon as it is needed; down slowly (5 cm/s), so a pause does not bring it down and up again.
   work_alt_ = want >= work_alt_ ? want : std::max(want, work_alt_ - 0.05 * n.dt);

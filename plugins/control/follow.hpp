@@ -155,7 +155,10 @@ class FollowController : public Node {
   static constexpr Param<double> kTopVz{"top_vz", 1.0, "climb rate at full stick (m/s; the speed loop's prior)", range(0.05, 5)};
   static constexpr Param<double> kTopYaw{"top_yaw", 100, "yaw rate at full stick (deg/s; the speed loop's prior)", range(1, 720)};
   static constexpr Param<double> kTiltLimit{"tilt_limit", 12, "the drone's control:euler_angle_max when the run starts (deg; the AR.Drone firmware's default 0.2094 rad; a higher reported tilt at full stick overrides it)", range(5, 30)};
-  static constexpr Param<double> kMaxTilt{"max_tilt", 0, "when full stick cannot keep up with the wanted speed, raise control:euler_angle_max step by step up to this (deg, e.g. 25; 0: never change the drone's setting)", range(0, 30)};
+  // 0 -> 25, sync sim_follow (11 courses x 5 profiles x seeds 1-3): 157 -> 160 of 165
+  // (ardrone2_indoor 30 -> 33: its 2.2 m/s fast walker; no profile fewer). The realtime courses
+  // (walkers at 1.1-1.2 m/s) never raised it.
+  static constexpr Param<double> kMaxTilt{"max_tilt", 25, "when full stick cannot keep up with a walker faster than it, raise control:euler_angle_max step by step up to this (deg; the AR.Drone firmware takes 5-30; 0: never change the drone's setting)", range(0, 30)};
   static constexpr Param<double> kDeadZone{"dead_zone", 0.02, "sticks below this do nothing", range(0, 0.5)};
   static constexpr Param<double> kResponse{"response", 0.5, "close a position error in about this long (s)", range(0.05, 20)};
   // sync sim_follow, 11 courses x 5 profiles x 3 seeds: 140 of 165 episodes at 0, 145 at 0.8
@@ -260,6 +263,7 @@ class FollowController : public Node {
   void measure(const DroneState* s, double t);
   // The altitude to follow from this tick: `altitude`, or higher for a walker fast for this drone.
   void update_working_altitude(const Now& n);
+  double full_stick_speed() const;  // m/s, the slower horizontal axis, as the loops measured it
   // Full stick that falls short of the wanted speed for a while: ask for more tilt.
   void raise_tilt(const Command& c, const Now& n);
 

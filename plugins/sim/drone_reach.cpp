@@ -4,7 +4,8 @@
 // reacts no sooner than the link latency plus one picture (the last column).
 // The bottom camera is fixed to the hull: the roll that chases him also turns the camera away, so
 // the image offset is fx (gap / h + tan roll). Half a 640 px picture is 320 px.
-// Run: build/bin/drone_reach [ALTITUDE_M]   (a row per profile and reaction time)
+// Run: build/bin/drone_reach [ALTITUDE_M] [EULER_MAX_DEG]   (a row per profile and reaction time; the
+// second sets every profile's control:euler_angle_max, as a client's CONFIG would)
 #include <skygraph/camera.hpp>
 
 #include <algorithm>
@@ -17,7 +18,7 @@
 using namespace skygraph;
 
 int main(int argc, char** argv) {
-  const double h = argc > 1 ? std::atof(argv[1]) : 3.0, walker = 1.1, dt = 1.0 / 200;
+  const double h = argc > 1 ? std::atof(argv[1]) : 3.0, tilt = argc > 2 ? std::atof(argv[2]) : 0, walker = 1.1, dt = 1.0 / 200;
   const double fx = kBottomCamera.fx(640);
   std::printf("h = %.1f m; the picture's edge is 320 px off centre\n", h);
   std::printf("| profile | worst offset (px), reacting after 0 / 0.1 / 0.2 / 0.3 / 0.4 s | latency + one picture (s): offset |\n|---|---|---|\n");
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
       sim::DronePose start;
       start.z = h, start.yaw_deg = 90;  // heading +y: its right is +x, the way he walks
       sim::DroneModel d(start, sim::Wind{}, 1, profile);
+      if (tilt > 0) d.configure("control:euler_angle_max", tilt * CV_PI / 180);
       double worst = 0;
       for (double t = 0; t < 6; t += dt) {
         const double gap = walker * t - d.pose().xy.x;
