@@ -222,6 +222,7 @@ TEST(FollowHigher, ASlowDroneFollowsFromHigherUpAFastOneAtItsAltitude) {
   EXPECT_NEAR(kept.final_alt, 3.0, 0.3);
   EXPECT_LT(high.worst_late, kept.worst_late);
   EXPECT_LT(high.worst_late, 1.0) << "the walker left the view after the start (at 3 m he does)";
+  EXPECT_DOUBLE_EQ(high.tilt_limit, 12.0) << "a walker slower than its full stick is no reason for more tilt (max_tilt 25)";
   EXPECT_GT(kept.worst_late, 1.0) << "the case no longer needs the height";
   const Flight study = fly(sim::named_profile("study"), "", 3.0);
   EXPECT_NEAR(study.final_alt, 3.0, 0.3);
