@@ -519,7 +519,9 @@ void FollowController::raise_tilt(const Command& c, const Now& n) {
   // Only for a walker faster than (nearly) full stick, as the loops measured it: a drone that
   // closes a gap at full stick behind a slower one tilts its camera further from him with more
   // (sluggish behind a 1.1 m/s walker lost him in a turn, FollowHigher).
-  const bool faster = walk_speed_ > 0.85 * full_stick_speed();
+  // His speed now, seen: not walk_speed_, which holds a peak for 10 s (a turn or a re-found
+  // track can spike it) while the raise wants a second of him outrunning full stick.
+  const bool faster = ground_.tracking(n.t) && cv::norm(ground_.velocity()) > 0.85 * full_stick_speed();
   short_s_ = short_now && faster ? short_s_ + n.dt : std::max(0.0, short_s_ - n.dt);
   if (short_s_ < 1.0 || tilt_ >= param(kMaxTilt)) return;
   short_s_ = 0;
