@@ -118,7 +118,8 @@ class GroundTrack {
 // else it rings), nor faster than `response`.
 // A drone whose full stick is slower than the walker (a low control:euler_angle_max, a draggy
 // hull) is asked for more tilt: after 1 s of full stick short of the wanted speed (where the
-// speed is heading, not where it lags: speed + lag x acceleration), 1.5x the
+// speed is heading, not where it lags: speed + lag x acceleration) with the walker seen faster
+// than 0.85 x the full-stick speed the loops measured, 1.5x the
 // limit it shows (its reported tilt at full stick), up to max_tilt, the loops' gains scaled alike.
 // Times come from the frames' timestamps. Sticks are clamped to [-1, 1], change by at most
 // max_step per tick; NaN or infinite inputs give hover.
@@ -156,8 +157,9 @@ class FollowController : public Node {
   static constexpr Param<double> kTopYaw{"top_yaw", 100, "yaw rate at full stick (deg/s; the speed loop's prior)", range(1, 720)};
   static constexpr Param<double> kTiltLimit{"tilt_limit", 12, "the drone's control:euler_angle_max when the run starts (deg; the AR.Drone firmware's default 0.2094 rad; a higher reported tilt at full stick overrides it)", range(5, 30)};
   // 0 -> 25, sync sim_follow (11 courses x 5 profiles x seeds 1-3): 157 -> 160 of 165
-  // (ardrone2_indoor 30 -> 33: its 2.2 m/s fast walker; no profile fewer). The realtime courses
-  // (walkers at 1.1-1.2 m/s) never raised it.
+  // (ardrone2_indoor 30 -> 33: its 2.2 m/s fast walker; no profile fewer). Realtime, 10 runs per
+  // profile: raised only on sluggish (7 runs), whose 1.1 m/s walker reads over 0.85 x its full
+  // stick; in view there fell (sum over the runs 7.53 -> 6.56), 0 of 10 kept either way.
   static constexpr Param<double> kMaxTilt{"max_tilt", 25, "when full stick cannot keep up with a walker faster than it, raise control:euler_angle_max step by step up to this (deg; the AR.Drone firmware takes 5-30; 0: never change the drone's setting)", range(0, 30)};
   static constexpr Param<double> kDeadZone{"dead_zone", 0.02, "sticks below this do nothing", range(0, 0.5)};
   static constexpr Param<double> kResponse{"response", 0.5, "close a position error in about this long (s)", range(0.05, 20)};
