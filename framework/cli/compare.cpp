@@ -598,8 +598,12 @@ int compare(const CompareArgs& in) {
       diag << "lost first at: ";
       bool first = true;
       for (const auto& st : stages)
-        if (auto it = lost.find(st); it != lost.end())
+        if (auto it = lost.find(st); it != lost.end()) {
           diag << (first ? "" : ", ") << st << " " << 100 * it->second / frames << " %", first = false;
+          // A box on the right person that a box of their own size would have made a success.
+          if (auto a = lost.find(kSizeAlone); st == "body_box" && a != lost.end())
+            diag << " (its size alone " << 100 * a->second / frames << " %)";
+        }
     }
     diag << "\n";
   };

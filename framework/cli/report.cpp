@@ -52,11 +52,14 @@ std::map<std::string, double> read_diagnosis(const fs::path& file, double& frame
   if (!fs::exists(file)) return lost;
   const CsvFile t = read_csv(file);
   // The stage columns, in chain order, between frame and lost_at: eval.truth's list, not a copy.
-  if (t.header.size() > 2) stages.assign(t.header.begin() + 1, t.header.end() - 1);
   const int col = t.require("lost_at");
+  if (col > 1) stages.assign(t.header.begin() + 1, t.header.begin() + col);
+  // size_alone (newer files): the body_box frames a box of the person's own size would have passed.
+  const int alone = t.column("size_alone");
   for (const auto& r : t.rows) {
     ++frames;
     if (!r.fields[size_t(col)].empty()) lost[r.fields[size_t(col)]] += 1;
+    if (alone >= 0 && size_t(alone) < r.fields.size() && r.fields[size_t(alone)] == "1") lost[kSizeAlone] += 1;
   }
   return lost;
 }
@@ -855,6 +858,7 @@ void compare_page(const fs::path& dir, Page& pg) {
     tab.head = {"graph"};
     for (const auto& st : stages) tab.head.push_back(st);
     tab.head.push_back("never lost");
+    tab.head.push_back("body_box: its size alone");
     for (const auto& row : rows) {
       std::map<std::string, double> lost;
       double frames = 0;
@@ -873,6 +877,7 @@ void compare_page(const fs::path& dir, Page& pg) {
         if (share > 0) d.push_back({{"row", row}, {"stage", st}, {"share", share}, {"order", &st - &stages[0]}});
       }
       tab.rows.back().push_back(num_cell(100 * kept / frames));
+      tab.rows.back().push_back(num_cell(100 * (lost.count(kSizeAlone) ? lost[kSizeAlone] : 0) / frames));
     }
     if (!tab.rows.empty()) {
       out << "<h2>Where the target was lost first (diagnosis.csv; share of its visible frames)</h2>\n" << tab.html();

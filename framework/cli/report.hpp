@@ -24,8 +24,9 @@ int report(const std::string& dir, const std::string& out);
 bool report_has_plots();
 
 // What a run folder's diagnosis.csv says (compare's table and the page read it the same way): its
-// frames, the stage columns in chain order, and per stage the frames first lost there. No file:
-// nothing, 0 frames.
+// frames, the stage columns in chain order, and per stage the frames first lost there; under
+// kSizeAlone, the body_box frames its size alone lost (size_alone 1). No file: nothing, 0 frames.
+inline constexpr const char* kSizeAlone = "body_box size alone";
 std::map<std::string, double> read_diagnosis(const std::filesystem::path& file, double& frames,
                                              std::vector<std::string>& stages);
 double median(std::vector<double> v);  // 0 when empty

@@ -144,6 +144,29 @@ TEST(Report, AComparisonNamesTheFailureAndRanksOnlyCompleteRows) {
   EXPECT_EQ(failed, 1);
 }
 
+// diagnosis.csv as eval.truth writes it now (body_scale, size_alone after lost_at) and as it did
+// before: the same stages, and the body_box frames its size alone lost counted apart.
+TEST(Report, TheDiagnosisStagesEndAtLostAtAndTheSizeAloneIsCounted) {
+  const fs::path d = fresh("diagnosis");
+  write(d / "new.csv",
+        "frame,head,body_box,lost_at,body_scale,size_alone\n"
+        "0,1,1,,1.000,0\n1,1,0,body_box,1.420,1\n2,1,0,body_box,1.010,0\n3,0,,head,,\n");
+  write(d / "old.csv", "frame,head,body_box,lost_at\n0,1,1,\n1,1,0,body_box\n");
+  double frames = 0;
+  std::vector<std::string> stages;
+  const auto lost = skygraph::cli::read_diagnosis(d / "new.csv", frames, stages);
+  EXPECT_EQ(frames, 4);
+  EXPECT_EQ(stages, (std::vector<std::string>{"head", "body_box"}));
+  EXPECT_EQ(lost.at("body_box"), 2);
+  EXPECT_EQ(lost.at("head"), 1);
+  EXPECT_EQ(lost.at(skygraph::cli::kSizeAlone), 1);
+  stages.clear();
+  const auto before = skygraph::cli::read_diagnosis(d / "old.csv", frames, stages);
+  EXPECT_EQ(stages, (std::vector<std::string>{"head", "body_box"}));
+  EXPECT_EQ(before.at("body_box"), 1);
+  EXPECT_EQ(before.count(skygraph::cli::kSizeAlone), 0u);
+}
+
 TEST(Report, AFolderOfNeitherKindIsRefusedByName) {
   const fs::path d = fresh("empty");
   try {

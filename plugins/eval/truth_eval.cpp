@@ -22,6 +22,18 @@ bool tracks(const Target& t, const PersonTruth& truth, double min_iou) {
 }
 }  // namespace
 
+double body_scale(const cv::RotatedRect& box, const cv::RotatedRect& truth) {
+  const double a = double(box.size.area()), b = double(truth.size.area());
+  return a > 0 && b > 0 ? std::sqrt(a / b) : NAN;
+}
+
+bool size_alone(const cv::RotatedRect& box, const cv::RotatedRect& truth, double min_iou) {
+  // The true box moved to ours and turned to our long side: its size is all that differs.
+  const float long_side = box.angle + (box.size.width >= box.size.height ? 0.f : 90.f);
+  const cv::Size2f sized(std::max(truth.size.width, truth.size.height), std::min(truth.size.width, truth.size.height));
+  return iou(cv::RotatedRect(box.center, sized, long_side).boundingRect2f(), truth.boundingRect2f()) >= min_iou;
+}
+
 void TruthEval::open(const RunInfo& run) {
   run_ = run;
   open_ = true;
@@ -31,7 +43,7 @@ void TruthEval::open(const RunInfo& run) {
     diag_.open(run.output_file(param(kDiagnosis)));
     diag_ << "frame";
     for (const auto& st : diagnosis_stages()) diag_ << "," << st;
-    diag_ << ",lost_at\n";
+    diag_ << ",lost_at,body_scale,size_alone\n";
   }
 }
 
@@ -64,7 +76,17 @@ void TruthEval::diagnose(Context& ctx, const GroundTruth& gt, const PersonTruth&
   }
   diag_ << gt.frame;
   for (int x : v) diag_ << "," << (x < 0 ? "" : std::to_string(x));
-  diag_ << "," << lost << "\n";
+  diag_ << "," << lost << ",";
+  // On the right person: how large the box is against theirs, and whether a box lost only
+  // for its size (a child under an adult's box) would have passed with their size.
+  if (v[7] == 1) {
+    char scale[16];
+    std::snprintf(scale, sizeof scale, "%.3f", body_scale(final->body, truth.body));
+    diag_ << scale << "," << int(lost == "body_box" && size_alone(final->body, truth.body, param(kIou)));
+  } else {
+    diag_ << ",";
+  }
+  diag_ << "\n";
   diag_.check();
 }
 

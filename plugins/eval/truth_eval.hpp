@@ -25,7 +25,10 @@ namespace skygraph::eval {
 // head candidate on the target) or `clothes`; after that the first of head_tracker,
 // body_tracker, existence, labelling, redetection (each: the right person's head), `final`
 // (the stages after redetection: direction, Kalman) that failed, else `body_box`: the final
-// answer is the right person, its body box overlaps theirs less than `iou`.
+// answer is the right person, its body box overlaps theirs less than `iou`. On frames with
+// the right person also `body_scale` (the box's size against theirs) and `size_alone` (1: lost
+// at body_box, and their own size at the box's place and angle would have passed): whether the
+// boxes to work on are mis-sized or misplaced.
 class TruthEval : public Node {
  public:
   static constexpr OptionalInput<Target> kTarget{"target", "the chain's answer"};
@@ -74,8 +77,13 @@ class TruthEval : public Node {
 };
 
 double iou(const cv::Rect2f& a, const cv::Rect2f& b);
+// diagnosis.csv's body_scale: a box's linear size against the true body's (sqrt of the areas' ratio).
+double body_scale(const cv::RotatedRect& box, const cv::RotatedRect& truth);
+// Its size_alone: the true box, at `box`'s centre and long-side angle, has IoU >= min_iou.
+bool size_alone(const cv::RotatedRect& box, const cv::RotatedRect& truth, double min_iou);
 
-// The diagnosis stages in chain order, as diagnosis.csv's columns and lost_at's values.
+// The diagnosis stages in chain order, as diagnosis.csv's columns (between frame and lost_at) and
+// lost_at's values. After lost_at: body_scale and size_alone, on frames with the right person.
 inline const std::vector<std::string>& diagnosis_stages() {
   static const std::vector<std::string> s = {"head",      "clothes",     "head_tracker", "body_tracker", "existence",
                                              "labelling", "redetection", "final",        "body_box"};

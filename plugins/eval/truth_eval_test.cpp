@@ -109,14 +109,27 @@ TEST(TruthEval, DiagnosisNamesTheFirstStageThatLostTheTarget) {
     wide.body.size = {220, 106};
     e.push(TruthEval::kTruth, truth(100)).push(TruthEval::kHeadTrack, region({111, 100})).push(TruthEval::kBodyTrack, region({100, 100}))
         .push(TruthEval::kExist, wide).push(TruthEval::kPerson, wide).push(TruthEval::kRedetect, wide).push(TruthEval::kTarget, wide).tick();
+    // 9: the right person, a box of their size 70 px off along their shoulders: body_box, not its size.
+    Target off_box = answer(100);
+    off_box.body.center.y += 70;
+    e.push(TruthEval::kTruth, truth(100)).push(TruthEval::kTarget, off_box).tick();
+    // 10: twice their size, written the other way round (height the long side at 0 deg): its size alone.
+    Target turned = answer(100);
+    turned.body = cv::RotatedRect({100, 100}, {106, 220}, 0);
+    e.push(TruthEval::kTruth, truth(100)).push(TruthEval::kTarget, turned).tick();
   }
   const CsvFile t = read_csv(d / "diagnosis.csv");
   ASSERT_EQ(t.header, (std::vector<std::string>{"frame", "head", "clothes", "head_tracker", "body_tracker", "existence",
-                                                 "labelling", "redetection", "final", "body_box", "lost_at"}));
-  ASSERT_EQ(t.rows.size(), 8u);
-  std::vector<std::string> lost_at;
-  for (const auto& r : t.rows) lost_at.push_back(r.fields[10]);
-  EXPECT_EQ(lost_at, (std::vector<std::string>{"head", "clothes", "clothes", "labelling", "head_tracker", "final", "", "body_box"}));
+                                                 "labelling", "redetection", "final", "body_box", "lost_at", "body_scale",
+                                                 "size_alone"}));
+  ASSERT_EQ(t.rows.size(), 10u);
+  std::vector<std::string> lost_at, scale, alone;
+  for (const auto& r : t.rows) lost_at.push_back(r.fields[10]), scale.push_back(r.fields[11]), alone.push_back(r.fields[12]);
+  EXPECT_EQ(lost_at, (std::vector<std::string>{"head", "clothes", "clothes", "labelling", "head_tracker", "final", "", "body_box",
+                                               "body_box", "body_box"}));
+  // Only where the final answer is on the right person; 1 only for a box its size alone lost.
+  EXPECT_EQ(scale, (std::vector<std::string>{"", "", "", "", "", "", "1.000", "2.000", "1.000", "2.000"}));
+  EXPECT_EQ(alone, (std::vector<std::string>{"", "", "", "", "", "", "0", "1", "0", "1"}));
   EXPECT_EQ(t.rows[7].fields[6], "1");  // labelling had the right person
   EXPECT_EQ(t.rows[7].fields[8], "1");  // so did the final answer
   EXPECT_EQ(t.rows[7].fields[9], "0");  // its box did not overlap theirs
