@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -51,6 +52,7 @@ struct Cell {
   std::map<std::string, double> lost;  // diagnosis: frames first lost at each stage
   double diag_frames = 0;
   std::vector<std::string> stages;     // its stages in chain order
+  double body_scale = NAN;             // diagnosis: the final box against the person's, median
 };
 
 // A CSV field, quoted when it must be (RFC 4180).
@@ -139,7 +141,7 @@ Cell read_cell(const fs::path& dir, int exit) {
   c.exit = exit;
   if (exit != 0) return c;
   try {
-    c.lost = read_diagnosis(dir / "diagnosis.csv", c.diag_frames, c.stages);
+    c.lost = read_diagnosis(dir / "diagnosis.csv", c.diag_frames, c.stages, &c.body_scale);
   } catch (const std::exception& e) {
     std::cerr << "warning: " << (dir / "diagnosis.csv").string() << ": " << e.what() << "\n";
   }
@@ -519,7 +521,7 @@ int compare(const CompareArgs& in) {
   std::ostringstream detail;
   detail << "graph,";
   for (const auto& ax : axes) detail << ax.key << ",";
-  detail << "sequence,ground,exit,frames,head_sr,tracking_sr,direction_sr,ms_p50,ms_p95,run_dir\n";
+  detail << "sequence,ground,exit,frames,head_sr,tracking_sr,direction_sr,ms_p50,ms_p95,body_scale,run_dir\n";
   detail << std::fixed << std::setprecision(3);
   int failed_total = 0;
   for (size_t r = 0; r < rows.size(); ++r) {
@@ -533,7 +535,9 @@ int compare(const CompareArgs& in) {
       detail << rows[r].name << ",";
       for (const auto& kv : rows[r].combo) detail << kv.second << ",";
       detail << s.name << "," << s.ground << "," << c.exit << "," << c.frames << "," << c.head / 100 << "," << c.track / 100
-             << "," << c.dir / 100 << "," << c.ms50 << "," << c.ms95 << "," << csv_field(fs::relative(plan[j].dir, fs::absolute(out)).string()) << "\n";
+             << "," << c.dir / 100 << "," << c.ms50 << "," << c.ms95 << ",";
+      if (std::isfinite(c.body_scale)) detail << c.body_scale;  // empty: no diagnosis, or never on the right person
+      detail << "," << csv_field(fs::relative(plan[j].dir, fs::absolute(out)).string()) << "\n";
       if (c.exit != 0) {
         ++sums[r].failed;
         continue;

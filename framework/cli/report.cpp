@@ -46,21 +46,26 @@ using json = nlohmann::json;
 
 bool report_has_plots() { return SKYGRAPH_REPORT_PLOTS; }
 
-std::map<std::string, double> read_diagnosis(const fs::path& file, double& frames, std::vector<std::string>& stages) {
+std::map<std::string, double> read_diagnosis(const fs::path& file, double& frames, std::vector<std::string>& stages,
+                                             double* body_scale) {
   std::map<std::string, double> lost;
   frames = 0;
+  if (body_scale) *body_scale = NAN;
   if (!fs::exists(file)) return lost;
   const CsvFile t = read_csv(file);
   // The stage columns, in chain order, between frame and lost_at: eval.truth's list, not a copy.
   const int col = t.require("lost_at");
   if (col > 1) stages.assign(t.header.begin() + 1, t.header.begin() + col);
   // size_alone (newer files): the body_box frames a box of the person's own size would have passed.
-  const int alone = t.column("size_alone");
+  const int alone = t.column("size_alone"), scale = t.column("body_scale");
+  std::vector<double> scales;
   for (const auto& r : t.rows) {
     ++frames;
     if (!r.fields[size_t(col)].empty()) lost[r.fields[size_t(col)]] += 1;
     if (alone >= 0 && size_t(alone) < r.fields.size() && r.fields[size_t(alone)] == "1") lost[kSizeAlone] += 1;
+    if (scale >= 0 && size_t(scale) < r.fields.size() && !r.fields[size_t(scale)].empty()) scales.push_back(t.number(r, scale));
   }
+  if (body_scale && !scales.empty()) *body_scale = median(scales);
   return lost;
 }
 

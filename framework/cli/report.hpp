@@ -27,8 +27,9 @@ bool report_has_plots();
 // frames, the stage columns in chain order, and per stage the frames first lost there; under
 // kSizeAlone, the body_box frames its size alone lost (size_alone 1). No file: nothing, 0 frames.
 inline constexpr const char* kSizeAlone = "body_box size alone";
+// `body_scale`, when given: the median of body_scale over the frames that have one (NAN: none).
 std::map<std::string, double> read_diagnosis(const std::filesystem::path& file, double& frames,
-                                             std::vector<std::string>& stages);
+                                             std::vector<std::string>& stages, double* body_scale = nullptr);
 double median(std::vector<double> v);  // 0 when empty
 
 }  // namespace skygraph::cli

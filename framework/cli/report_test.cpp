@@ -154,14 +154,17 @@ TEST(Report, TheDiagnosisStagesEndAtLostAtAndTheSizeAloneIsCounted) {
   write(d / "old.csv", "frame,head,body_box,lost_at\n0,1,1,\n1,1,0,body_box\n");
   double frames = 0;
   std::vector<std::string> stages;
-  const auto lost = skygraph::cli::read_diagnosis(d / "new.csv", frames, stages);
+  double scale = 0;
+  const auto lost = skygraph::cli::read_diagnosis(d / "new.csv", frames, stages, &scale);
   EXPECT_EQ(frames, 4);
+  EXPECT_DOUBLE_EQ(scale, 1.01);  // the median of 1.000, 1.420, 1.010
   EXPECT_EQ(stages, (std::vector<std::string>{"head", "body_box"}));
   EXPECT_EQ(lost.at("body_box"), 2);
   EXPECT_EQ(lost.at("head"), 1);
   EXPECT_EQ(lost.at(skygraph::cli::kSizeAlone), 1);
   stages.clear();
-  const auto before = skygraph::cli::read_diagnosis(d / "old.csv", frames, stages);
+  const auto before = skygraph::cli::read_diagnosis(d / "old.csv", frames, stages, &scale);
+  EXPECT_TRUE(std::isnan(scale));
   EXPECT_EQ(stages, (std::vector<std::string>{"head", "body_box"}));
   EXPECT_EQ(before.at("body_box"), 1);
   EXPECT_EQ(before.count(skygraph::cli::kSizeAlone), 0u);

@@ -671,7 +671,7 @@ TEST(Compare, SweepMakesARowPerValueAndResumeRunsOnlyWhatIsMissing) {
   EXPECT_EQ(track["500"], 0);  // no head reaches 500 votes
   EXPECT_NE(r.out.find("| sim_tracking | 20 | **"), std::string::npos) << r.out;
   const auto seq = read(d / "out" / "sequences.csv");
-  EXPECT_EQ(seq.substr(0, seq.find('\n')), "graph,heads.votes,sequence,ground,exit,frames,head_sr,tracking_sr,direction_sr,ms_p50,ms_p95,run_dir");
+  EXPECT_EQ(seq.substr(0, seq.find('\n')), "graph,heads.votes,sequence,ground,exit,frames,head_sr,tracking_sr,direction_sr,ms_p50,ms_p95,body_scale,run_dir");
   EXPECT_EQ(lines(seq), 3);
   const fs::path kept = d / "out" / "runs" / "sim_tracking" / "heads.votes=20" / "simple_3m_one";
   const fs::path lost = d / "out" / "runs" / "sim_tracking" / "heads.votes=500" / "simple_3m_one";
