@@ -80,9 +80,12 @@ void TruthEval::diagnose(Context& ctx, const GroundTruth& gt, const PersonTruth&
   // On the right person: how large the box is against theirs, and whether a box lost only
   // for its size (a child under an adult's box) would have passed with their size.
   if (v[7] == 1) {
-    char scale[16];
-    std::snprintf(scale, sizeof scale, "%.3f", body_scale(final->body, truth.body));
-    diag_ << scale << "," << int(lost == "body_box" && size_alone(final->body, truth.body, param(kIou)));
+    // A box of no size (a chain that reports the head only) has no scale: empty, not "nan",
+    // which every reader of the file would refuse.
+    const double scale = body_scale(final->body, truth.body);
+    char text[16] = "";
+    if (std::isfinite(scale)) std::snprintf(text, sizeof text, "%.3f", scale);
+    diag_ << text << "," << int(lost == "body_box" && size_alone(final->body, truth.body, param(kIou)));
   } else {
     diag_ << ",";
   }
