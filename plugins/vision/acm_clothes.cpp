@@ -15,6 +15,9 @@ constexpr double kTorsoWidth = 0.44, kCoreWidth = 0.36;
 // head's radius); a "head" whose middle (half its radius) is more than this share of the clothes'
 // hue is in the clothes.
 constexpr double kRingReach = 0.07, kInnerRingRadius = 1.4, kSelfColoured = 0.5;
+// silhouette_size: widths within this range of the box followed count (beyond: a stranger, the
+// floor taken for the person).
+constexpr double kMinWidth = 0.6, kMaxWidth = 1.6;
 // The pixels at 72 points on a circle (those inside the picture), as one row.
 // On a ground circle: an ellipse `aspect` as high as wide in the picture (packets.hpp).
 cv::Mat circle_samples(const cv::Mat& hsv, cv::Point2f c, double radius, double aspect = 1) {
@@ -130,6 +133,63 @@ double shoulder_span(const cv::Mat& clothes, const cv::RotatedRect& torso, doubl
   return double(along[along.size() * 98 / 100] - along[along.size() * 2 / 100]);
 }
 
+double silhouette_span(const cv::Mat& hsv, const cv::RotatedRect& torso, const Circle& head, double hue, double tol, double ring_px,
+                       double band_px, double reach_px, double floor_distance, double aspect) {
+  const cv::Mat floor = lab_of_hsv(circle_samples(hsv, head.center, 3.2 * ring_px, aspect));
+  if (floor_distance <= 0 || floor.cols < 36 || reach_px < 4) return -1;
+  // Along the shoulder line and across it, on the ground (square pixels), as shoulder_span:
+  // g is the ground's unit direction, u and v one ground pixel along and across, in the picture.
+  const double t = (torso.angle + (torso.size.width >= torso.size.height ? 0 : 90)) * CV_PI / 180;
+  const cv::Point2d g = [&] {
+    const cv::Point2d e(std::cos(t), std::sin(t) / aspect);
+    return e / cv::norm(e);
+  }();
+  const cv::Point2d u(g.x, g.y * aspect), v(-g.y, g.x * aspect);
+  // The head sits on the body's middle line: across the shoulders it places the middle
+  // better than the outline (an arm or a shadow pulls the outline's centre aside).
+  const double along = (head.center.x - torso.center.x) * g.x + (head.center.y - torso.center.y) / aspect * g.y;
+  const cv::Point2d mid(torso.center.x + along * u.x, torso.center.y + along * u.y);
+  const cv::Rect win = clip(cv::Rect(cvRound(mid.x - reach_px - 2), cvRound(mid.y - reach_px * aspect - 2),
+                                     cvRound(2 * reach_px + 5), cvRound(2 * reach_px * aspect + 5)),
+                            hsv.size());
+  if (win.area() == 0) return -1;
+  cv::Mat bgr, lab;
+  cv::cvtColor(hsv(win), bgr, cv::COLOR_HSV2BGR);
+  cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
+  const double d2 = floor_distance * floor_distance;
+  const auto person_at = [&](cv::Point2d g) {  // g: ground offset from the torso's centre
+    const int x = cvRound(mid.x + g.x) - win.x, y = cvRound(mid.y + g.y) - win.y;
+    if (x < 0 || y < 0 || x >= lab.cols || y >= lab.rows) return false;
+    if (of_hue(hsv.at<cv::Vec3b>(y + win.y, x + win.x), hue, tol)) return true;  // the clothes, whatever the floor
+    const cv::Vec3b p = lab.at<cv::Vec3b>(y, x);
+    for (int j = 0; j < floor.cols; ++j) {
+      const cv::Vec3b q = floor.at<cv::Vec3b>(0, j);
+      const double a = p[0] - q[0], b = p[1] - q[1], c = p[2] - q[2];
+      if (a * a + b * b + c * c < d2) return false;
+    }
+    return true;
+  };
+  // From the middle outwards on each side: the last column across the chest where most of
+  // the band is not floor, until a gap wider than a finger (arms, hands and sleeves count).
+  const int gap = std::max(2, cvRound(0.15 * band_px));
+  double side[2];
+  for (int s = 0; s < 2; ++s) {
+    const double dir = s ? -1 : 1;
+    int last = 0;
+    for (int r = 1; r <= cvRound(reach_px) && (r <= head.radius || r - last <= gap); ++r) {
+      int hits = 0;
+      for (int k = -2; k <= 2; ++k) hits += person_at(u * (dir * r) + v * (k * band_px / 2));
+      if (hits >= 3) last = r;
+    }
+    if (last >= cvRound(reach_px) || last <= head.radius) return -1;  // no floor reached, or no body beside the head
+    side[s] = last + 0.5;
+  }
+  // The two sides must agree: one side short is a sleeve of the floor's colour, one long a
+  // cast shadow or a bag (on the tuning set, unequal sides were as often wrong one way as the other).
+  const double lo = std::min(side[0], side[1]), hi = std::max(side[0], side[1]);
+  return hi > 1.25 * lo ? -1 : lo + hi;
+}
+
 cv::RotatedRect torso_box(const cv::Mat& clothes, double torso_px) {
   // A disc wider than a swinging arm, narrower than the chest.
   const cv::Mat opened = open_disc(clothes, torso_px * 0.3);
@@ -183,6 +243,42 @@ double AcmClothes::px_per_m_at(const Circle& head, const DroneState* st, int wid
   return from_head;
 }
 
+void AcmClothes::add_width(double span, double model_px) {
+  if (span > kMinWidth * model_px && span < kMaxWidth * model_px) widths_.push_back(span / model_px);
+}
+
+void AcmClothes::refine_size(Context& ctx, const Target* last) {
+  // Measured on the previous picture, where the final target of that tick was: this tick's
+  // trackers have not run yet, and a walker moves a few pixels a frame.
+  const DroneState* st = ctx.try_get(kState);
+  if (last && last->present && last->missing == 0 && last->body.size.area() > 0 && last->head.radius > 0 && !prev_.empty()) {
+    cv::Mat hsv;
+    cv::cvtColor(prev_, hsv, cv::COLOR_BGR2HSV);
+    const double ppm = px_per_m_at(last->head, st, prev_.cols);
+    const cv::Size2f sq = square_size(last->body, model_aspect_);
+    const double along = std::max(sq.width, sq.height);
+    add_width(silhouette_span(hsv, last->body, last->head, model_.model_value, 2 * param(kHueTol), last->head.radius + kRingReach * ppm,
+                              0.25 * param(kBodyDepth) * ppm, 0.9 * along, param(kFloorDistance), model_aspect_),
+              along);
+    if (widths_.size() >= size_t(kMeasures)) {
+      // The median, against the box followed now: that box follows the head's size, so
+      // widths measured on frames a climb apart still compare.
+      std::vector<double> w = widths_;
+      std::nth_element(w.begin(), w.begin() + long(w.size() / 2), w.end());
+      const double k = std::pow(w[w.size() / 2], param(kSilhouette));
+      BodyRegion body = model_;
+      body.box = with_model_size(last->body, cv::Size2f(float(sq.width * k), float(sq.height * k)), model_aspect_);
+      ctx.emit(kBody, std::move(body));
+      measure_left_ = 0;
+    }
+  }
+  if (--measure_left_ <= 0) {
+    prev_.release();
+    return;
+  }
+  prev_ = ctx.get(kFrame).image.clone();
+}
+
 void AcmClothes::process(Context& ctx) {
   const Target* last = ctx.try_get(kLast);
   const bool lost_long = last && !last->present && param(kReacquire) > 0 && last->missing >= param(kReacquire);
@@ -191,7 +287,10 @@ void AcmClothes::process(Context& ctx) {
   // The detector measured the pixels other than the model was taken with: the same person's
   // model again, in the picture's true geometry.
   const bool new_aspect = acquired_ && !lost_long && last && last->present && aspect != model_aspect_;
-  if (acquired_ && !lost_long && !new_aspect) return;
+  if (acquired_ && !lost_long && !new_aspect) {
+    if (measure_left_ > 0) refine_size(ctx, last);
+    return;
+  }
   const Frame& f = ctx.get(kFrame);
   if (heads.items.empty() || f.image.empty()) return;  // nothing to acquire from
   const DroneState* st = ctx.try_get(kState);
@@ -345,6 +444,16 @@ void AcmClothes::process(Context& ctx) {
       ground_disc(near, h.center, std::max(cvRound(2.2 * h.radius), cvRound(param(kBodyWidth) * ppm)), aspect, 255);
       ground_disc(near, h.center, cvRound(1.3 * h.radius), aspect, 0);
       head.colours = joint_likelihood(hsv, hm, near);
+    }
+    if (param(kSilhouette) > 0) {
+      // The first of the measures that will size this model (refine_size).
+      widths_.clear();
+      measure_left_ = kMeasureFrames;
+      add_width(silhouette_span(hsv, fit.torso, h, body.model_value, 2 * param(kHueTol), ring_px, 0.25 * param(kBodyDepth) * ppm,
+                                0.9 * size.width, param(kFloorDistance), aspect),
+                size.width);
+      model_ = body;
+      prev_ = f.image.clone();
     }
     ctx.emit(kBody, std::move(body));
     ctx.emit(kHead, std::move(head));

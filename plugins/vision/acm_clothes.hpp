@@ -67,6 +67,17 @@ class AcmClothes : public Node {
                                              "outline's own span across the shoulders (2nd-98th percentile), when within 2x "
                                              "(off: on the tuning set a tie, 70.6 against 70.8 %, mean of six tracking cells; "
                                              "sleeves and patterns bias the span); false: the camera model's alone (the study)"};
+  // A child's head is nearly an adult's: a box sized from the head (or the altitude) is an
+  // adult's, and a child's 1.4 x box fails IoU wherever it is. The person's own width is
+  // measured instead: both sides must agree (a shadow or a bag widens one, a sleeve of the
+  // floor's colour shortens one), and the median of several frames re-sizes the model once.
+  static constexpr Param<double> kSilhouette{"silhouette_size", 1,
+                                             "share (in the log) of the body model's size taken from the person's own width "
+                                             "across the shoulders, where the floor begins again (floor_distance; clothes of "
+                                             "the model's hue always count): the median of 7 widths whose two sides agree, on "
+                                             "the acquisition's picture and the next 60, where the final target was, re-sizes "
+                                             "the model once (0: the camera model's size alone, as the study)",
+                                             range(0, 1)};
   static constexpr Param<bool> kWholeShirt{"whole_shirt", false,
                                            "the clothes model takes every colour inside the outline (stripes, checks, "
                                            "prints), not only the main hue (off: on the tuning set it lost more than it gained)"};
@@ -96,12 +107,19 @@ class AcmClothes : public Node {
     return skygraph::spec("vision.acm_clothes", Kind::detector, "Active-contour clothes extraction around the head",
                           kFrame, kHeads, kLast, kState, kBody, kHead, kAlpha, kBeta, kGamma, kStart, kPoints, kHueTol, kModelHue,
                           kMinClothes, kFloorDistance, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kWholeShirt, kMaxReach, kPick, kReacquire, kCentreRetries, kCentreZone, kInnerRing,
-                          kMeasureWidth);
+                          kMeasureWidth, kSilhouette);
   }
   void process(Context& ctx) override;
 
  private:
   double px_per_m_at(const Circle& head, const DroneState* st, int image_width) const;
+  void add_width(double span_px, double box_px);
+  void refine_size(Context& ctx, const Target* last);
+  static constexpr int kMeasures = 7, kMeasureFrames = 60;
+  BodyRegion model_;            // silhouette_size: the model emitted, and the widths measured since
+  std::vector<double> widths_;  // the person's width over the body box's
+  int measure_left_ = 0;        // frames left to measure in
+  cv::Mat prev_;                // the previous picture, while measuring
   bool acquired_ = false;
   double model_aspect_ = 1;  // the pixel aspect the model was taken with
   int centre_misses_ = 0;
@@ -139,5 +157,13 @@ cv::RotatedRect torso_box(const cv::Mat& clothes_mask, double torso_px);
 // The clothes' span along the torso's long side, on the ground (square pixels): the 2nd to the
 // 98th percentile of the pixels' positions, sleeves included. <0: too few pixels.
 double shoulder_span(const cv::Mat& clothes_mask, const cv::RotatedRect& torso, double aspect = 1);
+// The person's width across the torso's long side, on the ground (square pixels), through
+// the head's place across it: on each side, out to where a band `band_px` either side of the
+// shoulder line is mostly floor again (within floor_distance, Lab, of a sample on the ring
+// 3.2 x ring_px round the head; pixels of `hue` within tol are never floor). <0 when the two
+// sides differ by more than a quarter (a shadow, a bag, a sleeve like the floor), or when
+// reach_px on a side is not enough to find the floor.
+double silhouette_span(const cv::Mat& hsv, const cv::RotatedRect& torso, const Circle& head, double hue, double tol, double ring_px,
+                       double band_px, double reach_px, double floor_distance, double aspect = 1);
 
 }  // namespace skygraph::vision

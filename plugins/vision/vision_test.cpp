@@ -582,6 +582,78 @@ TEST(AcmClothes, ANarrowChildWithBareArmsIsAcquiredJustOutsideTheHair) {
   EXPECT_EQ(outer_only.last(AcmClothes::kBody), nullptr) << "the test no longer needs the inner ring";
 }
 
+// silhouette_size's width is the ground's, whatever the stretch and the heading: the child
+// (72 px across the shoulders) turned by 35 deg, then squeezed to 3/4 height.
+TEST(AcmClothes, TheSilhouetteSpanIsMeasuredOnTheGround) {
+  const cv::Mat child = child_with_bare_arms();
+  const cv::Scalar floor(103, 122, 140);
+  for (double angle : {0.0, 35.0}) {
+    cv::Mat turned;
+    cv::warpAffine(child, turned, cv::getRotationMatrix2D({320, 240}, angle, 1), child.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, floor);
+    // The head (6 px ahead of the body's middle along +x before turning) and the shoulder line
+    // (along y before turning), turned: OpenCV's rotation is counter-clockwise on screen.
+    const double a = -angle * CV_PI / 180;
+    const cv::Point2f head(float(320 + 8 * std::cos(a)), float(240 + 8 * std::sin(a)));
+    for (double aspect : {1.0, 0.75}) {
+      cv::Mat pic;
+      cv::resize(turned, pic, cv::Size(640, cvRound(480 * aspect)), 0, 0, cv::INTER_AREA);
+      cv::Mat hsv;
+      cv::cvtColor(pic, hsv, cv::COLOR_BGR2HSV);
+      const cv::Point2f c(320, float(240 * aspect)), h(head.x, float(head.y * aspect));
+      // The shoulder line's direction in the picture.
+      const double img = std::atan2(std::sin(a + CV_PI / 2) * aspect, std::cos(a + CV_PI / 2)) * 180 / CV_PI;
+      const cv::RotatedRect torso(c, cv::Size2f(72, 30), float(img));
+      const double span = silhouette_span(hsv, torso, Circle{h, 16, 1}, hsv_of(cv::Scalar(14, 46, 42))[0], 14, 30, 10, 70, 14, aspect);
+      EXPECT_NEAR(span, 72, 4) << "turned " << angle << ", aspect " << aspect;
+    }
+  }
+  cv::Mat hsv;
+  cv::cvtColor(cv::Mat(480, 640, CV_8UC3, floor), hsv, cv::COLOR_BGR2HSV);
+  EXPECT_LT(silhouette_span(hsv, cv::RotatedRect({320, 240}, {72, 30}, 90), Circle{{320, 240}, 16, 1}, 10, 14, 30, 10, 70, 14), 0)
+      << "no one there: both sides end at once, at nothing";
+}
+
+// A child's head is nearly an adult's, so the camera model's box (0.5 m, 82.5 px at 4 m) is an
+// adult's. silhouette_size measures the child's own width where the floor begins again: the
+// shirt and the bare arms, 204-276 px across the shoulders; not the cast shadow beside it. The
+// median of seven such widths, on the acquisition's picture and the next ones (where the final
+// target was), re-sizes the model.
+TEST(AcmClothes, TheSilhouetteSizesTheBodyModelOfAChild) {
+  const cv::Mat img = child_with_bare_arms();
+  Circles heads;
+  heads.items.push_back(Circle{{328, 240}, 18.8f, 1});
+  // The body model's long side after 8 frames, and how many models were emitted.
+  auto sized = [&](const cv::Mat& pic, const char* params) {
+    Harness<AcmClothes> acm(params);
+    acm.push(AcmClothes::kFrame, Frame{pic}).push(AcmClothes::kHeads, heads).tick();
+    const BodyRegion* body = acm.last(AcmClothes::kBody);
+    if (!body) return std::pair(-1.f, 0);
+    Target last;
+    last.present = true, last.head = heads.items[0], last.body = body->box;
+    for (int i = 1; i <= 8; ++i)
+      acm.push(AcmClothes::kFrame, Frame{pic, i}).push(AcmClothes::kHeads, heads).push(AcmClothes::kLast, last).tick();
+    const auto all = acm.outputs(AcmClothes::kBody);
+    const cv::Size2f s = all.back().box.size;
+    return std::pair(std::max(s.width, s.height), int(all.size()));
+  };
+  const auto [adult, once] = sized(img, "{ altitude: 4.0, silhouette_size: 0 }");
+  EXPECT_NEAR(adult, 82.5, 0.5) << "the camera model's adult";
+  EXPECT_EQ(once, 1);
+  const auto [whole, n] = sized(img, "{ altitude: 4.0, silhouette_size: 1 }");
+  EXPECT_NEAR(whole, 72, 4);
+  EXPECT_EQ(n, 2) << "acquired, then re-sized once";
+  EXPECT_NEAR(sized(img, "{ altitude: 4.0, silhouette_size: 0.5 }").first, std::sqrt(72 * 82.5), 3);
+  // A cast shadow beside one shoulder, on the floor only: the two sides disagree, nothing is
+  // measured, and the camera model's size stays.
+  cv::Mat shaded = img.clone(), shadow = cv::Mat::zeros(img.size(), CV_8U), floor;
+  cv::ellipse(shadow, {320, 290}, cv::Size(22, 30), 0, 0, 360, 255, cv::FILLED);
+  cv::inRange(img, cv::Scalar(103, 122, 140), cv::Scalar(103, 122, 140), floor);
+  shaded.setTo(cv::Scalar(30, 42, 48), shadow & floor);
+  const auto [shade, unsized] = sized(shaded, "{ altitude: 4.0, silhouette_size: 1 }");
+  EXPECT_NEAR(shade, 82.5, 0.5);
+  EXPECT_EQ(unsized, 1);
+}
+
 // tune/simple_3m_one_r1, frame 0: the grey-haired target's head was not yet a candidate, a circle
 // inside its purple shirt was. The inner ring round that circle is all shirt; the circle itself
 // is of the shirt's colour: not a head.
