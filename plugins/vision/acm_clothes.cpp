@@ -252,14 +252,21 @@ void AcmClothes::refine_size(Context& ctx, const Target* last) {
   // trackers have not run yet, and a walker moves a few pixels a frame.
   const DroneState* st = ctx.try_get(kState);
   if (last && last->present && last->missing == 0 && last->body.size.area() > 0 && last->head.radius > 0 && !prev_.empty()) {
-    cv::Mat hsv;
-    cv::cvtColor(prev_, hsv, cv::COLOR_BGR2HSV);
-    const double ppm = px_per_m_at(last->head, st, prev_.cols);
+    const double ppm = px_per_m_at(last->head, st, prev_.cols), ring_px = last->head.radius + kRingReach * ppm;
     const cv::Size2f sq = square_size(last->body, model_aspect_);
     const double along = std::max(sq.width, sq.height);
-    add_width(silhouette_span(hsv, last->body, last->head, model_.model_value, 2 * param(kHueTol), last->head.radius + kRingReach * ppm,
-                              0.25 * param(kBodyDepth) * ppm, 0.9 * along, param(kFloorDistance), model_aspect_),
-              along);
+    // Only round the target (the floor's ring, the reach along the shoulders) is converted.
+    const int half = cvRound(std::max(3.2 * ring_px, 0.9 * along + cv::norm(last->head.center - last->body.center)) + 4);
+    const cv::Rect roi = clip(cv::Rect(cvRound(last->head.center.x) - half, cvRound(last->head.center.y) - half, 2 * half + 1, 2 * half + 1), prev_.size());
+    if (roi.area() > 0) {
+      cv::Mat hsv;
+      cv::cvtColor(prev_(roi), hsv, cv::COLOR_BGR2HSV);
+      const cv::Point2f o(float(roi.x), float(roi.y));
+      const cv::RotatedRect torso(last->body.center - o, last->body.size, last->body.angle);
+      add_width(silhouette_span(hsv, torso, Circle{last->head.center - o, last->head.radius, 0}, model_.model_value, 2 * param(kHueTol),
+                                ring_px, 0.25 * param(kBodyDepth) * ppm, 0.9 * along, param(kFloorDistance), model_aspect_),
+                along);
+    }
     if (widths_.size() >= size_t(kMeasures)) {
       // The median, against the box followed now: that box follows the head's size, so
       // widths measured on frames a climb apart still compare.
