@@ -32,6 +32,15 @@ cv::Mat circle_samples(const cv::Mat& hsv, cv::Point2f c, double radius, double 
 }
 // A pixel whose hue can be trusted (saturated, not dark) and lies within tol of hue.
 bool of_hue(const cv::Vec3b& p, double hue, double tol) { return hue_trusted(p) && hue_distance(p[0], hue) <= tol; }
+// Within sqrt(d2) (Lab) of one of the samples (a row of Lab pixels): like the floor they sampled.
+bool near_any(const cv::Vec3b& p, const cv::Mat& samples, double d2) {
+  for (int j = 0; j < samples.cols; ++j) {
+    const cv::Vec3b q = samples.at<cv::Vec3b>(0, j);
+    const double a = p[0] - q[0], b = p[1] - q[1], c = p[2] - q[2];
+    if (a * a + b * b + c * c < d2) return true;
+  }
+  return false;
+}
 cv::Mat lab_of_hsv(const cv::Mat& hsv_row) {
   cv::Mat bgr, lab;
   if (hsv_row.empty()) return lab;
@@ -53,13 +62,7 @@ cv::Mat unlike_floor(const cv::Mat& hsv, const cv::Mat& mask, const Circle& head
   for (int y = 0; y < box.height; ++y)
     for (int x = 0; x < box.width; ++x) {
       uchar& m = out.at<uchar>(box.y + y, box.x + x);
-      if (!m) continue;
-      const cv::Vec3b p = lab.at<cv::Vec3b>(y, x);
-      for (int j = 0; j < outer.cols && m; ++j) {
-        const cv::Vec3b q = outer.at<cv::Vec3b>(0, j);
-        const double a = p[0] - q[0], b = p[1] - q[1], c = p[2] - q[2];
-        if (a * a + b * b + c * c < d2) m = 0;
-      }
+      if (m && near_any(lab.at<cv::Vec3b>(y, x), outer, d2)) m = 0;
     }
   return out;
 }
@@ -134,7 +137,7 @@ double shoulder_span(const cv::Mat& clothes, const cv::RotatedRect& torso, doubl
 }
 
 double silhouette_span(const cv::Mat& hsv, const cv::RotatedRect& torso, const Circle& head, double hue, double tol, double ring_px,
-                       double band_px, double reach_px, double floor_distance, double aspect) {
+                       double band_px, double reach_px, double floor_distance, double aspect, double gap_px) {
   const cv::Mat floor = lab_of_hsv(circle_samples(hsv, head.center, 3.2 * ring_px, aspect));
   if (floor_distance <= 0 || floor.cols < 36 || reach_px < 4) return -1;
   // Along the shoulder line and across it, on the ground (square pixels), as shoulder_span:
@@ -160,18 +163,12 @@ double silhouette_span(const cv::Mat& hsv, const cv::RotatedRect& torso, const C
   const auto person_at = [&](cv::Point2d g) {  // g: ground offset from the torso's centre
     const int x = cvRound(mid.x + g.x) - win.x, y = cvRound(mid.y + g.y) - win.y;
     if (x < 0 || y < 0 || x >= lab.cols || y >= lab.rows) return false;
-    if (of_hue(hsv.at<cv::Vec3b>(y + win.y, x + win.x), hue, tol)) return true;  // the clothes, whatever the floor
-    const cv::Vec3b p = lab.at<cv::Vec3b>(y, x);
-    for (int j = 0; j < floor.cols; ++j) {
-      const cv::Vec3b q = floor.at<cv::Vec3b>(0, j);
-      const double a = p[0] - q[0], b = p[1] - q[1], c = p[2] - q[2];
-      if (a * a + b * b + c * c < d2) return false;
-    }
-    return true;
+    // The clothes, whatever the floor; anything else unlike every floor sample.
+    return of_hue(hsv.at<cv::Vec3b>(y + win.y, x + win.x), hue, tol) || !near_any(lab.at<cv::Vec3b>(y, x), floor, d2);
   };
   // From the middle outwards on each side: the last column across the chest where most of
-  // the band is not floor, until a gap wider than a finger (arms, hands and sleeves count).
-  const int gap = std::max(2, cvRound(0.15 * band_px));
+  // the band is not floor, until a gap of floor wider than gap_px (arms, hands and sleeves count).
+  const int gap = std::max(2, cvRound(gap_px));
   double side[2];
   for (int s = 0; s < 2; ++s) {
     const double dir = s ? -1 : 1;
@@ -264,7 +261,8 @@ void AcmClothes::refine_size(Context& ctx, const Target* last) {
       const cv::Point2f o(float(roi.x), float(roi.y));
       const cv::RotatedRect torso(last->body.center - o, last->body.size, last->body.angle);
       add_width(silhouette_span(hsv, torso, Circle{last->head.center - o, last->head.radius, 0}, model_.model_value, 2 * param(kHueTol),
-                                ring_px, 0.25 * param(kBodyDepth) * ppm, 0.9 * along, param(kFloorDistance), model_aspect_),
+                                ring_px, 0.25 * param(kBodyDepth) * ppm, 0.9 * along, param(kFloorDistance), model_aspect_,
+                                param(kSilhouetteGap) * ppm),
                 along);
     }
     if (widths_.size() >= size_t(kMeasures)) {
@@ -457,7 +455,7 @@ void AcmClothes::process(Context& ctx) {
       widths_.clear();
       measure_left_ = kMeasureFrames;
       add_width(silhouette_span(hsv, fit.torso, h, body.model_value, 2 * param(kHueTol), ring_px, 0.25 * param(kBodyDepth) * ppm,
-                                0.9 * size.width, param(kFloorDistance), aspect),
+                                0.9 * size.width, param(kFloorDistance), aspect, param(kSilhouetteGap) * ppm),
                 size.width);
       model_ = body;
       prev_ = f.image.clone();

@@ -78,6 +78,10 @@ class AcmClothes : public Node {
                                              "the acquisition's picture and the next 60, where the final target was, re-sizes "
                                              "the model once (0: the camera model's size alone, as the study)",
                                              range(0, 1)};
+  static constexpr Param<double> kSilhouetteGap{"silhouette_gap", 0.03,
+                                                "silhouette_size: a run of floor this wide (m) across the band ends a side "
+                                                "(a pattern's cell or a sleeve's seam shorter than that does not)",
+                                                range(0, 0.2)};
   static constexpr Param<bool> kWholeShirt{"whole_shirt", false,
                                            "the clothes model takes every colour inside the outline (stripes, checks, "
                                            "prints), not only the main hue (off: on the tuning set it lost more than it gained)"};
@@ -107,7 +111,7 @@ class AcmClothes : public Node {
     return skygraph::spec("vision.acm_clothes", Kind::detector, "Active-contour clothes extraction around the head",
                           kFrame, kHeads, kLast, kState, kBody, kHead, kAlpha, kBeta, kGamma, kStart, kPoints, kHueTol, kModelHue,
                           kMinClothes, kFloorDistance, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kWholeShirt, kMaxReach, kPick, kReacquire, kCentreRetries, kCentreZone, kInnerRing,
-                          kMeasureWidth, kSilhouette);
+                          kMeasureWidth, kSilhouette, kSilhouetteGap);
   }
   void process(Context& ctx) override;
 
@@ -164,6 +168,6 @@ double shoulder_span(const cv::Mat& clothes_mask, const cv::RotatedRect& torso, 
 // sides differ by more than a quarter (a shadow, a bag, a sleeve like the floor), or when
 // reach_px on a side is not enough to find the floor.
 double silhouette_span(const cv::Mat& hsv, const cv::RotatedRect& torso, const Circle& head, double hue, double tol, double ring_px,
-                       double band_px, double reach_px, double floor_distance, double aspect = 1);
+                       double band_px, double reach_px, double floor_distance, double aspect = 1, double gap_px = 2);
 
 }  // namespace skygraph::vision

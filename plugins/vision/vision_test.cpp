@@ -607,6 +607,15 @@ TEST(AcmClothes, TheSilhouetteSpanIsMeasuredOnTheGround) {
       EXPECT_NEAR(span, 72, 4) << "turned " << angle << ", aspect " << aspect;
     }
   }
+  // A seam of the floor's colour, 3 px, across both shoulders (a check, a stripe): it ends
+  // each side with a 2 px gap allowed, not with 5 (silhouette_gap 0.03 m at 4 m).
+  cv::Mat seamed = child.clone(), seamed_hsv;
+  for (int y : {212, 266}) cv::rectangle(seamed, cv::Rect(280, y, 80, 3), floor, cv::FILLED);
+  cv::cvtColor(seamed, seamed_hsv, cv::COLOR_BGR2HSV);
+  const cv::RotatedRect upright({320, 240}, {72, 30}, 90);
+  const double shirt = hsv_of(cv::Scalar(14, 46, 42))[0];
+  EXPECT_NEAR(silhouette_span(seamed_hsv, upright, Circle{{326, 240}, 16, 1}, shirt, 14, 30, 10, 70, 14, 1, 5), 72, 4);
+  EXPECT_LT(silhouette_span(seamed_hsv, upright, Circle{{326, 240}, 16, 1}, shirt, 14, 30, 10, 70, 14, 1, 2), 60);
   cv::Mat hsv;
   cv::cvtColor(cv::Mat(480, 640, CV_8UC3, floor), hsv, cv::COLOR_BGR2HSV);
   EXPECT_LT(silhouette_span(hsv, cv::RotatedRect({320, 240}, {72, 30}, 90), Circle{{320, 240}, 16, 1}, 10, 14, 30, 10, 70, 14), 0)
