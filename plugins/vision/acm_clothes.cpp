@@ -17,7 +17,7 @@ constexpr double kTorsoWidth = 0.44, kCoreWidth = 0.36;
 constexpr double kRingReach = 0.07, kInnerRingRadius = 1.4, kSelfColoured = 0.5;
 // silhouette_size: widths within this range of the box followed count (beyond: a stranger, the
 // floor taken for the person).
-constexpr double kMinWidth = 0.6, kMaxWidth = 1.6;
+constexpr double kMinWidth = 0.6, kMaxWidth = 1.6, kSameSize = 0.02;
 // The pixels at 72 points on a circle (those inside the picture), as one row.
 // On a ground circle: an ellipse `aspect` as high as wide in the picture (packets.hpp).
 cv::Mat circle_samples(const cv::Mat& hsv, cv::Point2f c, double radius, double aspect = 1) {
@@ -270,10 +270,14 @@ void AcmClothes::refine_size(Context& ctx, const Target* last) {
       // widths measured on frames a climb apart still compare.
       std::vector<double> w = widths_;
       std::nth_element(w.begin(), w.begin() + long(w.size() / 2), w.end());
-      const double k = std::pow(w[w.size() / 2], param(kSilhouette));
-      BodyRegion body = model_;
-      body.box = with_model_size(last->body, cv::Size2f(float(sq.width * k), float(sq.height * k)), model_aspect_);
-      ctx.emit(kBody, std::move(body));
+      double k = std::pow(w[w.size() / 2], param(kSilhouette));
+      if (!param(kSilhouetteGrow)) k = std::min(k, 1.0);
+      // A new model restarts the body tracker: only for a size that changes.
+      if (std::abs(k - 1) > kSameSize) {
+        BodyRegion body = model_;
+        body.box = with_model_size(last->body, cv::Size2f(float(sq.width * k), float(sq.height * k)), model_aspect_);
+        ctx.emit(kBody, std::move(body));
+      }
       measure_left_ = 0;
     }
   }

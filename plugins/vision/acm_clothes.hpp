@@ -82,6 +82,11 @@ class AcmClothes : public Node {
                                                 "silhouette_size: a run of floor this wide (m) across the band ends a side "
                                                 "(a pattern's cell or a sleeve's seam shorter than that does not)",
                                                 range(0, 0.2)};
+  static constexpr Param<bool> kSilhouetteGrow{"silhouette_grow", false,
+                                               "silhouette_size may also make the model larger than the box followed "
+                                               "(false: only smaller; a box grown past the camera model's takes in a "
+                                               "same-clothes walker crossing: sim_follow's crossing course, 10 seeds x 3 "
+                                               "profiles, kept 20 of 30 episodes grown, 28 not, as many as before)"};
   static constexpr Param<bool> kWholeShirt{"whole_shirt", false,
                                            "the clothes model takes every colour inside the outline (stripes, checks, "
                                            "prints), not only the main hue (off: on the tuning set it lost more than it gained)"};
@@ -111,7 +116,7 @@ class AcmClothes : public Node {
     return skygraph::spec("vision.acm_clothes", Kind::detector, "Active-contour clothes extraction around the head",
                           kFrame, kHeads, kLast, kState, kBody, kHead, kAlpha, kBeta, kGamma, kStart, kPoints, kHueTol, kModelHue,
                           kMinClothes, kFloorDistance, kAltitude, kHeadRadius, kScaleTol, kBodyWidth, kBodyDepth, kDiscriminative, kWholeShirt, kMaxReach, kPick, kReacquire, kCentreRetries, kCentreZone, kInnerRing,
-                          kMeasureWidth, kSilhouette, kSilhouetteGap);
+                          kMeasureWidth, kSilhouette, kSilhouetteGap, kSilhouetteGrow);
   }
   void process(Context& ctx) override;
 

@@ -652,6 +652,13 @@ TEST(AcmClothes, TheSilhouetteSizesTheBodyModelOfAChild) {
   EXPECT_NEAR(whole, 72, 4);
   EXPECT_EQ(n, 2) << "acquired, then re-sized once";
   EXPECT_NEAR(sized(img, "{ altitude: 4.0, silhouette_size: 0.5 }").first, std::sqrt(72 * 82.5), 3);
+  // With a camera model of 0.4 m shoulders the box is 66 px, narrower than the child's 72: by default
+  // the model is not grown (a grown box takes in a same-clothes walker crossing); with
+  // silhouette_grow it is.
+  const auto [kept, one] = sized(img, "{ altitude: 4.0, body_width: 0.4 }");
+  EXPECT_NEAR(kept, 66, 0.5);
+  EXPECT_EQ(one, 1);
+  EXPECT_NEAR(sized(img, "{ altitude: 4.0, body_width: 0.4, silhouette_grow: true }").first, 72, 4);
   // A cast shadow beside one shoulder, on the floor only: the two sides disagree, nothing is
   // measured, and the camera model's size stays.
   cv::Mat shaded = img.clone(), shadow = cv::Mat::zeros(img.size(), CV_8U), floor;
