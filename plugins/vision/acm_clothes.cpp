@@ -16,7 +16,7 @@ constexpr double kTorsoWidth = 0.44, kCoreWidth = 0.36;
 // hue is in the clothes.
 constexpr double kRingReach = 0.07, kInnerRingRadius = 1.4, kSelfColoured = 0.5;
 // silhouette_size: widths within this range of the box followed count (beyond: a stranger, the
-// floor taken for the person).
+// floor taken for the person); a re-size by less than kSameSize is none.
 constexpr double kMinWidth = 0.6, kMaxWidth = 1.6, kSameSize = 0.02;
 // The pixels at 72 points on a circle (those inside the picture), as one row.
 // On a ground circle: an ellipse `aspect` as high as wide in the picture (packets.hpp).
@@ -160,8 +160,8 @@ double silhouette_span(const cv::Mat& hsv, const cv::RotatedRect& torso, const C
   cv::cvtColor(hsv(win), bgr, cv::COLOR_HSV2BGR);
   cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
   const double d2 = floor_distance * floor_distance;
-  const auto person_at = [&](cv::Point2d g) {  // g: ground offset from the torso's centre
-    const int x = cvRound(mid.x + g.x) - win.x, y = cvRound(mid.y + g.y) - win.y;
+  const auto person_at = [&](cv::Point2d off) {  // off: picture pixels from the middle
+    const int x = cvRound(mid.x + off.x) - win.x, y = cvRound(mid.y + off.y) - win.y;
     if (x < 0 || y < 0 || x >= lab.cols || y >= lab.rows) return false;
     // The clothes, whatever the floor; anything else unlike every floor sample.
     return of_hue(hsv.at<cv::Vec3b>(y + win.y, x + win.x), hue, tol) || !near_any(lab.at<cv::Vec3b>(y, x), floor, d2);
