@@ -240,8 +240,12 @@ double AcmClothes::px_per_m_at(const Circle& head, const DroneState* st, int wid
   return from_head;
 }
 
-void AcmClothes::add_width(double span, double model_px) {
-  if (span > kMinWidth * model_px && span < kMaxWidth * model_px) widths_.push_back(span / model_px);
+void AcmClothes::add_width(const cv::Mat& hsv, const cv::RotatedRect& torso, const Circle& head, double hue, double ppm,
+                           double box_px, double aspect) {
+  const double span = silhouette_span(hsv, torso, head, hue, 2 * param(kHueTol), head.radius + kRingReach * ppm,
+                                      0.25 * param(kBodyDepth) * ppm, 0.9 * box_px, param(kFloorDistance), aspect,
+                                      param(kSilhouetteGap) * ppm);
+  if (span > kMinWidth * box_px && span < kMaxWidth * box_px) widths_.push_back(span / box_px);
 }
 
 void AcmClothes::refine_size(Context& ctx, const Target* last) {
@@ -249,7 +253,7 @@ void AcmClothes::refine_size(Context& ctx, const Target* last) {
   // trackers have not run yet, and a walker moves a few pixels a frame.
   const DroneState* st = ctx.try_get(kState);
   if (last && last->present && last->missing == 0 && last->body.size.area() > 0 && last->head.radius > 0 && !prev_.empty()) {
-    const double ppm = px_per_m_at(last->head, st, prev_.cols), ring_px = last->head.radius + kRingReach * ppm;
+    const double ppm = px_per_m_at(last->head, st, prev_.cols), ring_px = last->head.radius + kRingReach * ppm;  // as add_width's
     const cv::Size2f sq = square_size(last->body, model_aspect_);
     const double along = std::max(sq.width, sq.height);
     // Only round the target (the floor's ring, the reach along the shoulders) is converted.
@@ -260,10 +264,7 @@ void AcmClothes::refine_size(Context& ctx, const Target* last) {
       cv::cvtColor(prev_(roi), hsv, cv::COLOR_BGR2HSV);
       const cv::Point2f o(float(roi.x), float(roi.y));
       const cv::RotatedRect torso(last->body.center - o, last->body.size, last->body.angle);
-      add_width(silhouette_span(hsv, torso, Circle{last->head.center - o, last->head.radius, 0}, model_.model_value, 2 * param(kHueTol),
-                                ring_px, 0.25 * param(kBodyDepth) * ppm, 0.9 * along, param(kFloorDistance), model_aspect_,
-                                param(kSilhouetteGap) * ppm),
-                along);
+      add_width(hsv, torso, Circle{last->head.center - o, last->head.radius, 0}, model_.model_value, ppm, along, model_aspect_);
     }
     if (widths_.size() >= size_t(kMeasures)) {
       // The median, against the box followed now: that box follows the head's size, so
@@ -285,7 +286,7 @@ void AcmClothes::refine_size(Context& ctx, const Target* last) {
     prev_.release();
     return;
   }
-  prev_ = ctx.get(kFrame).image.clone();
+  ctx.get(kFrame).image.copyTo(prev_);  // into the buffer already held
 }
 
 void AcmClothes::process(Context& ctx) {
@@ -458,9 +459,7 @@ void AcmClothes::process(Context& ctx) {
       // The first of the measures that will size this model (refine_size).
       widths_.clear();
       measure_left_ = kMeasureFrames;
-      add_width(silhouette_span(hsv, fit.torso, h, body.model_value, 2 * param(kHueTol), ring_px, 0.25 * param(kBodyDepth) * ppm,
-                                0.9 * size.width, param(kFloorDistance), aspect, param(kSilhouetteGap) * ppm),
-                size.width);
+      add_width(hsv, fit.torso, h, body.model_value, ppm, size.width, aspect);
       model_ = body;
       prev_ = f.image.clone();
     }

@@ -122,7 +122,9 @@ class AcmClothes : public Node {
 
  private:
   double px_per_m_at(const Circle& head, const DroneState* st, int image_width) const;
-  void add_width(double span_px, double box_px);
+  // One silhouette_span measure, kept when within kMinWidth..kMaxWidth of box_px.
+  void add_width(const cv::Mat& hsv, const cv::RotatedRect& torso, const Circle& head, double hue, double ppm, double box_px,
+                 double aspect);
   void refine_size(Context& ctx, const Target* last);
   static constexpr int kMeasures = 7, kMeasureFrames = 60;
   BodyRegion model_;            // silhouette_size: the model emitted, and the widths measured since
