@@ -192,15 +192,6 @@ cv::Mat open_disc(const cv::Mat& mask, double radius) {
   return out & mask;
 }
 
-cv::Mat close_disc(const cv::Mat& mask, double radius) {
-  if (radius < 1) return mask.clone();
-  cv::Mat d;
-  cv::distanceTransform(~mask, d, cv::DIST_L2, cv::DIST_MASK_3);  // dilation: within radius of the mask
-  const cv::Mat grown = d <= radius;
-  cv::distanceTransform(grown, d, cv::DIST_L2, cv::DIST_MASK_3);  // erosion of that: radius inside it
-  return (d > radius) | mask;
-}
-
 cv::RotatedRect moment_box(const cv::Mat& mask) {
   const cv::Moments m = cv::moments(mask, true);
   if (m.m00 < 5) return {};

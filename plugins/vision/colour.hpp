@@ -50,9 +50,6 @@ cv::Mat clothes_pixels(const cv::Mat& hsv, const BodyRegion& model, double tol);
 // Morphological opening with a disc of `radius` px, by two distance transforms:
 // the cost does not grow with the radius (an arm-removing disc is ~20 px).
 cv::Mat open_disc(const cv::Mat& mask, double radius);
-// Morphological closing with a disc of `radius` px, the same way (a 25 px ellipse kernel cost
-// the labelling a third of its frame).
-cv::Mat close_disc(const cv::Mat& mask, double radius);
 // The region's box from its second moments: centroid, principal axis, 4 sigma
 // per axis (exact for a filled ellipse; arms and ragged edges barely move it).
 cv::RotatedRect moment_box(const cv::Mat& mask);

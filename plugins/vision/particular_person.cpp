@@ -25,7 +25,8 @@ PersonMask person_mask(const cv::Mat& hsv, const BodyRegion& model, double band,
   cv::Mat dark;
   cv::inRange(hsv, cv::Scalar(0, 0, 0), cv::Scalar(180, 255, dark_v), dark);
   m.clothes = clothes_pixels(hsv, model, band);
-  if (const int r = cvRound(close_r); r >= 1) m.clothes = close_disc(m.clothes, r);
+  if (const int r = cvRound(close_r); r >= 1)
+    cv::morphologyEx(m.clothes, m.clothes, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
   m.own = m.clothes | dark;
   cv::Mat joined = m.own;
   if (head_r > 0) {

@@ -780,34 +780,28 @@ TEST(Colour, JointColoursTellAShirtFromAFloorOfItsHue) {
   EXPECT_NE(without.at<uchar>(8, 8), 0);
 }
 
-// The disc morphology by distance transforms is OpenCV's with an elliptical kernel of 2r+1 up to
-// the rim (the kernel is a raster disc, the transform's a chamfer one: corners differ by a pixel or two): a striped shirt's bands close into one torso, a gap wider than the disc stays open,
-// and a speck smaller than the disc does not survive the opening.
-TEST(Colour, DiscMorphologyIsTheEllipseKernelsUpToTheRim) {
+// open_disc (two distance transforms) is OpenCV's opening with an elliptical kernel of 2r+1 up to
+// the rim (the kernel is a raster disc, the transform's a chamfer one: corners differ by a pixel or
+// two): bands thinner than the disc go, a torso stays, and so does the gap between two torsos.
+TEST(Colour, TheDiscOpeningIsTheEllipseKernelsUpToTheRim) {
   cv::Mat m = cv::Mat::zeros(200, 240, CV_8U);
-  for (int x = 40; x < 120; x += 10) cv::rectangle(m, cv::Rect(x, 40, 6, 100), 255, cv::FILLED);  // bands 4 px apart
+  for (int x = 40; x < 120; x += 10) cv::rectangle(m, cv::Rect(x, 40, 4, 100), 255, cv::FILLED);  // 4 px bands
   cv::rectangle(m, cv::Rect(150, 40, 30, 100), 255, cv::FILLED);
-  cv::rectangle(m, cv::Rect(196, 40, 30, 100), 255, cv::FILLED);  // 16 px from the last
-  cv::circle(m, {60, 175}, 2, 255, cv::FILLED);                    // a speck
+  cv::rectangle(m, cv::Rect(196, 40, 30, 100), 255, cv::FILLED);
+  cv::circle(m, {60, 175}, 2, 255, cv::FILLED);  // a speck
   for (const int r : {3, 6}) {
-    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
-    for (const bool closing : {true, false}) {
-      cv::Mat want;
-      cv::morphologyEx(m, want, closing ? cv::MORPH_CLOSE : cv::MORPH_OPEN, kernel);
-      const cv::Mat got = closing ? close_disc(m, r) : open_disc(m, r);
-      cv::Mat rim;  // pixels within 2 of an edge of the wanted mask
-      cv::morphologyEx(want, rim, cv::MORPH_GRADIENT, cv::Mat::ones(5, 5, CV_8U));
-      const cv::Mat off = (got != want) & ~rim;
-      EXPECT_EQ(cv::countNonZero(off), 0) << (closing ? "close" : "open") << " r " << r;
-      EXPECT_LT(cv::countNonZero(got != want), 0.02 * cv::countNonZero(want)) << (closing ? "close" : "open") << " r " << r;
-    }
+    cv::Mat want, rim;
+    cv::morphologyEx(m, want, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
+    const cv::Mat got = open_disc(m, r);
+    cv::morphologyEx(want, rim, cv::MORPH_GRADIENT, cv::Mat::ones(5, 5, CV_8U));  // within 2 px of its edge
+    EXPECT_EQ(cv::countNonZero((got != want) & ~rim), 0) << "r " << r;
+    EXPECT_LT(cv::countNonZero(got != want), 0.02 * cv::countNonZero(want)) << "r " << r;
+    EXPECT_EQ(cv::countNonZero(got(cv::Rect(38, 40, 90, 100))), 0) << "the bands are gone, r " << r;
+    EXPECT_EQ(cv::countNonZero(got(cv::Rect(50, 165, 20, 20))), 0) << "the speck is gone, r " << r;
+    EXPECT_EQ(cv::countNonZero(got(cv::Rect(160, 60, 10, 60))), 600) << "a torso stays, r " << r;
+    EXPECT_EQ(cv::countNonZero(got(cv::Rect(182, 40, 12, 100))), 0) << "the gap stays, r " << r;
   }
-  const cv::Mat closed = close_disc(m, 3);
-  EXPECT_EQ(cv::countNonZero(closed(cv::Rect(44, 60, 70, 60))), 70 * 60) << "the bands are one torso";
-  EXPECT_EQ(cv::countNonZero(closed(cv::Rect(182, 60, 12, 60))), 0) << "a 16 px gap is not a 3 px disc's to close";
-  EXPECT_EQ(cv::countNonZero(closed & ~m), cv::countNonZero(closed) - cv::countNonZero(m)) << "closing only adds";
-  EXPECT_EQ(cv::countNonZero(open_disc(m, 3)(cv::Rect(50, 165, 20, 20))), 0) << "the speck is gone";
-  EXPECT_EQ(cv::countNonZero(close_disc(m, 0.5) != m), 0) << "under a pixel: the mask as it is";
+  EXPECT_EQ(cv::countNonZero(open_disc(m, 0.5) != m), 0) << "under a pixel: the mask as it is";
 }
 
 TEST(Existence, AFloorOfTheShirtsHueIsNotTheShirt) {
