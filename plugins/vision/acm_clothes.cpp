@@ -240,9 +240,11 @@ double AcmClothes::px_per_m_at(const Circle& head, const DroneState* st, int wid
   return from_head;
 }
 
+double AcmClothes::ring_px(const Circle& head, double ppm) { return head.radius + kRingReach * ppm; }
+
 void AcmClothes::add_width(const cv::Mat& hsv, const cv::RotatedRect& torso, const Circle& head, double hue, double ppm,
                            double box_px, double aspect) {
-  const double span = silhouette_span(hsv, torso, head, hue, 2 * param(kHueTol), head.radius + kRingReach * ppm,
+  const double span = silhouette_span(hsv, torso, head, hue, 2 * param(kHueTol), ring_px(head, ppm),
                                       0.25 * param(kBodyDepth) * ppm, 0.9 * box_px, param(kFloorDistance), aspect,
                                       param(kSilhouetteGap) * ppm);
   if (span > kMinWidth * box_px && span < kMaxWidth * box_px) widths_.push_back(span / box_px);
@@ -253,11 +255,11 @@ void AcmClothes::refine_size(Context& ctx, const Target* last) {
   // trackers have not run yet, and a walker moves a few pixels a frame.
   const DroneState* st = ctx.try_get(kState);
   if (last && last->present && last->missing == 0 && last->body.size.area() > 0 && last->head.radius > 0 && !prev_.empty()) {
-    const double ppm = px_per_m_at(last->head, st, prev_.cols), ring_px = last->head.radius + kRingReach * ppm;  // as add_width's
+    const double ppm = px_per_m_at(last->head, st, prev_.cols), ring = ring_px(last->head, ppm);
     const cv::Size2f sq = square_size(last->body, model_aspect_);
     const double along = std::max(sq.width, sq.height);
     // Only round the target (the floor's ring, the reach along the shoulders) is converted.
-    const int half = cvRound(std::max(3.2 * ring_px, 0.9 * along + cv::norm(last->head.center - last->body.center)) + 4);
+    const int half = cvRound(std::max(3.2 * ring, 0.9 * along + cv::norm(last->head.center - last->body.center)) + 4);
     const cv::Rect roi = clip(cv::Rect(cvRound(last->head.center.x) - half, cvRound(last->head.center.y) - half, 2 * half + 1, 2 * half + 1), prev_.size());
     if (roi.area() > 0) {
       cv::Mat hsv;
@@ -340,7 +342,7 @@ void AcmClothes::process(Context& ctx) {
     // The first head (in that order) with clothes under it is the target, as in the study.
     RingTest ring{param(kMinClothes) * (loose ? 0.75 : 1.0), param(kHueTol), param(kFloorDistance), aspect};
     ring.share_of_trusted = loose;
-    const double ring_px = h.radius + kRingReach * ppm;
+    const double ring_px = AcmClothes::ring_px(h, ppm);
     double hue = clothes_hue_around(hsv, h, ring_px, ring);
     if (hue < 0 && param(kInnerRing) && kInnerRingRadius * h.radius < ring_px - 2) {
       // A narrow torso (a child, a slim adult) with bare arms: a hand beyond the head the ring

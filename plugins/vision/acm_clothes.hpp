@@ -122,6 +122,8 @@ class AcmClothes : public Node {
 
  private:
   double px_per_m_at(const Circle& head, const DroneState* st, int image_width) const;
+  // The ring round a head where the clothes are looked for, and whose 3.2x is the floor's.
+  static double ring_px(const Circle& head, double ppm);
   // One silhouette_span measure, kept when within kMinWidth..kMaxWidth of box_px.
   void add_width(const cv::Mat& hsv, const cv::RotatedRect& torso, const Circle& head, double hue, double ppm, double box_px,
                  double aspect);
