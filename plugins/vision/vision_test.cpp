@@ -366,14 +366,18 @@ TEST(MeanShift, HeadSnapsToTheDetectedCircle) {
   EXPECT_GT(cv::norm(ms.last(MeanShiftTracker::kRegion)->box.center - cv::Point2f(345, 244)), 2);
 }
 
-// A colour tracker that slid a radius off the head (onto a hand of the same colour) is pulled
-// back by the detected head beside where the head was: the default snap reaches 1.5 radii.
+// A colour tracker that slid off the head (onto a hand, or a shirt as bright as the cap) is
+// pulled back by the detected head beside where the head was: the default snap reaches 3 radii.
 TEST(MeanShift, ATrackerARadiusOffIsPulledBackToTheHead) {
   Circles det;
   det.items.push_back(Circle{{300, 240}, 20, 1});
   const cv::Point2f start(306, 240), slid(322, 246);  // the last head; Mean Shift's answer now
   EXPECT_EQ(head_detection_near(&det, slid, 20, HeadSnap::kSnap.d, start, 0), &det.items[0]);
   EXPECT_EQ(head_detection_near(&det, slid, 20, 0.6, start, 0), nullptr) << "the old reach";
+  // Two radii onto the shirt (a cap of the shirt's brightness): the old 1.5 left it there.
+  const cv::Point2f on_shirt(318, 275);
+  EXPECT_EQ(head_detection_near(&det, on_shirt, 20, HeadSnap::kSnap.d, start, 0), &det.items[0]);
+  EXPECT_EQ(head_detection_near(&det, on_shirt, 20, 1.5, start, 0), nullptr) << "the reach before";
   // ...but never to a head further than a radius from where the head was (someone else's).
   EXPECT_EQ(head_detection_near(&det, slid, 20, HeadSnap::kSnap.d, {330, 240}, 0), nullptr);
 }

@@ -40,11 +40,15 @@ struct HeadSnap {
   static constexpr OptionalInput<Circles> kDetections{"detections", "head candidates of this frame (vision.hough_head): the head snaps to one on it"};
   // 0.6 -> 1.5 on the tuning set: tracking 54 -> 57 %, direction 42 -> 45 % (mean of six cells;
   // 3 scored the same). A colour tracker that jumped to a hand is more than 0.6 radii off.
-  static constexpr Param<double> kSnap{"snap", 1.5,
+  // 1.5 -> 3 (tune/, 72 sequences): six-cell mean 88.6 -> 89.3, lost first at the head tracker
+  // 4.3 -> 3.5 %; unseen/ 76.7 -> 77.6. A head whose cap or hair has the shirt's brightness slides
+  // 1.5-2 radii onto the shirt beside a circle the detector still finds; the start condition (one
+  // radius from where the head was) keeps it off other heads.
+  static constexpr Param<double> kSnap{"snap", 3.0,
                                        "head: a detected circle within this x the head's radius of the tracked centre (and "
                                        "within one radius of where the head was) is the head's position (its colour model "
                                        "alone drifts on hair like the shirt); 0: never",
-                                       range(0, 3)};
+                                       range(0, 6)};
   static constexpr Param<double> kSnapScore{"snap_score", 0.0,
                                             "head: only a circle this like the head model is snapped to (hough_head's "
                                             "score; auto: a round patch alone scores at most 0.71 once the head is learned; "
