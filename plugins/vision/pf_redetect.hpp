@@ -61,7 +61,9 @@ class PfRedetect : public Node {
   // People in the same clothes differ in hair, caps, bald heads: the head the target was tracked
   // with says which of them a cloud on those clothes may confirm at. Off by default: on tune the
   // six-cell mean went 85.8 -> 85.7 / 85.0 % at 3 / 2 (outdoors_4m_several_r1 78.5 -> 93.6 %, but
-  // outdoors_4m_several_r3 33.3 -> 14.4 %: a head tracker off the head learns a shoulder).
+  // outdoors_4m_several_r3 33.3 -> 14.4 %: a head tracker off the head learns a shoulder). With the
+  // head snap at 3 radii (fewer heads off): tune 89.3 -> 89.6 at 3 (that sequence 0.41 -> 0.62), but
+  // unseen 77.6 -> 77.3 (cluttered_3m_one_r1, one person, 0.27 -> 0.14): still off.
   static constexpr Param<double> kSameHead{"same_head", 0.0,
                                            "confirm only at a head whose colour (Lab, lightness counted half) is within "
                                            "this many of its spreads (+8) of the target's own head, learned while it "

@@ -1331,7 +1331,8 @@ TEST(PfRedetect, ACloudOnALookAlikeIsNotConfirmedAtAHeadUnlikeTheTargets) {
   ASSERT_GE(any.first, 0) << "the scene no longer gathers the cloud on the other one";
   EXPECT_LT(cv::norm(any.second - cap.center), 3) << "without the head's colour the cap is taken: " << any.second;
   const auto same = run("{ same_head: 3 }");
-  if (same.first >= 0) EXPECT_LT(cv::norm(same.second - mine.center), 3) << "confirmed at the cap: " << same.second;
+  // Either never confirmed (no head like his) or at his own head: never at the cap.
+  EXPECT_TRUE(same.first < 0 || cv::norm(same.second - mine.center) < 3) << "confirmed at the cap: " << same.second;
 }
 
 // A brown shirt half in shade, half in sun, on grey tiles (tune/outdoors_4m_one_r1: the model's
