@@ -6,6 +6,9 @@
 # skygraph binary, default BUILD/bin/skygraph: a snapshot keeps a long sweep off a rebuild).
 # Prints episodes kept per profile and per environment (the scenario's `ground:`), then the
 # failed episodes (course:seed). Overlay videos are deleted as each run ends (disk).
+# The last column is the realtime bar's measure on these deterministic runs: the runs whose walker
+# stayed in view >= 95 % of the frames (tests/bench/in_view.awk, as realtime_profiles.sh counts); an
+# episode may succeed without it (lost, re-found after rising, followed to the goal).
 set -uo pipefail
 here=$(cd "$(dirname "$0")/../.." && pwd)
 build=${1:-$here/build}; seeds=${2:-10}; shift 2 2>/dev/null || shift $#
@@ -29,19 +32,20 @@ one() {
   ok=error
   if [ -f "$d/metrics.json" ]; then grep -q '"episode_success": true' "$d/metrics.json" && ok=1 || ok=0; fi
   env=$(awk '$1 == "ground:" { print $2; exit }' "$here/graphs/scenarios/$c.yaml")
-  echo "$p $c $s ${env:-?} $ok" >>"$out/results"
+  view=$(awk -F, -f "$here/tests/bench/in_view.awk" "$d/drone_truth.csv" "$d/truth.csv" 2>/dev/null || echo 0)
+  echo "$p $c $s ${env:-?} $ok ${view:-0}" >>"$out/results"
 }
 export -f one; export out sky here EXTRA
 xargs -P "${JOBS:-2}" -L 1 bash -c 'one "$@"' _ <"$out/jobs"
 sort -o "$out/results" "$out/results"
-awk '{ n[$1]++; k[$1] += ($5 == "1"); e[$1 " " $4]++; ke[$1 " " $4] += ($5 == "1"); envs[$4] = 1
+awk '{ n[$1]++; k[$1] += ($5 == "1"); e[$1 " " $4]++; ke[$1 " " $4] += ($5 == "1"); envs[$4] = 1; iv[$1] += ($6 >= 0.95)
        if ($5 != "1") f[$1] = f[$1] " " $2 ":" $3 ($5 == "error" ? "(error)" : "") }
      END {
-       printf "| profile | all |"; for (v in envs) printf " %s |", v; printf "\n|---|---|"; for (v in envs) printf "---|"; printf "\n"
+       printf "| profile | all |"; for (v in envs) printf " %s |", v; printf " in view >= 95 %% |\n|---|---|"; for (v in envs) printf "---|"; printf "---|\n"
        for (p in n) {
          printf "| %s | %d / %d (%.1f %%) |", p, k[p], n[p], 100 * k[p] / n[p]
          for (v in envs) if (e[p " " v]) printf " %d / %d |", ke[p " " v], e[p " " v]; else printf " - |"
-         printf "\n"
+         printf " %d / %d |\n", iv[p], n[p]
        }
        for (p in n) if (f[p] != "") printf "\n%s failed:%s\n", p, f[p]
      }' "$out/results"
