@@ -27,7 +27,7 @@ nodes:
   # The chain works on a wider picture shrunk to 640 wide (its thresholds are in 640-wide pixels) and
   # `picture` takes its answers back to the camera's pixels: --set work.width=0 works at any size.
   work:     { type: vision.working_size, inputs: { frame: in.frame } }
-  heads:    { type: vision.hough_head, inputs: { frame: work.frame, state: in.state, around: kalman.prediction@-1, target: kalman.target@-1 } }
+  heads:    { type: vision.hough_head, inputs: { frame: work.frame, picture: in.frame, state: in.state, around: kalman.prediction@-1, target: kalman.target@-1 } }
   clothes:  { type: vision.acm_clothes, inputs: { frame: work.frame, heads: heads.heads, last: kalman.target@-1, state: in.state } }
   head:     { type: vision.meanshift, params: { part: head },
               inputs: { frame: work.frame, init: clothes.head, recenter: kalman.target@-1, detections: heads.heads } }

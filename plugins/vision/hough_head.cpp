@@ -143,8 +143,13 @@ double edge_height_ratio(std::vector<cv::Point2f> e) {
   return w > 0 && std::isfinite(h / w) ? h / w : -1;
 }
 
-// Only a 16:9 picture can be a 4:3 one stretched; any other has square pixels.
-bool could_be_stretched(cv::Size image) { return std::abs(double(image.width) / image.height - 16.0 / 9) <= 0.05; }
+// Only the AR.Drone 2's bottom stream is a 4:3 picture stretched: 16:9 at 640x360 (its firmware
+// scales the QVGA sensor up), or smaller when a recording was shrunk. A larger 16:9 camera is an HD
+// one, square pixels: the head's outline is not asked there, for its median over aspect_frames swung
+// 0.63-1.1 on a walker going straight along x (the shoulders beside the head move its edge as much as
+// the pixels do; unseen/cluttered_4m_several_r1, 1280x720, was measured 0.63 and tracked 2.2 %).
+bool wide(cv::Size camera) { return std::abs(double(camera.width) / camera.height - 16.0 / 9) <= 0.05; }
+bool could_be_stretched(cv::Size camera) { return wide(camera) && camera.width <= 640; }
 
 struct HoughSettings {
   bool alt;  // HOUGH_GRADIENT_ALT
@@ -298,10 +303,15 @@ void HoughHeadDetector::follow_scale(const Target* target, const std::vector<cv:
     }
 }
 
-double HoughHeadDetector::pixel_aspect(const Target* target, cv::Size image) {
+double HoughHeadDetector::pixel_aspect(const Target* target) {
   const double fixed = number_or(param(kAspect), -1);
   if (fixed > 0) return fixed;
-  if (!could_be_stretched(image)) return 1;
+  if (!could_be_stretched(camera_)) {
+    if (wide(camera_) && !aspect_said_)
+      std::cerr << name_ << ": pixel aspect 1 (a " << camera_.width << "x" << camera_.height << " camera: square pixels)\n";
+    aspect_said_ = true;
+    return 1;
+  }
   // auto: square pixels and the stretched 4:3 stream are both tried, a frame each, until a
   // person is confirmed; the one that found that person's head is kept.
   // Then the confirmed person's head measures it (measure_aspect), once for the run: it is the
@@ -318,7 +328,7 @@ double HoughHeadDetector::pixel_aspect(const Target* target, cv::Size image) {
 void HoughHeadDetector::measure_aspect(const LabRegion& bgr, const Target* target, const std::vector<cv::Vec3f>& found,
                                        cv::Point2f offset) {
   if (param(kAspect) != "auto" || aspect_samples_ >= param(kAspectFrames) || !aspect_locked_ || !target || !target->present ||
-      !could_be_stretched(bgr.bgr().size()))
+      !could_be_stretched(camera_))
     return;
   for (const auto& c : found) {
     const cv::Point2f centre = cv::Point2f(c[0], c[1]) + offset;
@@ -366,6 +376,8 @@ std::array<bool, 3> HoughHeadDetector::planes_to_search(bool tracking) {
 
 void HoughHeadDetector::process(Context& ctx) {
   const Frame& f = ctx.get(kFrame);
+  const Frame* picture = ctx.try_get(kPicture);
+  camera_ = picture ? picture->image.size() : f.image.size();
   if (f.image.empty()) return;  // a frame of no size holds no head: no candidates this tick
   const Target* target = ctx.try_get(kTarget);
   const auto [lo, hi] = radius_range(ctx.try_get(kState), target, f.image.cols);
@@ -383,7 +395,7 @@ void HoughHeadDetector::process(Context& ctx) {
   const std::array<bool, 3> use = planes_to_search(tracking);
   // Pixels that are not square (the AR.Drone 2's 4:3 bottom camera stretched into 640x360)
   // make heads ellipses: the circles are sought in the picture stretched back.
-  const double aspect = pixel_aspect(target, f.image.size());
+  const double aspect = pixel_aspect(target);
   std::vector<cv::Vec3f> found;
   std::vector<size_t> plane_of;
   const bool whole = roi == cv::Rect(0, 0, f.image.cols, f.image.rows);

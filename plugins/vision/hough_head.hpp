@@ -25,6 +25,9 @@ class HoughHeadDetector : public Node {
   static constexpr Input<Frame> kFrame{"frame", "BGR image"};
   static constexpr OptionalInput<DroneState> kState{"state", "altitude for the radius range"};
   static constexpr OptionalInput<Prediction> kAround{"around", "search near this position (e.g. predict.kalman@-1)"};
+  static constexpr OptionalInput<Frame> kPicture{"picture",
+                                                "the camera's picture before vision.working_size: its size says whether it "
+                                                "can be the AR.Drone 2's stretched stream (pixel_aspect auto)"};
   static constexpr Output<Circles> kHeads{"heads", "candidates, best first (score = similarity to the head model)"};
   static constexpr Param<double> kHeadRadius{"head_radius", 0.105, "head radius (m)", range(0.05, 0.3)};
   static constexpr Param<double> kMargin{"margin", 0.25, "radius range = head_radius * (1 -/+ margin)", range(0, 0.9)};
@@ -96,8 +99,9 @@ class HoughHeadDetector : public Node {
                                               range(0, 64)};
   static constexpr Param<std::string> kAspect{"pixel_aspect", "auto",
                                               "pixel height / width: 1 square, 0.75 a 4:3 camera stretched into 16:9 "
-                                              "(the AR.Drone 2 bottom stream), auto: on a 16:9 picture both tried until a person is "
-                                              "confirmed, then measured on that person's head (aspect_frames), square otherwise",
+                                              "(the AR.Drone 2 bottom stream), auto: on a 16:9 picture of at most 640x360 (the "
+                                              "camera's, `picture`, else `frame`) both tried until a person is confirmed, then "
+                                              "measured on that person's head (aspect_frames), square otherwise",
                                               word_or_range("auto", 0.3, 3)};
   static constexpr Param<int> kAspectFrames{"aspect_frames", 20,
                                             "auto pixel_aspect: frames of the confirmed head's outline that decide it (the "
@@ -105,7 +109,7 @@ class HoughHeadDetector : public Node {
                                             range(1, 1000)};
   static NodeSpec spec() {
     return skygraph::spec("vision.hough_head", Kind::detector, "Hough-circle heads scored against a head colour model",
-                          kFrame, kState, kAround, kTarget, kHeads, kHeadRadius, kMargin, kAltitude, kAutoMin, kAutoMax,
+                          kFrame, kState, kAround, kTarget, kPicture, kHeads, kHeadRadius, kMargin, kAltitude, kAutoMin, kAutoMax,
                           kSeedFrames, kRelock, kCanny, kVotes, kMinScore, kSearch, kModel, kLearnOn, kMethod, kPerfectness, kEdges, kLostPlanes, kMax, kMinLevelRadius, kLostLevelRadius, kAspect,
                           kAspectFrames);
   }
@@ -115,7 +119,7 @@ class HoughHeadDetector : public Node {
  private:
   // The radius range [lo, hi] in px for this frame (and, auto, the scale bookkeeping).
   std::pair<double, double> radius_range(const DroneState* st, const Target* target, int image_width);
-  double pixel_aspect(const Target* target, cv::Size image);
+  double pixel_aspect(const Target* target);  // camera_ set first
   // auto: the confirmed head's outline, frame by frame, until aspect_frames decide the aspect.
   void measure_aspect(const LabRegion& bgr, const Target* target, const std::vector<cv::Vec3f>& found, cv::Point2f offset);
   std::array<bool, 3> planes_to_search(bool tracking);  // grey, a, b
@@ -138,6 +142,8 @@ class HoughHeadDetector : public Node {
   bool aspect_locked_ = false;
   int aspect_turn_ = 0;
   std::string name_;           // the node's, for the one line that says which aspect was measured
+  cv::Size camera_;            // the camera's picture size (`picture`, else the frame's)
+  bool aspect_said_ = false;   // an HD 16:9 camera's square pixels were said
   std::vector<double> aspect_seen_;  // auto: the head outlines measured so far (height / width)
   int aspect_samples_ = 0;           // and how many; at aspect_frames the aspect is decided
   // edges lab: how often each plane (grey, a, b) put a circle on the tracked head lately;

@@ -301,7 +301,7 @@ TEST(AcmClothes, TheShoulderSpanIsMeasuredOnTheGround) {
 // The heads of a stretched stream are ellipses: the detector measures that on the confirmed
 // person's head and says so in its candidates; a round head, or a 4:3 picture, is square.
 TEST(HoughHead, MeasuresThePixelAspectOnTheConfirmedHead) {
-  auto measured = [](const cv::Mat& img, cv::Point2f head, const std::string& params = "{}") {
+  auto measured = [](const cv::Mat& img, cv::Point2f head, const std::string& params = "{}", cv::Size camera = {}) {
     Harness<HoughHeadDetector> hd(params);
     Target t;
     t.present = true;
@@ -309,6 +309,7 @@ TEST(HoughHead, MeasuresThePixelAspectOnTheConfirmedHead) {
     std::vector<double> seen;
     for (int i = 0; i < 30; ++i) {
       hd.push(HoughHeadDetector::kFrame, Frame{img, i});
+      if (camera.area() > 0) hd.push(HoughHeadDetector::kPicture, Frame{cv::Mat(camera, CV_8UC3, cv::Scalar::all(0)), i});
       if (i >= 2) hd.push(HoughHeadDetector::kTarget, t);  // confirmed from the third frame on
       hd.tick();
       if (const Circles* c = hd.last(HoughHeadDetector::kHeads)) seen.push_back(c->pixel_aspect);
@@ -325,6 +326,11 @@ TEST(HoughHead, MeasuresThePixelAspectOnTheConfirmedHead) {
     auto round = measured(person({300, 180}, heading, {640, 360}), head);
     ASSERT_FALSE(round.empty());
     EXPECT_EQ(round.back(), 1.0) << "square 16:9, heading " << heading;
+    // The same picture shrunk from an HD camera's 1280x720 (vision.working_size): square pixels,
+    // whatever its heads look like; the AR.Drone's own 640x360 is still measured.
+    for (double a : measured(stretched_person({body.x, body.y * 0.75f}, heading, 0.75), in_picture, "{}", {1280, 720}))
+      EXPECT_EQ(a, 1.0) << "1280x720 camera, heading " << heading;
+    EXPECT_EQ(measured(stretched_person({body.x, body.y * 0.75f}, heading, 0.75), in_picture, "{}", {640, 360}).back(), 0.75);
   }
   // 4:3 pictures are square without a question; a number is taken as given.
   for (double a : measured(person({300, 240}, 0), {311, 240})) EXPECT_EQ(a, 1.0);

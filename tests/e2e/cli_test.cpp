@@ -367,11 +367,11 @@ TEST(Chain, TheDroneStartsOverItsTargetAmongLookAlikes) {
   EXPECT_GE(tracking("5", "auto"), 0.9);
 }
 
-// tune/outdoors_3m_several_r6: the drone starts over a child in a brown and white checked shirt
-// (1280x720). The ring round its head holds too little of one trusted hue (white checks, bare
-// arms, floor); the first head further out with clothes under it used to be taken at frame 9, a
-// look-alike, and the whole run was lost. The head in the middle is waited for, then judged more
-// loosely.
+// tune/cluttered_4m_several_r6 (320x240 from 4 m): the drone starts over a person in a purple
+// printed shirt and a cap among look-alikes. At frame 2 the first head with clothes under it is a
+// look-alike's in the corner (70, 42), and with it the whole run is lost; the head in the middle is
+// waited for and taken at frame 3. (tune/outdoors_3m_several_r6 showed this until 1280x720 was
+// known square: the frames spent trying the stretched aspect were the ones the look-alike won.)
 // sim_tracking.yaml on one tune/ scene for its first frames, with one --set; the run folder.
 fs::path run_tune_scene(const std::string& scene, const std::string& set, int frames) {
   auto d = temp(scene + set.substr(set.find('=') + 1));
@@ -384,14 +384,12 @@ fs::path run_tune_scene(const std::string& scene, const std::string& set, int fr
 
 TEST(Chain, TheHeadInTheMiddleIsWaitedForNotPassedOver) {
   auto tracking = [](const std::string& zone) {
-    const auto m = read(run_tune_scene("outdoors_3m_several_r6", "clothes.centre_zone=" + zone, 60) / "metrics.json");
+    const auto m = read(run_tune_scene("cluttered_4m_several_r6", "clothes.centre_zone=" + zone, 60) / "metrics.json");
     const auto p = m.find("\"tracking_sr\": ");
     return p == std::string::npos ? -1.0 : std::stod(m.substr(p + 15));
   };
-  // Acquired after the wait (frame 10), then tracked: 0.55 of 60 frames (the body box's size takes
-  // its first dozen frames to settle; over 24 frames it was 0.42, and 0 once the soft shadows were
-  // blurred on a coarser grid).
-  EXPECT_GE(tracking("0.25"), 0.3);
+  // Acquired after the wait, then tracked: 0.95 of 60 frames.
+  EXPECT_GE(tracking("0.25"), 0.8);
   EXPECT_LE(tracking("0"), 0.1) << "the test no longer needs the centre's wait";
 }
 
@@ -471,9 +469,10 @@ TEST(Chain, ScaleFromTheVideoAtEveryAltitude) {
 
 // The AR.Drone 2 records its 4:3 bottom camera stretched into 640x360: heads are ellipses and
 // a turning body changes its image size. The chain measures that on the person's head and tracks
-// in the ground's geometry; a 16:9 camera with square pixels is measured square. The 1280x720
-// one is worked on shrunk to 640x360 (vision.working_size) and scored in its own pixels: the
-// chain's answers come back through vision.to_picture.
+// in the ground's geometry; a 1280x720 camera is an HD one, square pixels without measuring
+// (the detector sees the camera's picture size beside the frame it works on). It is worked on
+// shrunk to 640x360 (vision.working_size) and scored in its own pixels: the chain's answers come
+// back through vision.to_picture.
 TEST(Chain, AStretchedStreamIsMeasuredAndTrackedOnTheGround) {
   auto d = temp("stretched");
   for (const char* camera : {"{ width: 640, height: 360 }", "{ width: 1280, height: 720, square_pixels: true }"}) {
@@ -486,7 +485,7 @@ TEST(Chain, AStretchedStreamIsMeasuredAndTrackedOnTheGround) {
     auto r = skygraph("run " + (kSource / "graphs" / "sim_tracking.yaml").string() + " --set camera.scenario=" + (d / "scene.yaml").string() +
                       " --out " + out.string());
     ASSERT_EQ(r.code, 0) << r.out;
-    EXPECT_NE(r.out.find(stretched ? "heads: pixel aspect 0.75" : "heads: pixel aspect 1 "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(stretched ? "heads: pixel aspect 0.75" : "heads: pixel aspect 1 (a 1280x720 camera"), std::string::npos) << r.out;
     const auto m = read(out / "metrics.json");
     auto value = [&](const std::string& key) {
       const auto p = m.find("\"" + key + "\": ");
