@@ -148,8 +148,8 @@ double edge_height_ratio(std::vector<cv::Point2f> e) {
 // one, square pixels: the head's outline is not asked there, for its median over aspect_frames swung
 // 0.63-1.1 on a walker going straight along x (the shoulders beside the head move its edge as much as
 // the pixels do; unseen/cluttered_4m_several_r1, 1280x720, was measured 0.63 and tracked 2.2 %).
-bool wide(cv::Size camera) { return std::abs(double(camera.width) / camera.height - 16.0 / 9) <= 0.05; }
-bool could_be_stretched(cv::Size camera) { return wide(camera) && camera.width <= 640; }
+bool sixteen_nine(cv::Size camera) { return std::abs(double(camera.width) / camera.height - 16.0 / 9) <= 0.05; }
+bool could_be_stretched(cv::Size camera) { return sixteen_nine(camera) && camera.width <= 640; }
 
 struct HoughSettings {
   bool alt;  // HOUGH_GRADIENT_ALT
@@ -307,7 +307,7 @@ double HoughHeadDetector::pixel_aspect(const Target* target) {
   const double fixed = number_or(param(kAspect), -1);
   if (fixed > 0) return fixed;
   if (!could_be_stretched(camera_)) {
-    if (wide(camera_) && !aspect_said_)
+    if (sixteen_nine(camera_) && !aspect_said_)
       std::cerr << name_ << ": pixel aspect 1 (a " << camera_.width << "x" << camera_.height << " camera: square pixels)\n";
     aspect_said_ = true;
     return 1;
