@@ -33,16 +33,23 @@ rc=$?
 grep -q "no display" "$tmp/none.log" || fail "no display: the message does not say so: $(cat "$tmp/none.log")"
 [ ! -e "$tmp/none/targets.csv" ] || fail "no display: the graph ran anyway"
 
-# A private X server on the first free display number.
-for n in $(seq 90 130); do
-  [ -e "/tmp/.X$n-lock" ] || [ -e "/tmp/.X11-unix/X$n" ] && continue
-  Xvfb ":$n" -screen 0 1024x768x24 -nolisten tcp >"$tmp/xvfb.log" 2>&1 &
+# A private X server. Xvfb picks the display number itself (-displayfd: the first one where every
+# listener binds, the abstract socket included) and writes it when it accepts connections: a number
+# whose /tmp lock is free can still be held by a server in another mount namespace (a CI sandbox),
+# and a client would then reach that one ("could not connect to display").
+for attempt in 1 2 3; do
+  : >"$tmp/displayfd"
+  Xvfb -displayfd 3 -screen 0 1024x768x24 -nolisten tcp 3>"$tmp/displayfd" >"$tmp/xvfb.log" 2>&1 &
   xpid=$!
-  for _ in $(seq 50); do [ -e "/tmp/.X11-unix/X$n" ] && break; sleep 0.1; done
-  if kill -0 "$xpid" 2>/dev/null && [ -e "/tmp/.X11-unix/X$n" ]; then export DISPLAY=":$n"; break; fi
-  xpid=
+  for _ in $(seq 100); do [ -s "$tmp/displayfd" ] && break; kill -0 "$xpid" 2>/dev/null || break; sleep 0.1; done
+  n=$(tr -dc 0-9 <"$tmp/displayfd")
+  if [ -n "$n" ] && kill -0 "$xpid" 2>/dev/null && DISPLAY=":$n" xdotool getdisplaygeometry >/dev/null 2>&1; then
+    export DISPLAY=":$n"; break
+  fi
+  echo "Xvfb attempt $attempt: display '${n}' not usable: $(tail -3 "$tmp/xvfb.log")"
+  kill "$xpid" 2>/dev/null; wait "$xpid" 2>/dev/null; xpid=
 done
-[ -n "$xpid" ] || fail "Xvfb did not start"
+[ -n "$xpid" ] || fail "Xvfb did not start ($(cat "$tmp/xvfb.log"))"
 
 # Long enough never to end by itself; the test ends it with q.
 "$sky" run "$src/graphs/sim_tracking.yaml" --display --frames 100000 --out "$tmp/run" >"$tmp/run.log" 2>&1 &
