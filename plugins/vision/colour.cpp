@@ -192,6 +192,15 @@ cv::Mat open_disc(const cv::Mat& mask, double radius) {
   return out & mask;
 }
 
+cv::Mat close_disc(const cv::Mat& mask, double radius) {
+  if (radius < 1) return mask.clone();
+  cv::Mat d, grown, e;
+  cv::distanceTransform(~mask, d, cv::DIST_L2, cv::DIST_MASK_3);  // dilation: within radius of the mask
+  grown = d <= radius;
+  cv::distanceTransform(grown, e, cv::DIST_L2, cv::DIST_MASK_3);  // erosion of that: every pixel within radius grown
+  return e > radius;
+}
+
 cv::RotatedRect moment_box(const cv::Mat& mask) {
   const cv::Moments m = cv::moments(mask, true);
   if (m.m00 < 5) return {};

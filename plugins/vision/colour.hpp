@@ -50,6 +50,11 @@ cv::Mat clothes_pixels(const cv::Mat& hsv, const BodyRegion& model, double tol);
 // Morphological opening with a disc of `radius` px, by two distance transforms:
 // the cost does not grow with the radius (an arm-removing disc is ~20 px).
 cv::Mat open_disc(const cv::Mat& mask, double radius);
+// Morphological closing with a disc of `radius` px, the same way: cv::morphologyEx with the 27 px
+// elliptical kernel the labelling window needs cost 0.38 ms a frame, this 0.16 (the 5x5 chamfer,
+// nearer the raster disc, 0.31). tune/ six-cell: 89.4 (kernel), 89.6 (5x5), 88.4 (3x3): within the
+// +-1 that any one constant moves it.
+cv::Mat close_disc(const cv::Mat& mask, double radius);
 // The region's box from its second moments: centroid, principal axis, 4 sigma
 // per axis (exact for a filled ellipse; arms and ragged edges barely move it).
 cv::RotatedRect moment_box(const cv::Mat& mask);

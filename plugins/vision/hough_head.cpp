@@ -59,19 +59,40 @@ DiscRing disc_ring(const LabRegion& image, cv::Point2f c, float r) {
   cv::circle(disc, o, std::max(2, cvRound(0.75f * r)), 255, cv::FILLED);
   cv::circle(ring, o, R, 255, cv::FILLED);
   cv::circle(ring, o, cvRound(1.25f * r), 0, cv::FILLED);
-  if (cv::countNonZero(disc) < 9 || cv::countNonZero(ring) < 9) return d;
-  cv::Scalar m, sd;
-  cv::meanStdDev(lab, m, sd, disc);
-  d.disc = {m[0], m[1], m[2]};
-  d.spread = std::sqrt(sd[0] * sd[0] + sd[1] * sd[1] + sd[2] * sd[2]);
-  cv::Mat diff, dist;
-  cv::subtract(lab, m, diff, cv::noArray(), CV_32F);
-  cv::Mat ch[3];
-  cv::split(diff, ch);
-  cv::magnitude(ch[0], ch[1], dist);
-  cv::magnitude(dist, ch[2], dist);
-  cv::min(dist / 45.0, 1.0, dist);
-  d.contrast = cv::mean(dist, ring)[0];
+  // One pass over the box's pixels, not a dozen whole-box OpenCV calls: 3-5 circles are scored a
+  // frame, and this was a fifth of the detector's time while tracking.
+  double sum[3] = {0, 0, 0}, sq[3] = {0, 0, 0};
+  int n_disc = 0, n_ring = 0;
+  for (int y = 0; y < box.height; ++y) {
+    const uchar *dm = disc.ptr<uchar>(y), *rm = ring.ptr<uchar>(y);
+    const cv::Vec3b* p = lab.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < box.width; ++x) {
+      n_ring += rm[x] != 0;
+      if (!dm[x]) continue;
+      ++n_disc;
+      for (int k = 0; k < 3; ++k) sum[k] += p[x][k], sq[k] += double(p[x][k]) * p[x][k];
+    }
+  }
+  if (n_disc < 9 || n_ring < 9) return d;
+  double spread2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    d.disc[k] = sum[k] / n_disc;
+    spread2 += std::max(0.0, sq[k] / n_disc - d.disc[k] * d.disc[k]);
+  }
+  d.spread = std::sqrt(spread2);
+  // How unlike the disc each ring pixel is (Lab distance, saturating at 45), averaged.
+  const float m0 = float(d.disc[0]), m1 = float(d.disc[1]), m2 = float(d.disc[2]);
+  double unlike = 0;
+  for (int y = 0; y < box.height; ++y) {
+    const uchar* rm = ring.ptr<uchar>(y);
+    const cv::Vec3b* p = lab.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < box.width; ++x) {
+      if (!rm[x]) continue;
+      const float a = float(p[x][0]) - m0, b = float(p[x][1]) - m1, c2 = float(p[x][2]) - m2;
+      unlike += std::min(std::sqrt(a * a + b * b + c2 * c2) / 45.f, 1.f);
+    }
+  }
+  d.contrast = unlike / n_ring;
   d.ok = true;
   return d;
 }
@@ -166,10 +187,11 @@ void find_circles(LabRegion& image, const cv::Rect& roi, const std::array<bool, 
   std::array<cv::Mat, 3> planes;
   if (use[0]) cv::cvtColor(image.bgr()(roi), planes[0], cv::COLOR_BGR2GRAY);
   if (use[1] || use[2]) {
-    cv::Mat ch[3];
     image.expect(roi.area());  // and the candidates' boxes, in most of it
-    cv::split(image(roi), ch);
-    for (int i = 1; i < 3; ++i) ch[i].convertTo(planes[size_t(i)], CV_8U, 2.0, -128.0);
+    const cv::Mat lab = image(roi);
+    cv::Mat ch;
+    for (int i = 1; i < 3; ++i)
+      if (use[size_t(i)]) cv::extractChannel(lab, ch, i), ch.convertTo(planes[size_t(i)], CV_8U, 2.0, -128.0);
   }
   // A wide range (the scale not known yet) is searched an octave at a time, each octave on
   // the picture shrunk until its smallest radius is rmin again: HOUGH_GRADIENT's cost grows

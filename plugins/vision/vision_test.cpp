@@ -814,6 +814,29 @@ TEST(Colour, TheDiscOpeningIsTheEllipseKernelsUpToTheRim) {
   EXPECT_EQ(cv::countNonZero(open_disc(m, 0.5) != m), 0) << "under a pixel: the mask as it is";
 }
 
+// close_disc is OpenCV's closing with an elliptical kernel of 2r+1 up to the rim, the same way: the
+// gaps of a striped shirt (thinner than the disc) fill, a gap wider than the disc between two
+// torsos stays, nothing grows out of nothing.
+TEST(Colour, TheDiscClosingIsTheEllipseKernelsUpToTheRim) {
+  cv::Mat m = cv::Mat::zeros(200, 260, CV_8U);
+  for (int x = 40; x < 120; x += 8) cv::rectangle(m, cv::Rect(x, 40, 4, 100), 255, cv::FILLED);  // 4 px gaps
+  cv::rectangle(m, cv::Rect(150, 40, 30, 100), 255, cv::FILLED);
+  cv::rectangle(m, cv::Rect(210, 40, 30, 100), 255, cv::FILLED);  // 30 px apart
+  for (const int r : {3, 6, 13}) {
+    cv::Mat want, rim;
+    cv::morphologyEx(m, want, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
+    const cv::Mat got = close_disc(m, r);
+    cv::morphologyEx(want, rim, cv::MORPH_GRADIENT, cv::Mat::ones(5, 5, CV_8U));  // within 2 px of its edge
+    EXPECT_EQ(cv::countNonZero((got != want) & ~rim), 0) << "r " << r;
+    EXPECT_LT(cv::countNonZero(got != want), 0.02 * cv::countNonZero(want)) << "r " << r;
+    EXPECT_EQ(cv::countNonZero(got(cv::Rect(44, 50, 68, 80))), 68 * 80) << "the stripes' gaps are filled, r " << r;
+    EXPECT_EQ(cv::countNonZero(got(cv::Rect(185, 40, 20, 100))), 0) << "the gap between torsos stays, r " << r;
+    EXPECT_EQ(cv::countNonZero(got(cv::Rect(0, 0, 30, 30))), 0) << "nothing grows from nothing, r " << r;
+  }
+  EXPECT_EQ(cv::countNonZero(close_disc(m, 0.5) != m), 0) << "under a pixel: the mask as it is";
+  EXPECT_EQ(cv::countNonZero(close_disc(cv::Mat::zeros(50, 50, CV_8U), 6)), 0) << "an empty mask stays empty";
+}
+
 TEST(Existence, AFloorOfTheShirtsHueIsNotTheShirt) {
   auto [body, head] = acquire_teal({300, 240});
   ASSERT_FALSE(body.colours.empty());
