@@ -790,6 +790,16 @@ TEST(Colour, JointColoursTellAShirtFromAFloorOfItsHue) {
   EXPECT_NE(without.at<uchar>(8, 8), 0);
 }
 
+// `got` against cv::morphologyEx(op) with the elliptical kernel of 2r+1: different only within 2 px of
+// the kernel result's edge (its raster disc against a chamfer one), and there on under 2 % of it.
+void expect_like_the_kernel(const cv::Mat& got, const cv::Mat& m, int op, int r) {
+  cv::Mat want, rim;
+  cv::morphologyEx(m, want, op, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
+  cv::morphologyEx(want, rim, cv::MORPH_GRADIENT, cv::Mat::ones(5, 5, CV_8U));
+  EXPECT_EQ(cv::countNonZero((got != want) & ~rim), 0) << "r " << r;
+  EXPECT_LT(cv::countNonZero(got != want), 0.02 * cv::countNonZero(want)) << "r " << r;
+}
+
 // open_disc (two distance transforms) is OpenCV's opening with an elliptical kernel of 2r+1 up to
 // the rim (the kernel is a raster disc, the transform's a chamfer one: corners differ by a pixel or
 // two): bands thinner than the disc go, a torso stays, and so does the gap between two torsos.
@@ -800,12 +810,8 @@ TEST(Colour, TheDiscOpeningIsTheEllipseKernelsUpToTheRim) {
   cv::rectangle(m, cv::Rect(196, 40, 30, 100), 255, cv::FILLED);
   cv::circle(m, {60, 175}, 2, 255, cv::FILLED);  // a speck
   for (const int r : {3, 6}) {
-    cv::Mat want, rim;
-    cv::morphologyEx(m, want, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
     const cv::Mat got = open_disc(m, r);
-    cv::morphologyEx(want, rim, cv::MORPH_GRADIENT, cv::Mat::ones(5, 5, CV_8U));  // within 2 px of its edge
-    EXPECT_EQ(cv::countNonZero((got != want) & ~rim), 0) << "r " << r;
-    EXPECT_LT(cv::countNonZero(got != want), 0.02 * cv::countNonZero(want)) << "r " << r;
+    expect_like_the_kernel(got, m, cv::MORPH_OPEN, r);
     EXPECT_EQ(cv::countNonZero(got(cv::Rect(38, 40, 90, 100))), 0) << "the bands are gone, r " << r;
     EXPECT_EQ(cv::countNonZero(got(cv::Rect(50, 165, 20, 20))), 0) << "the speck is gone, r " << r;
     EXPECT_EQ(cv::countNonZero(got(cv::Rect(160, 60, 10, 60))), 600) << "a torso stays, r " << r;
@@ -823,12 +829,8 @@ TEST(Colour, TheDiscClosingIsTheEllipseKernelsUpToTheRim) {
   cv::rectangle(m, cv::Rect(150, 40, 30, 100), 255, cv::FILLED);
   cv::rectangle(m, cv::Rect(210, 40, 30, 100), 255, cv::FILLED);  // 30 px apart
   for (const int r : {3, 6, 13}) {
-    cv::Mat want, rim;
-    cv::morphologyEx(m, want, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
     const cv::Mat got = close_disc(m, r);
-    cv::morphologyEx(want, rim, cv::MORPH_GRADIENT, cv::Mat::ones(5, 5, CV_8U));  // within 2 px of its edge
-    EXPECT_EQ(cv::countNonZero((got != want) & ~rim), 0) << "r " << r;
-    EXPECT_LT(cv::countNonZero(got != want), 0.02 * cv::countNonZero(want)) << "r " << r;
+    expect_like_the_kernel(got, m, cv::MORPH_CLOSE, r);
     EXPECT_EQ(cv::countNonZero(got(cv::Rect(44, 50, 68, 80))), 68 * 80) << "the stripes' gaps are filled, r " << r;
     EXPECT_EQ(cv::countNonZero(got(cv::Rect(185, 40, 20, 100))), 0) << "the gap between torsos stays, r " << r;
     EXPECT_EQ(cv::countNonZero(got(cv::Rect(0, 0, 30, 30))), 0) << "nothing grows from nothing, r " << r;
