@@ -88,9 +88,10 @@ void ParticularPerson::process(Context& ctx) {
                                     join ? cvRound(t.head.radius * 1.1 / fs) : 0, torso * 0.25, torso * param(kCloseGaps),
                                     param(kDarkV));
   cv::Mat labels, stats, cents;
-  // 16-bit labels: 2.5x faster than 32-bit here; a window of at most 640x480 / scale holds far
-  // fewer than 65536 components (8-connected, one per 2x2 pixels at most).
-  const int n = cv::connectedComponentsWithStats(pm.opened, labels, stats, cents, 8, CV_16U);
+  // 16-bit labels, 2.5x faster than 32-bit here, whenever they cannot run out: 8-connected
+  // components are at most one per 2x2 pixels (a 1/2-scale window of 640x480 holds 19200).
+  const int label_type = pm.opened.total() / 4 < 65535 ? CV_16U : CV_32S;
+  const int n = cv::connectedComponentsWithStats(pm.opened, labels, stats, cents, 8, label_type);
   struct Cand { int label; cv::Point2f c; double d; };
   std::vector<Cand> cands;
   const double min_area = 0.25 * model.box.size.area() / (sc * sc);
